@@ -1,0 +1,27 @@
+# The paper's Sec. IV.A probe with a vulcanised-rubber chassis (10 MPa, Poisson 0.4, 44 kg),
+# three steel blocks (74 kg); released like the silicone probe (configs/paper_silicone.yaml).
+# The explicit step is 5.8 us (Kelvin-Voigt-limited, docs/DYNAMICS.md section 4).
+name: paper_vulcanised_rubber
+asteroid:
+  gm: 4.892
+  rotation_period: 15465.8052     # 4.296057 h
+  gravity: {model: anchored, anchor_radius: 5.0}
+  surface: {model: spherical_harmonics, degree: 16}
+probe:
+  material: vulcanised_rubber
+  thickness: 0.02
+  edge_length: 0.1
+  blocks: rigid
+  curvature: tan
+initial:
+  position: [0.0, 0.0, 260.0]
+  velocity: [0.1, 0.1, -0.5]
+  attitude: [1.0, 0.0, 0.0, 0.0]
+  angular_velocity: [0.0, 0.0, 0.0]
+integrator:
+  method: symplectic_euler
+  safety: 0.5
+  fast_flight: true
+simulation:
+  duration: 360.0
+  sample_interval: 0.1

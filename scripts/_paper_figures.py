@@ -1,0 +1,123 @@
+"""The paper's Figs. 12-16 drawn from the rows that ``reproduce_paper.py`` writes as CSV (SI units)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from _figures import pyplot
+from flexland_env.probe.chassis import make_chassis
+
+
+def plot_fig12(rows: list[dict], body: str, path: Path) -> None:
+    """Rebound kinetic energy [J] against the chassis Young's modulus [Pa], escape energy across."""
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(7.5, 5))
+    for model, marker in (("flexible", "o"), ("rigid", "s")):
+        pts = [(r["young_modulus_pa"], r["rebound_kinetic_energy_j"]) for r in rows
+               if r["model"] == model and r["rebound_kinetic_energy_j"] is not None]
+        if pts:
+            e, k = zip(*pts)
+            label = "flexible shell, explicit step" if model == "flexible" else "rigid rung (stiff limit, no deformation)"
+            ax.plot(e, k, marker=marker, ls="-" if model == "flexible" else ":", label=label)
+    escape = [r["escape_energy_j"] for r in rows if r["escape_energy_j"] is not None]
+    if escape:
+        ax.axhline(float(np.median(escape)), color="r", ls="--", label=f"escape energy {np.median(escape):.2f} J")
+    ax.set_xscale("log")
+    ax.set_xlabel("chassis Young's modulus [Pa]")
+    ax.set_ylabel("kinetic energy after the first contact [J]")
+    ax.set_ylim(bottom=0)
+    ax.set_title(f"Fig. 12: rebound energy against modulus\n{body}", fontsize=9)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def plot_fig13(rows: list[dict], labels: list[str], body: str, path: Path) -> None:
+    """Displacement of the centre of mass (total, x, y, z) [m] and the dissipation [J] against time, per material."""
+    plt = pyplot()
+    keys = [("displacement_m", "(a) displacement [m]"), ("dx_m", "(b) x displacement [m]"),
+            ("dy_m", "(c) y displacement [m]"), ("dz_m", "(d) z displacement [m]"),
+            ("material_dissipation_j", "(e) material dissipation [J]"),
+            ("collision_dissipation_j", "(f) collision dissipation [J]")]
+    fig, axes = plt.subplots(3, 2, figsize=(10, 10), sharex=True)
+    for ax, (key, title) in zip(axes.ravel(), keys):
+        for label in labels:
+            t = [r["time_s"] for r in rows if r["material"] == label]
+            y = [r[key] for r in rows if r["material"] == label]
+            ax.plot(t, y, label=label)
+        ax.set_ylabel(title)
+    for ax in axes[-1]:
+        ax.set_xlabel("time [s]")
+    axes[0, 0].legend(fontsize=8)
+    fig.suptitle(f"Fig. 13: four chassis materials, release to rebound\n{body}", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def plot_landing_figures(landed: dict, body: str, out: Path, prefix: str) -> None:
+    """Figs. 14 (trajectory), 15 (the probe at the snapshot times) and 16 (height, displacement) of the landing."""
+    plt = pyplot()
+    col, summary = landed["series"], landed["summary"]
+    t = col["time_s"]
+    com = np.column_stack([col["com_x_m"], col["com_y_m"], col["com_z_m"]])
+    starts = [summary["first_contact_time"]] + list(summary["later_contact_times"]) \
+        if summary["first_contact_time"] is not None else []
+
+    fig = plt.figure(figsize=(7, 6))
+    ax = fig.add_subplot(projection="3d")
+    ax.plot(*com.T, lw=1, label="centre of mass")
+    ax.scatter(*com[0], color="k", label="release")
+    if summary["first_contact_point"] is not None:
+        ax.scatter(*summary["first_contact_point"], color="r", label="first contact")
+    if summary["rest_point"] is not None:
+        ax.scatter(*summary["rest_point"], color="g", label="rest")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_zlabel("z [m]")
+    ax.legend(fontsize=8)
+    ax.set_title(f"Fig. 14: silicone probe trajectory, {t[-1]:.0f} s\n{body}", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(out / f"{prefix}fig14_trajectory.png", dpi=120)
+    plt.close(fig)
+
+    snap = landed["snapshots"]
+    triangles = make_chassis(edge_length=summary["edge_length_m"]).triangles
+    times = np.unique(snap["time_s"])
+    fig = plt.figure(figsize=(12, 3.6))
+    for k, when in enumerate(times):
+        sel = snap["time_s"] == when
+        x = np.column_stack([snap["x_m"][sel], snap["y_m"][sel], snap["z_m"][sel]])
+        x = x - x.mean(axis=0)
+        ax = fig.add_subplot(1, len(times), k + 1, projection="3d")
+        ax.plot_trisurf(x[:, 0], x[:, 1], x[:, 2], triangles=triangles, color="tab:blue", alpha=0.8, lw=0.1)
+        ax.set_xlim(-1.1, 1.1)
+        ax.set_ylim(-1.1, 1.1)
+        ax.set_zlim(-1.1, 1.1)
+        height = np.interp(when, t, col["height_m"])
+        ax.set_title(f"{when:g} s, centre {height:.2f} m above surface", fontsize=8)
+    fig.suptitle(f"Fig. 15: the silicone probe (relative to its centroid)\n{body}", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(out / f"{prefix}fig15_snapshots.png", dpi=120)
+    plt.close(fig)
+
+    fig, axes = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
+    axes[0].plot(t, col["height_m"])
+    axes[0].set_ylabel("(a) centre of mass above surface [m]")
+    d = com - com[0]
+    for k, name in enumerate("xyz"):
+        axes[1].plot(t, d[:, k], label=name)
+    axes[1].plot(t, np.linalg.norm(d, axis=1), "k", label="total")
+    axes[1].set_ylabel("(b) displacement [m]")
+    axes[1].set_xlabel("time [s]")
+    axes[1].legend(fontsize=8)
+    for start in starts:
+        for ax in axes:
+            ax.axvline(start, color="0.7", lw=0.6, zorder=0)
+    fig.suptitle(f"Fig. 16: silicone landing (grey: contact starts)\n{body}", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(out / f"{prefix}fig16_distance_displacement.png", dpi=120)
+    plt.close(fig)

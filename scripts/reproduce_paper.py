@@ -1,0 +1,409 @@
+#!/usr/bin/env python
+"""Reproduce the paper's Sec. IV results (issue 7): Figs. 12-16 and the landing table.
+
+    python scripts/reproduce_paper.py [--out docs/figures] [--quick] [--shape FILE.obj | --shape builtin]
+
+* Fig. 12: rebound kinetic energy after the first contact against the chassis Young's
+  modulus (1 MPa .. 300 GPa), with the escape energy at the first contact site.
+* Fig. 13: silicone (1 MPa), vulcanised rubber (10 MPa), polyurethane (100 MPa) and steel
+  (201 GPa): displacement of the probe's centre of mass (total, x, y, z) and material and
+  collision dissipation against time, from release until the rebound is clear.
+* Figs. 14-16: the silicone probe's 360 s landing: trajectory, distance of the centre of
+  mass above the surface, displacement against time, and the probe at 0, 6.5, 150, 360 s.
+* a table and ``paper_summary.json`` side by side with the paper's numbers (DESIGN.md section 2).
+
+How each run is made: the scene files ``configs/paper_<material>.yaml`` (the sweep's other
+moduli override ``probe.material`` of ``paper_silicone.yaml``). Chassis up to
+``FLEXIBLE_MAX`` are the flexible shell on the explicit step (Kelvin-Voigt-limited, 58 us at
+1 MPa, proportional to 1/E); stiffer chassis use the rigid rung ``probe.model: rigid``, the
+stiff limit (no chassis deformation). Each sweep run starts at release (the flight to the
+surface is on the rigid fast path, ``integrator.fast_flight``) and ends once the first contact
+spell is over, i.e. the probe has been clear of the surface for ``SPELL_GAP`` s
+(flexland_env/dynamics/metrics.py), or ``REBOUND_WAIT`` s after the first contact.
+
+Every run is cached (one summary row in ``<cache>/runs.csv`` and its time series in
+``<cache>/<run id>.csv``); a rerun computes only what is missing. ``--quick`` uses the coarse
+chassis (``probe.edge_length: 0.15``) and three moduli; its outputs are named
+``paper_quick_*``. The radar shape model is used when present; otherwise the built-in body,
+said in the output, the JSON and every figure title.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import hashlib
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from _figures import print_table, write_csv
+from _paper_figures import plot_fig12, plot_fig13, plot_landing_figures
+from flexland_env.config import load_scene
+from flexland_env.dynamics import Simulator
+from flexland_env.dynamics.metrics import SPELL_GAP, contact_spells
+
+ROOT = Path(__file__).resolve().parents[1]
+RADAR_MODEL = ROOT.parent / "shared" / "data" / "bennu" / "bennu_radar_nolan2013.obj"
+#: the four materials of Fig. 13 and their scene files.
+MATERIALS = {
+    "silicone_rubber": ("configs/paper_silicone.yaml", 1.0e6),
+    "vulcanised_rubber": ("configs/paper_vulcanised_rubber.yaml", 1.0e7),
+    "polyurethane": ("configs/paper_polyurethane.yaml", 1.0e8),
+    "steel": ("configs/paper_steel.yaml", 2.01e11),
+}
+#: Fig. 12's moduli [Pa]: 1-2-5 per decade on the flexible model, decades on the rigid rung.
+SWEEP_FULL = (1e6, 2e6, 5e6, 1e7, 2e7, 5e7, 1e8, 1e9, 1e10, 1e11, 2.01e11, 3e11)
+SWEEP_QUICK = (1e6, 3e6, 2.01e11)
+#: the stiffest chassis [Pa] run on the flexible explicit model (step 0.58 us at 100 MPa).
+FLEXIBLE_MAX = 1.0e8
+#: a sweep run stops this long [s] after its first contact when the probe has not left by then.
+REBOUND_WAIT = 20.0
+#: the Fig. 15 snapshot times [s] of the paper.
+SNAPSHOT_TIMES = (0.0, 6.5, 150.0, 360.0)
+QUICK_EDGE = 0.15
+#: the paper's Sec. IV.B numbers (DESIGN.md section 2).
+PAPER = {"first_contact_s": 6.0, "later_contacts_s": [185.0, 235.0, 270.0, 310.0], "rest_s": 325.0,
+         "drift_m": 19.0366, "overturned": False,
+         "escapes": {"silicone_rubber": False, "vulcanised_rubber": False, "polyurethane": False, "steel": True}}
+
+
+# ---------------------------------------------------------------------------------------- body
+def resolve_body(shape: str | None) -> tuple[dict, str]:
+    """Scene overrides for the body and a label saying which body it is."""
+    if shape == "builtin":
+        return {}, "built-in synthetic Bennu-like body (asked for)"
+    path = Path(shape) if shape else RADAR_MODEL
+    if path.is_file():
+        return {"asteroid.shape_file": str(path), "asteroid.units": "km"}, f"{path.name} (km)"
+    if shape:
+        raise SystemExit(f"--shape {shape}: no such file")
+    return {}, f"SYNTHETIC built-in body: the radar model {path} is absent"
+
+
+# ---------------------------------------------------------------------------------------- runs
+class RunCache:
+    """Finished runs: one summary row each in ``runs.csv``, their tables in ``<run id>[_<table>].csv``."""
+
+    def __init__(self, folder: Path, fresh: bool = False):
+        self.folder = folder
+        self.rows = {}
+        index = folder / "runs.csv"
+        if index.is_file() and not fresh:
+            with open(index, newline="") as handle:
+                self.rows = {row["run_id"]: row for row in csv.DictReader(handle)}
+
+    @staticmethod
+    def run_id(label: str, scene: str, overrides: dict) -> str:
+        """``label`` plus a digest of the scene file name and the overrides."""
+        digest = hashlib.sha1(json.dumps([scene, overrides], sort_keys=True).encode()).hexdigest()[:10]
+        return f"{label}_{digest}"
+
+    def _path(self, run_id: str, table: str) -> Path:
+        return self.folder / (f"{run_id}.csv" if table == "series" else f"{run_id}_{table}.csv")
+
+    def get(self, run_id: str, tables: tuple = ("series",)) -> tuple[dict, dict] | None:
+        """(summary, {table: columns}) of a cached run, or None when any part is missing."""
+        if run_id not in self.rows or not all(self._path(run_id, t).is_file() for t in tables):
+            return None
+        loaded = {}
+        for table in tables:
+            with open(self._path(run_id, table), newline="") as handle:
+                rows = list(csv.reader(handle))
+            loaded[table] = {k: np.array([float(r[i]) for r in rows[1:]]) for i, k in enumerate(rows[0])}
+        row = self.rows[run_id]
+        return {k: json.loads(v) for k, v in row.items() if k != "run_id" and v != ""}, loaded
+
+    def put(self, run_id: str, summary: dict, tables: dict) -> None:
+        """Store a run's summary and its tables (each a dict of equal-length columns)."""
+        for table, columns in tables.items():
+            write_csv([dict(zip(columns, values)) for values in zip(*columns.values())], self._path(run_id, table))
+        self.rows[run_id] = {"run_id": run_id, **{k: json.dumps(v) for k, v in summary.items()}}
+        keys = sorted({k for row in self.rows.values() for k in row}, key=lambda k: (k != "run_id", k))
+        write_csv([{k: row.get(k, "") for k in keys} for row in self.rows.values()], self.folder / "runs.csv")
+
+
+def series_of(sim: Simulator) -> dict:
+    """The recorded samples as flat columns: time, centre of mass, energies, contacts."""
+    s = sim.samples()
+    com = s["com"]
+    return {"time_s": s["time"], "com_x_m": com[:, 0], "com_y_m": com[:, 1], "com_z_m": com[:, 2],
+            "height_m": -sim.asteroid.surface.query(com).depth, "kinetic_j": s["kinetic"],
+            "material_dissipation_j": s["material_dissipation"],
+            "collision_dissipation_j": s["collision_dissipation"], "contacts": s["contacts"],
+            "up_dot_normal": s["up_dot_normal"]}
+
+
+def summary_of(sim: Simulator, wall: float, stop: str) -> dict:
+    """What one run measured (landing metrics, ledger, cost) as JSON-able values."""
+    metrics = sim.metrics().as_dict()
+    ledger = sim.ledger()
+    return {**metrics, "material": sim.probe.material.name, "young_modulus_pa": sim.probe.material.young_modulus,
+            "model": sim.scene.probe.model, "edge_length_m": sim.scene.probe.edge_length,
+            "integrator": sim.integrator.name, "dt_s": sim.dt, "steps": int(sim.integrator.steps),
+            "wall_s": wall, "stop": stop, "ledger_balance_j": ledger.balance,
+            "material_dissipation_j": ledger.material_dissipation,
+            "collision_dissipation_j": ledger.collision_dissipation}
+
+
+def rebound_is_clear(sim: Simulator) -> bool:
+    """True once the first contact spell has ended ``SPELL_GAP`` s ago (its rebound energy is then known)."""
+    spells = contact_spells(sim.events)
+    if not spells:
+        return False
+    end = spells[0][1]
+    return end is not None and (len(spells) > 1 or sim.state.time - end >= SPELL_GAP)
+
+
+def first_rebound(scene_file: str, overrides: dict, cap: float) -> tuple[dict, dict]:
+    """Run from release until the rebound is clear (or ``REBOUND_WAIT`` s after the first contact, or ``cap``)."""
+    sim = Simulator(load_scene(ROOT / scene_file, overrides))
+    interval = sim.scene.simulation.sample_interval
+    start = time.perf_counter()
+    stop = "cap"
+    bar = tqdm(total=cap, unit="s sim", leave=False, desc=f"{sim.probe.material.name} {sim.scene.probe.model}",
+               bar_format="{desc}: {n:.1f}/{total:.0f} s [{elapsed}]")
+    while sim.state.time < cap - 1e-9:
+        before = sim.state.time
+        sim.advance(min(cap, before + interval))
+        bar.update(sim.state.time - before)
+        if rebound_is_clear(sim):
+            stop = "rebound clear"
+            break
+        spells = contact_spells(sim.events)
+        if spells and sim.state.time - spells[0][0] >= REBOUND_WAIT:
+            stop = f"no rebound within {REBOUND_WAIT:g} s of the first contact"
+            break
+    bar.close()
+    return summary_of(sim, time.perf_counter() - start, stop), series_of(sim)
+
+
+def landing(scene_file: str, overrides: dict) -> tuple[dict, dict, dict]:
+    """The 360 s landing: summary, samples, and the chassis vertices [m, body frame] at ``SNAPSHOT_TIMES``."""
+    sim = Simulator(load_scene(ROOT / scene_file, overrides))
+    start = time.perf_counter()
+    snapshots = []
+    bar = tqdm(total=SNAPSHOT_TIMES[-1], unit="s sim", leave=False, desc="360 s landing",
+               bar_format="{desc}: {n:.1f}/{total:.0f} s [{elapsed}<{remaining}]")
+    for t in SNAPSHOT_TIMES:
+        while sim.state.time < t - 1e-9:
+            before = sim.state.time
+            sim.advance(min(t, before + sim.scene.simulation.sample_interval))
+            bar.update(sim.state.time - before)
+        vertices = sim.state.origin + sim.state.position[: len(sim.probe.chassis.vertices)]
+        snapshots.append({"time_s": np.full(len(vertices), sim.state.time), "vertex": np.arange(len(vertices)),
+                          "x_m": vertices[:, 0], "y_m": vertices[:, 1], "z_m": vertices[:, 2]})
+    bar.close()
+    snapshot_table = {k: np.concatenate([snap[k] for snap in snapshots]) for k in snapshots[0]}
+    return summary_of(sim, time.perf_counter() - start, "duration"), series_of(sim), snapshot_table
+
+
+def sweep_plan(quick: bool, body: dict) -> list[tuple[str, str, dict]]:
+    """Fig. 12's runs as (label, scene file, overrides): the material scenes at their moduli, else silicone's."""
+    common = {**body, **({"probe.edge_length": QUICK_EDGE} if quick else {})}
+    plan = []
+    for modulus in SWEEP_QUICK if quick else SWEEP_FULL:
+        named = [name for name, (_, e) in MATERIALS.items() if e == modulus]
+        if named:
+            plan.append((named[0], MATERIALS[named[0]][0], dict(common)))
+            continue
+        overrides = {**common, "probe.material": modulus}
+        if modulus > FLEXIBLE_MAX:
+            overrides["probe.model"] = "rigid"
+        plan.append((f"E{modulus:.3g}", MATERIALS["silicone_rubber"][0], overrides))
+    return plan
+
+
+def expected_cost(job: tuple) -> float:
+    """Sort key: the rigid runs, then the landing, then the flexible runs by modulus (step ~ 1/E)."""
+    label, scene, overrides, kind = job
+    if kind == "landing":
+        return 1.0
+    if overrides.get("probe.model") == "rigid" or "steel" in scene:
+        return 0.0
+    return 1.0 + overrides.get("probe.material", MATERIALS.get(label, (None, 1e6))[1]) / 1e6
+
+
+def run_all(quick: bool, body: dict, cache: RunCache) -> tuple[list[dict], dict, dict]:
+    """Run (or load) the sweep and the landing; returns sweep summaries, their series by label, the landing.
+
+    The silicone point of the sweep is the landing run itself (same scene, same start): its
+    first rebound is read from the 360 s run instead of being run twice.
+    """
+    plan = sweep_plan(quick, body)
+    silicone_scene, silicone_overrides = [(scene, o) for label, scene, o in plan if label == "silicone_rubber"][0]
+    jobs = [(label, scene, overrides, "rebound") for label, scene, overrides in plan if label != "silicone_rubber"]
+    jobs.append(("landing_360s", silicone_scene, silicone_overrides, "landing"))
+    jobs.sort(key=expected_cost)  # cheap runs first: an interrupted run leaves the most figures
+    sweep, series, landed = [], {}, {}
+    for label, scene, overrides, kind in tqdm(jobs, unit="run", desc="paper runs"):
+        run_id = cache.run_id(label, scene, overrides)
+        tables = ("series", "snapshots") if kind == "landing" else ("series",)
+        cached = cache.get(run_id, tables)
+        if cached is None:
+            if kind == "landing":
+                summary, samples, snapshots = landing(scene, overrides)
+                cache.put(run_id, summary, {"series": samples, "snapshots": snapshots})
+            else:
+                summary, samples = first_rebound(scene, overrides, cap=load_scene(ROOT / scene).simulation.duration)
+                cache.put(run_id, summary, {"series": samples})
+            cached = cache.get(run_id, tables)
+        summary, loaded = cached
+        summary = {"label": label, "run_id": run_id, **summary}
+        if kind == "landing":
+            landed = {"summary": summary, **loaded}
+            summary = {**summary, "label": "silicone_rubber"}
+            label = "silicone_rubber"
+        sweep.append(summary)
+        series[label] = loaded["series"]
+    sweep.sort(key=lambda s: s["young_modulus_pa"])
+    return sweep, series, landed
+
+
+def claims(sweep: list[dict], landed: dict) -> dict:
+    """The paper's qualitative claims, each True when it holds in these runs.
+
+    * rebound_falls_with_modulus: the rebound kinetic energy rises strictly from each modulus to
+      the next stiffer one, over the sweep's runs.
+    * rubbers_captured: every chassis up to 100 MPa rebounds below the escape energy.
+    * steel_escapes: the 201 GPa chassis rebounds above the escape energy.
+    * silicone_rests_upright: the silicone probe is at rest within 360 s and not overturned.
+    """
+    rebounds = [s["rebound_kinetic_energy"] for s in sweep]
+    known = all(r is not None for r in rebounds)
+    steel = [s for s in sweep if s["label"] == "steel"]
+    rubbers = [s for s in sweep if s["young_modulus_pa"] <= FLEXIBLE_MAX]
+    summary = landed["summary"]
+    return {
+        "rebound_falls_with_modulus": bool(known and all(a < b for a, b in zip(rebounds, rebounds[1:]))),
+        "rubbers_captured": all(not s["escaped"] for s in rubbers),
+        "steel_escapes": bool(steel and steel[0]["escaped"]),
+        "silicone_rests_upright": summary["rest_time"] is not None and summary["rest_time"] <= SNAPSHOT_TIMES[-1]
+        and summary["overturned"] is False,
+    }
+
+
+def landing_table(sweep: list[dict], landed: dict) -> list[dict]:
+    """Rows (quantity, paper, here) comparing the 360 s landing and the escapes with the paper."""
+    s = landed["summary"]
+
+    def shown(value, spec=".2f"):
+        if value is None:
+            return "none in the run"
+        if isinstance(value, list):
+            return ", ".join(format(v, ".1f") for v in value) if value else "none"
+        return format(value, spec) if isinstance(value, float) else str(value)
+
+    rows = [
+        {"quantity": "first contact [s]", "paper": shown(PAPER["first_contact_s"], ".0f"),
+         "here": shown(s["first_contact_time"])},
+        {"quantity": "later contacts [s]", "paper": shown(PAPER["later_contacts_s"]),
+         "here": shown(s["later_contact_times"])},
+        {"quantity": "rebound kinetic energy after the first contact [J]", "paper": "below the escape energy",
+         "here": shown(s["rebound_kinetic_energy"], ".3f")},
+        {"quantity": "escape energy at the first contact site [J]", "paper": "not given",
+         "here": shown(s["escape_energy"], ".3f")},
+        {"quantity": "at rest from [s]", "paper": shown(PAPER["rest_s"], ".0f"), "here": shown(s["rest_time"])},
+        {"quantity": "drift, first contact to rest point [m]", "paper": shown(PAPER["drift_m"], ".4f"),
+         "here": shown(s["drift"])},
+        {"quantity": "overturned", "paper": "no", "here": {True: "yes", False: "no", None: "in flight at 360 s"}[
+            s["overturned"]]},
+    ]
+    for run in sweep:
+        if run["label"] in PAPER["escapes"]:
+            rows.append({"quantity": f"{run['label']} escapes", "paper": "yes" if PAPER["escapes"][run["label"]]
+                         else "no", "here": "yes" if run["escaped"] else "no"})
+    return rows
+
+
+def report(sweep: list[dict], series: dict, landed: dict, body_label: str, quick: bool, out: Path) -> dict:
+    """Write the figures, their CSVs and ``paper[_quick]_summary.json``; print the tables; return the summary."""
+    prefix = "paper_quick_" if quick else "paper_"
+    out.mkdir(parents=True, exist_ok=True)
+    rows12 = [{"label": s["label"], "young_modulus_pa": s["young_modulus_pa"], "model": s["model"],
+               "dt_s": s["dt_s"], "rebound_kinetic_energy_j": s["rebound_kinetic_energy"],
+               "escape_energy_j": s["escape_energy"], "escaped": s["escaped"],
+               "first_contact_s": s["first_contact_time"], "material_dissipation_j": s["material_dissipation_j"],
+               "collision_dissipation_j": s["collision_dissipation_j"], "wall_s": s["wall_s"], "stop": s["stop"]}
+              for s in sweep]
+    write_csv(rows12, out / f"{prefix}fig12_rebound_vs_modulus.csv")
+    plot_fig12(rows12, body_label, out / f"{prefix}fig12_rebound_vs_modulus.png")
+    print_table(rows12, [("run", "label", "s"), ("E [Pa]", "young_modulus_pa", ".3g"), ("model", "model", "s"),
+                         ("step [s]", "dt_s", ".3g"), ("rebound KE [J]", "rebound_kinetic_energy_j", ".4f"),
+                         ("escape energy [J]", "escape_energy_j", ".3f"), ("escaped", "escaped", ""),
+                         ("material dissipation [J]", "material_dissipation_j", ".3f"),
+                         ("collision dissipation [J]", "collision_dissipation_j", ".3f"), ("wall [s]", "wall_s", ".1f")])
+
+    four = [s["label"] for s in sweep if s["label"] in MATERIALS]
+    end = max(series[label]["time_s"][-1] for label in four if label != "silicone_rubber") if len(four) > 1 \
+        else series["silicone_rubber"]["time_s"][-1]
+    rows13 = []
+    for label in four:
+        col = series[label]
+        keep = col["time_s"] <= end + 1e-9
+        start = np.array([col["com_x_m"][0], col["com_y_m"][0], col["com_z_m"][0]])
+        d = np.column_stack([col["com_x_m"], col["com_y_m"], col["com_z_m"]])[keep] - start
+        for k in range(int(keep.sum())):
+            rows13.append({"material": label, "time_s": col["time_s"][k], "dx_m": d[k, 0], "dy_m": d[k, 1],
+                           "dz_m": d[k, 2], "displacement_m": float(np.linalg.norm(d[k])),
+                           "material_dissipation_j": col["material_dissipation_j"][k],
+                           "collision_dissipation_j": col["collision_dissipation_j"][k]})
+    write_csv(rows13, out / f"{prefix}fig13_materials.csv")
+    plot_fig13(rows13, four, body_label, out / f"{prefix}fig13_materials.png")
+
+    col = landed["series"]
+    com = np.column_stack([col["com_x_m"], col["com_y_m"], col["com_z_m"]])
+    d = com - com[0]
+    rows16 = [{"time_s": t, "height_m": h, "dx_m": a, "dy_m": b, "dz_m": c, "displacement_m": float(np.linalg.norm([a, b, c])),
+               "contacts": n} for t, h, (a, b, c), n in zip(col["time_s"], col["height_m"], d, col["contacts"])]
+    rows14 = [{"time_s": t, "x_m": x, "y_m": y, "z_m": z} for t, (x, y, z) in zip(col["time_s"], com)]
+    write_csv(rows14, out / f"{prefix}fig14_trajectory.csv")
+    write_csv(rows16, out / f"{prefix}fig16_distance_displacement.csv")
+    snap = landed["snapshots"]
+    rows15 = [dict(zip(snap, values)) for values in zip(*snap.values())]
+    write_csv(rows15, out / f"{prefix}fig15_snapshots.csv")
+    plot_landing_figures(landed, body_label, out, prefix)
+
+    table = landing_table(sweep, landed)
+    print()
+    print_table(table, [("quantity", "quantity", "s"), ("paper", "paper", "s"), ("here", "here", "s")])
+    summary = {"asteroid": body_label, "quick": quick, "edge_length_m": QUICK_EDGE if quick else 0.1,
+               "paper": PAPER, "claims": claims(sweep, landed), "table": table, "fig12": rows12,
+               "landing": landed["summary"],
+               "wall_s_total": float(sum(s["wall_s"] for s in sweep if s["label"] != "silicone_rubber")
+                                     + landed["summary"]["wall_s"])}
+    with open(out / f"{prefix}summary.json", "w") as handle:
+        json.dump(summary, handle, indent=2)
+    print(json.dumps({"claims": summary["claims"], "wall_s_total": summary["wall_s_total"]}, indent=2))
+    return summary
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--out", type=Path, default=ROOT / "docs" / "figures", help="folder for PNG, CSV, JSON "
+                        "(default: %(default)s)")
+    parser.add_argument("--quick", action="store_true", help=f"coarse chassis ({QUICK_EDGE} m), moduli "
+                        f"{', '.join(f'{e:.3g}' for e in SWEEP_QUICK)} Pa; outputs named paper_quick_*")
+    parser.add_argument("--shape", help="shape model (km) or 'builtin' (default: the radar model "
+                        f"{RADAR_MODEL.name} when present, else the built-in body)")
+    parser.add_argument("--cache", type=Path, default=ROOT / "runs" / "reproduce_paper",
+                        help="folder of cached runs (default: %(default)s)")
+    parser.add_argument("--fresh", action="store_true", help="ignore the cache and run everything again")
+    args = parser.parse_args(argv)
+
+    body, body_label = resolve_body(args.shape)
+    print(f"asteroid: {body_label}", file=sys.stderr)
+    cache = RunCache(args.cache, fresh=args.fresh)
+    Simulator(load_scene(ROOT / MATERIALS["silicone_rubber"][0], body)).advance(1e-3)  # compile outside timing
+    sweep, series, landed = run_all(args.quick, body, cache)
+    report(sweep, series, landed, body_label, args.quick, args.out)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
+

@@ -3,6 +3,7 @@
 
     python scripts/land.py --config configs/paper_silicone.yaml [--until SECONDS] [--json]
     python scripts/land.py --config configs/paper_silicone.yaml --shape Bennu-Radar.obj
+    python scripts/land.py --until 12 --rerun landing.rrd        # then: rerun landing.rrd
 
 Metrics (definitions in flexland_env/dynamics/metrics.py): first contact time and point,
 later contact times, rebound kinetic energy after the first contact and the escape energy
@@ -80,7 +81,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument("--plot", metavar="FILE.png", help="write a figure: height, displacement, energies vs time")
+    parser.add_argument("--rerun", metavar="FILE.rrd", help="write a rerun recording of the run (open it: rerun FILE.rrd)")
+    parser.add_argument("--rerun-every", type=float, metavar="SECONDS",
+                        help="simulated seconds between recorded frames (default: the scene's sample interval)")
     args = parser.parse_args(argv)
+    if args.rerun_every is not None and not args.rerun_every > 0:
+        parser.error(f"--rerun-every {args.rerun_every}: must be a positive number of seconds")
 
     overrides = parse_set(args.set)
     if args.shape:
@@ -90,8 +96,15 @@ def main(argv: list[str] | None = None) -> int:
         started = time.perf_counter()
         sim = Simulator(scene)
         built = time.perf_counter()
-        sim.run(args.until, progress=not args.no_progress and not args.json)
-    except ConfigError as exc:
+        progress = not args.no_progress and not args.json
+        if args.rerun:
+            from flexland_env.recording import Recording, run_recorded
+
+            with Recording(args.rerun, sim) as recording:
+                run_recorded(sim, recording, args.until, args.rerun_every, progress=progress)
+        else:
+            sim.run(args.until, progress=progress)
+    except (ConfigError, ImportError, FileNotFoundError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     except SimulationError as exc:

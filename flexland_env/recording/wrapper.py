@@ -1,0 +1,66 @@
+"""``RerunRecorder``: a Gymnasium wrapper that records every episode of FlexProbeLanding to one ``.rrd``."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+
+from .stream import Recording
+
+
+class RerunRecorder(gym.Wrapper):
+    """Record an env's episodes with :class:`~flexland_env.recording.Recording`.
+
+    ``RerunRecorder(env, path, every=1)``: each ``reset`` starts a run ``/episode_<k>`` (k = 0, 1, ...)
+    at the episode's site and logs the start; every ``every``-th step and the last step of an
+    episode log a frame with the reward terms (``scalars/reward/<term>`` and ``reward/total``)
+    and the env's propellant left [N s]. The simulator is reached as ``env.unwrapped.sim`` and the
+    site as ``env.unwrapped.site`` (body frame [m]), nothing else of the env is read. An exception
+    in ``reset`` or ``step`` is written to the run's ``events`` and the file flushed before it
+    propagates; ``close()`` finalises the file (a file never closed is still readable up to its
+    last flush).
+    """
+
+    def __init__(self, env: gym.Env, path, every: int = 1, **recording_options):
+        super().__init__(env)
+        if not (isinstance(every, int) and every >= 1):
+            raise ValueError(f"every={every!r}: must be an integer >= 1 (log every n-th env step)")
+        self.every = every
+        self.recording = Recording(path, **recording_options)
+        self.episodes = 0
+        self._steps = 0
+
+    def _guarded(self, call, *args, **kwargs):
+        try:
+            return call(*args, **kwargs)
+        except Exception as exc:
+            self.recording.note(f"episode stopped: {type(exc).__name__}: {exc}", error=True)
+            self.recording.flush()
+            raise
+
+    def reset(self, **kwargs):
+        observation, info = self._guarded(self.env.reset, **kwargs)
+        base = self.env.unwrapped
+        self.recording.start_run(base.sim, f"episode_{self.episodes}", site=base.site)
+        self.episodes += 1
+        self._steps = 0
+        self.recording.frame(scalars={"propellant_left": info["propellant_left"]})
+        return observation, info
+
+    def step(self, action):
+        observation, reward, terminated, truncated, info = self._guarded(self.env.step, action)
+        self._steps += 1
+        if self._steps % self.every == 0 or terminated or truncated:
+            scalars = {f"reward/{name}": value for name, value in info.get("reward_terms", {}).items()}
+            scalars["reward/total"] = reward
+            scalars["propellant_left"] = info["propellant_left"]
+            self.recording.frame(scalars=scalars)
+            if info.get("outcome") is not None:
+                self.recording.note(f"episode ends: {info['outcome']}"
+                                    + (f" ({info['failure']})" if info.get("failure") else ""))
+        return observation, reward, terminated, truncated, info
+
+    def close(self):
+        try:
+            self.recording.close()
+        finally:
+            super().close()

@@ -39,6 +39,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 from tqdm import tqdm
 
 from _figures import print_table, write_csv
@@ -46,6 +47,7 @@ from _paper_figures import plot_fig12, plot_fig13, plot_landing_figures
 from flexland_env.config import load_scene
 from flexland_env.dynamics import Simulator
 from flexland_env.dynamics.metrics import SPELL_GAP, contact_spells
+from flexland_env.dynamics.rigid_probe import RigidProbe
 
 ROOT = Path(__file__).resolve().parents[1]
 RADAR_MODEL = ROOT.parent / "shared" / "data" / "bennu" / "bennu_radar_nolan2013.obj"
@@ -63,6 +65,8 @@ SWEEP_QUICK = (1e6, 3e6, 2.01e11)
 FLEXIBLE_MAX = 1.0e8
 #: a sweep run stops this long [s] after its first contact when the probe has not left by then.
 REBOUND_WAIT = 20.0
+#: a sweep run starts when the probe's lowest contact point is this far [m] above the surface (0.2 s at 0.5 m/s).
+APPROACH_GAP = 0.1
 #: the Fig. 15 snapshot times [s] of the paper.
 SNAPSHOT_TIMES = (0.0, 6.5, 150.0, 360.0)
 QUICK_EDGE = 0.15
@@ -159,9 +163,48 @@ def rebound_is_clear(sim: Simulator) -> bool:
     return end is not None and (len(spells) > 1 or sim.state.time - end >= SPELL_GAP)
 
 
+def lowest_clearance(sim: Simulator) -> float:
+    """Distance [m] of the chassis' lowest contact surface (its bottom, or a block's) above the surface."""
+    n = len(sim.probe.chassis.vertices)
+    depth = sim.asteroid.surface.query(sim.state.origin + sim.state.position[:n]).depth
+    return float(-np.max(depth + sim.probe.contact_offset[:n]))
+
+
+def approach(scene_file: str, overrides: dict) -> tuple[float, dict]:
+    """Fly the probe as a rigid body from release until it is ``APPROACH_GAP`` above the surface.
+
+    Returns the time [s] reached and ``initial.*`` overrides that start a run there: chassis
+    centre, its velocity, attitude and angular velocity relative to the rotating frame. In flight
+    the flexible model is rigid too (its fast path), so this is the state it would reach; the
+    rigid rung only avoids the full model's small step over the last metres of the fall.
+    """
+    sim = Simulator(load_scene(ROOT / scene_file, {**overrides, "probe.model": "rigid"}))
+    while lowest_clearance(sim) > APPROACH_GAP:
+        if contact_spells(sim.events):
+            raise RuntimeError(f"{scene_file}: contact before the approach gap {APPROACH_GAP} m was reached")
+        sim.advance(sim.state.time + 0.01)
+    n = len(sim.probe.chassis.vertices)
+    rest, now = sim.probe.rest_position[:n], sim.state.position[:n]
+    u, _, vt = np.linalg.svd((rest - rest.mean(axis=0)).T @ (now - now.mean(axis=0)))
+    rotation = vt.T @ np.diag([1.0, 1.0, np.linalg.det(vt.T @ u.T)]) @ u.T  # rest -> now (Kabsch)
+    centre = now.mean(axis=0) - rotation @ rest.mean(axis=0)  # the chassis centre, relative to the origin
+    body = RigidProbe(sim)
+    rate = body.omega - np.array([0.0, 0.0, sim.asteroid.spin_rate])  # relative to the rotating frame
+    x, y, z, w = Rotation.from_matrix(rotation).as_quat()
+    return sim.state.time, {
+        "initial.position": (sim.state.origin + centre).tolist(),
+        "initial.velocity": (body.velocity + np.cross(rate, centre - body.centre)).tolist(),
+        "initial.attitude": [float(w), float(x), float(y), float(z)], "initial.angular_velocity": rate.tolist()}
+
+
 def first_rebound(scene_file: str, overrides: dict, cap: float) -> tuple[dict, dict]:
-    """Run from release until the rebound is clear (or ``REBOUND_WAIT`` s after the first contact, or ``cap``)."""
-    sim = Simulator(load_scene(ROOT / scene_file, overrides))
+    """Run from the approach (:func:`approach`) until the rebound is clear.
+
+    Or until ``REBOUND_WAIT`` s after the first contact, or ``cap`` [s]. Times in the summary
+    and the series are from release (the approach time added back).
+    """
+    t0, start_state = approach(scene_file, overrides)
+    sim = Simulator(load_scene(ROOT / scene_file, {**overrides, **start_state}))
     interval = sim.scene.simulation.sample_interval
     start = time.perf_counter()
     stop = "cap"
@@ -179,7 +222,18 @@ def first_rebound(scene_file: str, overrides: dict, cap: float) -> tuple[dict, d
             stop = f"no rebound within {REBOUND_WAIT:g} s of the first contact"
             break
     bar.close()
-    return summary_of(sim, time.perf_counter() - start, stop), series_of(sim)
+    summary, series = summary_of(sim, time.perf_counter() - start, stop), series_of(sim)
+    return shift_times(summary, series, t0)
+
+
+def shift_times(summary: dict, series: dict, t0: float) -> tuple[dict, dict]:
+    """Times of a run started at ``t0`` [s] after release, counted from release."""
+    summary = {**summary, "start_s": t0, "duration": summary["duration"] + t0,
+               "later_contact_times": [t + t0 for t in summary["later_contact_times"]]}
+    for key in ("first_contact_time", "rest_time"):
+        if summary[key] is not None:
+            summary[key] += t0
+    return summary, {**series, "time_s": series["time_s"] + t0}
 
 
 def landing(scene_file: str, overrides: dict) -> tuple[dict, dict, dict]:
@@ -219,31 +273,39 @@ def sweep_plan(quick: bool, body: dict) -> list[tuple[str, str, dict]]:
 
 
 def expected_cost(job: tuple) -> float:
-    """Sort key: the rigid runs, then the landing, then the flexible runs by modulus (step ~ 1/E)."""
+    """Sort key: the rigid runs, then the flexible runs by modulus (step ~ 1/E), the landing between 20 and 50 MPa.
+
+    The 360 s landing keeps the full model on for about 120 s of its hop (the chassis vibrates too much
+    for the fast path), as much work as a rebound run at about 30 MPa.
+    """
     label, scene, overrides, kind = job
     if kind == "landing":
-        return 1.0
+        return 30.0
     if overrides.get("probe.model") == "rigid" or "steel" in scene:
         return 0.0
-    return 1.0 + overrides.get("probe.material", MATERIALS.get(label, (None, 1e6))[1]) / 1e6
+    return overrides.get("probe.material", MATERIALS.get(label, (None, 1e6))[1]) / 1e6
 
 
-def run_all(quick: bool, body: dict, cache: RunCache) -> tuple[list[dict], dict, dict]:
-    """Run (or load) the sweep and the landing; returns sweep summaries, their series by label, the landing.
+def run_all(quick: bool, body: dict, cache: RunCache, only_cached: bool = False) -> tuple[list[dict], dict, dict, list]:
+    """Run (or load) the sweep and the landing, cheap runs first.
 
-    The silicone point of the sweep is the landing run itself (same scene, same start): its
-    first rebound is read from the 360 s run instead of being run twice.
+    Returns the sweep's summaries (by modulus), their series by label, and the landing
+    (summary, series, snapshots; empty when missing), and the labels of the missing runs.
+    ``only_cached``: compute nothing, use what the cache holds.
     """
     plan = sweep_plan(quick, body)
-    silicone_scene, silicone_overrides = [(scene, o) for label, scene, o in plan if label == "silicone_rubber"][0]
-    jobs = [(label, scene, overrides, "rebound") for label, scene, overrides in plan if label != "silicone_rubber"]
-    jobs.append(("landing_360s", silicone_scene, silicone_overrides, "landing"))
+    silicone = [(scene, o) for label, scene, o in plan if label == "silicone_rubber"][0]
+    jobs = [(label, scene, overrides, "rebound") for label, scene, overrides in plan]
+    jobs.append(("landing_360s", *silicone, "landing"))
     jobs.sort(key=expected_cost)  # cheap runs first: an interrupted run leaves the most figures
-    sweep, series, landed = [], {}, {}
+    sweep, series, landed, missing = [], {}, {}, []
     for label, scene, overrides, kind in tqdm(jobs, unit="run", desc="paper runs"):
-        run_id = cache.run_id(label, scene, overrides)
+        run_id = cache.run_id(label, scene, overrides if kind == "landing" else {**overrides, "start": "approach"})
         tables = ("series", "snapshots") if kind == "landing" else ("series",)
         cached = cache.get(run_id, tables)
+        if cached is None and only_cached:
+            missing.append(label)
+            continue
         if cached is None:
             if kind == "landing":
                 summary, samples, snapshots = landing(scene, overrides)
@@ -256,16 +318,17 @@ def run_all(quick: bool, body: dict, cache: RunCache) -> tuple[list[dict], dict,
         summary = {"label": label, "run_id": run_id, **summary}
         if kind == "landing":
             landed = {"summary": summary, **loaded}
-            summary = {**summary, "label": "silicone_rubber"}
-            label = "silicone_rubber"
-        sweep.append(summary)
-        series[label] = loaded["series"]
+        else:
+            sweep.append(summary)
+            series[label] = loaded["series"]
     sweep.sort(key=lambda s: s["young_modulus_pa"])
-    return sweep, series, landed
+    if missing:
+        print(f"missing (not in the cache, not run): {', '.join(missing)}", file=sys.stderr)
+    return sweep, series, landed, missing
 
 
 def claims(sweep: list[dict], landed: dict) -> dict:
-    """The paper's qualitative claims, each True when it holds in these runs.
+    """The paper's qualitative claims: True or False as measured here, None when the runs are missing.
 
     * rebound_falls_with_modulus: the rebound kinetic energy rises strictly from each modulus to
       the next stiffer one, over the sweep's runs.
@@ -274,45 +337,47 @@ def claims(sweep: list[dict], landed: dict) -> dict:
     * silicone_rests_upright: the silicone probe is at rest within 360 s and not overturned.
     """
     rebounds = [s["rebound_kinetic_energy"] for s in sweep]
-    known = all(r is not None for r in rebounds)
     steel = [s for s in sweep if s["label"] == "steel"]
     rubbers = [s for s in sweep if s["young_modulus_pa"] <= FLEXIBLE_MAX]
-    summary = landed["summary"]
+    landing = landed.get("summary")
     return {
-        "rebound_falls_with_modulus": bool(known and all(a < b for a, b in zip(rebounds, rebounds[1:]))),
-        "rubbers_captured": all(not s["escaped"] for s in rubbers),
-        "steel_escapes": bool(steel and steel[0]["escaped"]),
-        "silicone_rests_upright": summary["rest_time"] is not None and summary["rest_time"] <= SNAPSHOT_TIMES[-1]
-        and summary["overturned"] is False,
+        "rebound_falls_with_modulus": None if len(rebounds) < 2 or None in rebounds
+        else all(a < b for a, b in zip(rebounds, rebounds[1:])),
+        "rubbers_captured": all(not s["escaped"] for s in rubbers) if rubbers else None,
+        "steel_escapes": steel[0]["escaped"] if steel else None,
+        "silicone_rests_upright": None if landing is None else landing["rest_time"] is not None
+        and landing["rest_time"] <= SNAPSHOT_TIMES[-1] and landing["overturned"] is False,
     }
+
+
+def _shown(value, spec: str = ".2f") -> str:
+    if value is None:
+        return "none in the run"
+    if isinstance(value, list):
+        return ", ".join(format(v, ".1f") for v in value) if value else "none"
+    return format(value, spec) if isinstance(value, float) else str(value)
 
 
 def landing_table(sweep: list[dict], landed: dict) -> list[dict]:
     """Rows (quantity, paper, here) comparing the 360 s landing and the escapes with the paper."""
-    s = landed["summary"]
-
-    def shown(value, spec=".2f"):
-        if value is None:
-            return "none in the run"
-        if isinstance(value, list):
-            return ", ".join(format(v, ".1f") for v in value) if value else "none"
-        return format(value, spec) if isinstance(value, float) else str(value)
-
-    rows = [
-        {"quantity": "first contact [s]", "paper": shown(PAPER["first_contact_s"], ".0f"),
-         "here": shown(s["first_contact_time"])},
-        {"quantity": "later contacts [s]", "paper": shown(PAPER["later_contacts_s"]),
-         "here": shown(s["later_contact_times"])},
-        {"quantity": "rebound kinetic energy after the first contact [J]", "paper": "below the escape energy",
-         "here": shown(s["rebound_kinetic_energy"], ".3f")},
-        {"quantity": "escape energy at the first contact site [J]", "paper": "not given",
-         "here": shown(s["escape_energy"], ".3f")},
-        {"quantity": "at rest from [s]", "paper": shown(PAPER["rest_s"], ".0f"), "here": shown(s["rest_time"])},
-        {"quantity": "drift, first contact to rest point [m]", "paper": shown(PAPER["drift_m"], ".4f"),
-         "here": shown(s["drift"])},
-        {"quantity": "overturned", "paper": "no", "here": {True: "yes", False: "no", None: "in flight at 360 s"}[
-            s["overturned"]]},
-    ]
+    rows = []
+    if landed:
+        s = landed["summary"]
+        rows = [
+            {"quantity": "first contact [s]", "paper": _shown(PAPER["first_contact_s"], ".0f"),
+             "here": _shown(s["first_contact_time"])},
+            {"quantity": "later contacts [s]", "paper": _shown(PAPER["later_contacts_s"]),
+             "here": _shown(s["later_contact_times"])},
+            {"quantity": "rebound kinetic energy after the first contact [J]", "paper": "below the escape energy",
+             "here": _shown(s["rebound_kinetic_energy"], ".3f")},
+            {"quantity": "escape energy at the first contact site [J]", "paper": "not given",
+             "here": _shown(s["escape_energy"], ".3f")},
+            {"quantity": "at rest from [s]", "paper": _shown(PAPER["rest_s"], ".0f"), "here": _shown(s["rest_time"])},
+            {"quantity": "drift, first contact to rest point [m]", "paper": _shown(PAPER["drift_m"], ".4f"),
+             "here": _shown(s["drift"])},
+            {"quantity": "overturned", "paper": "no",
+             "here": {True: "yes", False: "no", None: "in flight at 360 s"}[s["overturned"]]},
+        ]
     for run in sweep:
         if run["label"] in PAPER["escapes"]:
             rows.append({"quantity": f"{run['label']} escapes", "paper": "yes" if PAPER["escapes"][run["label"]]
@@ -320,65 +385,79 @@ def landing_table(sweep: list[dict], landed: dict) -> list[dict]:
     return rows
 
 
-def report(sweep: list[dict], series: dict, landed: dict, body_label: str, quick: bool, out: Path) -> dict:
-    """Write the figures, their CSVs and ``paper[_quick]_summary.json``; print the tables; return the summary."""
-    prefix = "paper_quick_" if quick else "paper_"
-    out.mkdir(parents=True, exist_ok=True)
-    rows12 = [{"label": s["label"], "young_modulus_pa": s["young_modulus_pa"], "model": s["model"],
-               "dt_s": s["dt_s"], "rebound_kinetic_energy_j": s["rebound_kinetic_energy"],
-               "escape_energy_j": s["escape_energy"], "escaped": s["escaped"],
-               "first_contact_s": s["first_contact_time"], "material_dissipation_j": s["material_dissipation_j"],
-               "collision_dissipation_j": s["collision_dissipation_j"], "wall_s": s["wall_s"], "stop": s["stop"]}
-              for s in sweep]
-    write_csv(rows12, out / f"{prefix}fig12_rebound_vs_modulus.csv")
-    plot_fig12(rows12, body_label, out / f"{prefix}fig12_rebound_vs_modulus.png")
-    print_table(rows12, [("run", "label", "s"), ("E [Pa]", "young_modulus_pa", ".3g"), ("model", "model", "s"),
-                         ("step [s]", "dt_s", ".3g"), ("rebound KE [J]", "rebound_kinetic_energy_j", ".4f"),
-                         ("escape energy [J]", "escape_energy_j", ".3f"), ("escaped", "escaped", ""),
-                         ("material dissipation [J]", "material_dissipation_j", ".3f"),
-                         ("collision dissipation [J]", "collision_dissipation_j", ".3f"), ("wall [s]", "wall_s", ".1f")])
+def write_fig12(sweep: list[dict], body_label: str, out: Path, prefix: str) -> list[dict]:
+    """Fig. 12's CSV, PNG and printed table; returns its rows."""
+    rows = [{"label": s["label"], "young_modulus_pa": s["young_modulus_pa"], "model": s["model"],
+             "dt_s": s["dt_s"], "rebound_kinetic_energy_j": s["rebound_kinetic_energy"],
+             "escape_energy_j": s["escape_energy"], "escaped": s["escaped"],
+             "first_contact_s": s["first_contact_time"], "material_dissipation_j": s["material_dissipation_j"],
+             "collision_dissipation_j": s["collision_dissipation_j"], "steps": s["steps"], "wall_s": s["wall_s"],
+             "stop": s["stop"]} for s in sweep]
+    write_csv(rows, out / f"{prefix}fig12_rebound_vs_modulus.csv")
+    plot_fig12(rows, body_label, out / f"{prefix}fig12_rebound_vs_modulus.png")
+    print_table(rows, [("run", "label", "s"), ("E [Pa]", "young_modulus_pa", ".3g"), ("model", "model", "s"),
+                       ("step [s]", "dt_s", ".3g"), ("rebound KE [J]", "rebound_kinetic_energy_j", ".4f"),
+                       ("escape energy [J]", "escape_energy_j", ".3f"), ("escaped", "escaped", ""),
+                       ("material dissipation [J]", "material_dissipation_j", ".3f"),
+                       ("collision dissipation [J]", "collision_dissipation_j", ".3f"), ("steps", "steps", "d"),
+                       ("wall [s]", "wall_s", ".1f")])
+    return rows
 
+
+def write_fig13(sweep: list[dict], series: dict, body_label: str, out: Path, prefix: str) -> None:
+    """Fig. 13's CSV and PNG: the four materials' displacement since the run's start and dissipation."""
     four = [s["label"] for s in sweep if s["label"] in MATERIALS]
-    end = max(series[label]["time_s"][-1] for label in four if label != "silicone_rubber") if len(four) > 1 \
-        else series["silicone_rubber"]["time_s"][-1]
-    rows13 = []
+    rows = []
     for label in four:
         col = series[label]
-        keep = col["time_s"] <= end + 1e-9
-        start = np.array([col["com_x_m"][0], col["com_y_m"][0], col["com_z_m"][0]])
-        d = np.column_stack([col["com_x_m"], col["com_y_m"], col["com_z_m"]])[keep] - start
-        for k in range(int(keep.sum())):
-            rows13.append({"material": label, "time_s": col["time_s"][k], "dx_m": d[k, 0], "dy_m": d[k, 1],
-                           "dz_m": d[k, 2], "displacement_m": float(np.linalg.norm(d[k])),
-                           "material_dissipation_j": col["material_dissipation_j"][k],
-                           "collision_dissipation_j": col["collision_dissipation_j"][k]})
-    write_csv(rows13, out / f"{prefix}fig13_materials.csv")
-    plot_fig13(rows13, four, body_label, out / f"{prefix}fig13_materials.png")
+        d = np.column_stack([col["com_x_m"], col["com_y_m"], col["com_z_m"]])
+        d = d - d[0]
+        rows += [{"material": label, "time_s": t, "dx_m": a, "dy_m": b, "dz_m": c,
+                  "displacement_m": float(np.linalg.norm([a, b, c])), "material_dissipation_j": m,
+                  "collision_dissipation_j": k}
+                 for t, (a, b, c), m, k in zip(col["time_s"], d, col["material_dissipation_j"],
+                                                col["collision_dissipation_j"])]
+    if rows:
+        write_csv(rows, out / f"{prefix}fig13_materials.csv")
+        plot_fig13(rows, four, body_label, out / f"{prefix}fig13_materials.png")
 
+
+def write_landing(landed: dict, body_label: str, out: Path, prefix: str) -> None:
+    """Figs. 14-16's CSVs and PNGs from the 360 s landing."""
     col = landed["series"]
     com = np.column_stack([col["com_x_m"], col["com_y_m"], col["com_z_m"]])
     d = com - com[0]
-    rows16 = [{"time_s": t, "height_m": h, "dx_m": a, "dy_m": b, "dz_m": c, "displacement_m": float(np.linalg.norm([a, b, c])),
-               "contacts": n} for t, h, (a, b, c), n in zip(col["time_s"], col["height_m"], d, col["contacts"])]
-    rows14 = [{"time_s": t, "x_m": x, "y_m": y, "z_m": z} for t, (x, y, z) in zip(col["time_s"], com)]
-    write_csv(rows14, out / f"{prefix}fig14_trajectory.csv")
-    write_csv(rows16, out / f"{prefix}fig16_distance_displacement.csv")
+    write_csv([{"time_s": t, "x_m": x, "y_m": y, "z_m": z} for t, (x, y, z) in zip(col["time_s"], com)],
+              out / f"{prefix}fig14_trajectory.csv")
+    write_csv([{"time_s": t, "height_m": h, "dx_m": a, "dy_m": b, "dz_m": c,
+                "displacement_m": float(np.linalg.norm([a, b, c])), "contacts": n}
+               for t, h, (a, b, c), n in zip(col["time_s"], col["height_m"], d, col["contacts"])],
+              out / f"{prefix}fig16_distance_displacement.csv")
     snap = landed["snapshots"]
-    rows15 = [dict(zip(snap, values)) for values in zip(*snap.values())]
-    write_csv(rows15, out / f"{prefix}fig15_snapshots.csv")
+    write_csv([dict(zip(snap, values)) for values in zip(*snap.values())], out / f"{prefix}fig15_snapshots.csv")
     plot_landing_figures(landed, body_label, out, prefix)
 
+
+def report(sweep: list[dict], series: dict, landed: dict, body_label: str, quick: bool, out: Path,
+           missing: list | None = None) -> dict:
+    """Write the figures, their CSVs and ``paper[_quick]_summary.json``; print the tables; return the summary."""
+    prefix = "paper_quick_" if quick else "paper_"
+    out.mkdir(parents=True, exist_ok=True)
+    rows12 = write_fig12(sweep, body_label, out, prefix) if sweep else []
+    write_fig13(sweep, series, body_label, out, prefix)
+    if landed:
+        write_landing(landed, body_label, out, prefix)
     table = landing_table(sweep, landed)
     print()
     print_table(table, [("quantity", "quantity", "s"), ("paper", "paper", "s"), ("here", "here", "s")])
     summary = {"asteroid": body_label, "quick": quick, "edge_length_m": QUICK_EDGE if quick else 0.1,
-               "paper": PAPER, "claims": claims(sweep, landed), "table": table, "fig12": rows12,
-               "landing": landed["summary"],
-               "wall_s_total": float(sum(s["wall_s"] for s in sweep if s["label"] != "silicone_rubber")
-                                     + landed["summary"]["wall_s"])}
+               "missing_runs": missing or [], "paper": PAPER, "claims": claims(sweep, landed), "table": table,
+               "fig12": rows12, "landing": landed.get("summary"),
+               "wall_s_total": float(sum(s["wall_s"] for s in sweep) + (landed["summary"]["wall_s"] if landed else 0))}
     with open(out / f"{prefix}summary.json", "w") as handle:
         json.dump(summary, handle, indent=2)
-    print(json.dumps({"claims": summary["claims"], "wall_s_total": summary["wall_s_total"]}, indent=2))
+    print(json.dumps({"claims": summary["claims"], "missing_runs": summary["missing_runs"],
+                      "wall_s_total": summary["wall_s_total"]}, indent=2))
     return summary
 
 
@@ -393,14 +472,17 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--cache", type=Path, default=ROOT / "runs" / "reproduce_paper",
                         help="folder of cached runs (default: %(default)s)")
     parser.add_argument("--fresh", action="store_true", help="ignore the cache and run everything again")
+    parser.add_argument("--only-cached", action="store_true", help="run nothing: draw what the cache holds and "
+                        "name the missing runs")
     args = parser.parse_args(argv)
 
     body, body_label = resolve_body(args.shape)
     print(f"asteroid: {body_label}", file=sys.stderr)
     cache = RunCache(args.cache, fresh=args.fresh)
-    Simulator(load_scene(ROOT / MATERIALS["silicone_rubber"][0], body)).advance(1e-3)  # compile outside timing
-    sweep, series, landed = run_all(args.quick, body, cache)
-    report(sweep, series, landed, body_label, args.quick, args.out)
+    if not args.only_cached:
+        Simulator(load_scene(ROOT / MATERIALS["silicone_rubber"][0], body)).advance(1e-3)  # compile outside timing
+    sweep, series, landed, missing = run_all(args.quick, body, cache, args.only_cached)
+    report(sweep, series, landed, body_label, args.quick, args.out, missing)
     return 0
 
 

@@ -1,0 +1,133 @@
+"""The paper's qualitative claims (Sec. IV) on the quick path of scripts/reproduce_paper.py.
+
+Quick path: coarse chassis (0.15 m edges), the radar model when present, moduli 1 MPa, 3 MPa
+(flexible shell) and steel (rigid rung), and the silicone probe's 360 s landing. A claim that
+does not reproduce is a strict expected failure whose reason holds the measured numbers, so the
+test reports when it starts to hold. Full-resolution numbers: docs/PAPER.md.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
+
+import reproduce_paper as paper  # noqa: E402
+from flexland_env.config import load_scene  # noqa: E402
+from flexland_env.dynamics import Simulator  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def cache_dir(tmp_path_factory):
+    return tmp_path_factory.mktemp("paper_cache")
+
+
+@pytest.fixture(scope="module")
+def quick(cache_dir):
+    """The quick path's sweep and landing, run once for the module."""
+    body, label = paper.resolve_body(None)
+    sweep, series, landed, missing = paper.run_all(True, body, paper.RunCache(cache_dir))
+    assert missing == []
+    return {"body": body, "label": label, "sweep": sweep, "series": series, "landed": landed,
+            "by_label": {s["label"]: s for s in sweep}}
+
+
+def _rebounds(quick) -> str:
+    return ", ".join(f"{s['label']} {s['rebound_kinetic_energy']:.3f} J" for s in quick["sweep"])
+
+
+@pytest.mark.xfail(strict=True, reason="measured on the quick path (radar model, 0.15 m chassis): rebound "
+                   "1.031 J at 1 MPa, 0.7xx J at 3 MPa, 0.379 J for rigid steel -- it rises as the modulus falls")
+def test_rebound_energy_falls_as_the_modulus_falls(quick):
+    rebounds = [s["rebound_kinetic_energy"] for s in quick["sweep"]]
+    assert all(a < b for a, b in zip(rebounds, rebounds[1:])), _rebounds(quick)
+
+
+def test_the_rubber_chassis_rebound_below_the_escape_energy(quick):
+    rubbers = [s for s in quick["sweep"] if s["model"] == "flexible"]
+    assert len(rubbers) == 2
+    for run in rubbers:
+        assert run["rebound_kinetic_energy"] < run["escape_energy"], _rebounds(quick)
+        assert not run["escaped"]
+
+
+@pytest.mark.xfail(strict=True, reason="measured on the quick path: rigid steel rebounds with 0.379 J against "
+                   "an escape energy of 2.251 J (captured, like the rubbers)")
+def test_the_steel_chassis_rebounds_above_the_escape_energy(quick):
+    steel = quick["by_label"]["steel"]
+    assert steel["rebound_kinetic_energy"] > steel["escape_energy"]
+
+
+@pytest.mark.xfail(strict=True, reason="measured on the quick path: the silicone probe leaves the first contact "
+                   "(8.42 s) with 1.031 J and is still rising, 28.0 m above the surface, at 360 s: no rest")
+def test_the_silicone_probe_rests_within_360_s_without_overturning(quick):
+    landing = quick["landed"]["summary"]
+    assert landing["rest_time"] is not None and landing["rest_time"] <= 360.0
+    assert landing["overturned"] is False
+
+
+def test_the_runs_balance_their_energy(quick):
+    """Conserved quantity: the ledger's balance is a small fraction of the energy dissipated."""
+    for run in quick["sweep"]:
+        dissipated = run["material_dissipation_j"] + run["collision_dissipation_j"]
+        assert dissipated > 1.0
+        assert abs(run["ledger_balance_j"]) < 1e-3 * dissipated, run["label"]
+
+
+def test_starting_at_the_approach_matches_the_run_from_release(quick):
+    """The sweep's silicone run starts 0.1 m above the surface after a rigid flight; the landing is released.
+
+    The two differ only in how the last metres of the fall are integrated (rigid rung against
+    the full model): measured +0.5% on the rebound (1.0358 against 1.0306 J); held to 1%.
+    """
+    approach = quick["by_label"]["silicone_rubber"]
+    released = quick["landed"]["summary"]
+    assert approach["start_s"] > 0.0
+    assert approach["first_contact_time"] == pytest.approx(released["first_contact_time"], abs=0.01)
+    assert approach["rebound_kinetic_energy"] == pytest.approx(released["rebound_kinetic_energy"], rel=0.01)
+
+
+def test_stopping_once_the_rebound_is_clear_does_not_change_it(quick):
+    """The sweep's early stop against the same run continued 5 s longer (rigid steel: cheap)."""
+    steel = quick["by_label"]["steel"]
+    scene = paper.MATERIALS["steel"][0]
+    overrides = {**quick["body"], "probe.edge_length": paper.QUICK_EDGE}
+    t0, start = paper.approach(scene, overrides)
+    sim = Simulator(load_scene(paper.ROOT / scene, {**overrides, **start}))
+    longer = sim.run(steel["duration"] - t0 + 5.0)
+    assert longer.rebound_kinetic_energy == pytest.approx(steel["rebound_kinetic_energy"], rel=1e-9)
+    assert longer.first_contact_time + t0 == pytest.approx(steel["first_contact_time"], rel=1e-9)
+    assert longer.later_contact_times == [t - t0 for t in steel["later_contact_times"]]
+
+
+def test_a_rerun_computes_nothing_and_reports_the_same(quick, cache_dir, monkeypatch):
+    def refuse(*args, **kwargs):
+        raise AssertionError("a cached run was computed again")
+
+    monkeypatch.setattr(paper, "first_rebound", refuse)
+    monkeypatch.setattr(paper, "landing", refuse)
+    sweep, _, landed, _ = paper.run_all(True, quick["body"], paper.RunCache(cache_dir))
+    assert [s["rebound_kinetic_energy"] for s in sweep] == [s["rebound_kinetic_energy"] for s in quick["sweep"]]
+    assert landed["summary"] == quick["landed"]["summary"]
+
+
+def test_every_figure_has_its_csv_and_the_summary_states_the_body(quick, tmp_path):
+    summary = paper.report(quick["sweep"], quick["series"], quick["landed"], quick["label"], True, tmp_path)
+    pngs = sorted(tmp_path.glob("*.png"))
+    assert len(pngs) == 5
+    for png in pngs:
+        assert png.with_suffix(".csv").is_file(), png.name
+    assert summary["asteroid"] == quick["label"]
+    assert (tmp_path / "paper_quick_summary.json").is_file()
+
+
+def test_an_absent_radar_model_falls_back_to_the_builtin_body_and_says_so(monkeypatch, tmp_path):
+    monkeypatch.setattr(paper, "RADAR_MODEL", tmp_path / "absent.obj")
+    overrides, label = paper.resolve_body(None)
+    assert overrides == {}
+    assert "SYNTHETIC" in label and "absent.obj" in label
+    with pytest.raises(SystemExit, match="nope.obj"):
+        paper.resolve_body(str(tmp_path / "nope.obj"))

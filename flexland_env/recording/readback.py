@@ -37,7 +37,7 @@ def summarise(path) -> dict:
 
 def values(path, entity: str, component: str) -> list:
     """The values of ``component`` (e.g. ``"Mesh3D:vertex_positions"``) logged to ``entity`` on
-    ``sim_time``, in time order, each as a NumPy array."""
+    ``sim_time``, in time order, each as a NumPy array (text as a 0-d string array)."""
     rows = []
     for chunk in read_chunks(path):
         if chunk.entity_path != entity or chunk.is_static:
@@ -48,6 +48,6 @@ def values(path, entity: str, component: str) -> list:
         times = batch.column(TIMELINE).cast("int64").to_numpy()
         for t, value in zip(times, batch.column(component).to_pylist()):
             if value is not None:
-                rows.append((int(t), np.array(value, dtype=float)))
+                rows.append((int(t), np.array(value)))
     rows.sort(key=lambda r: r[0])
     return [v for _, v in rows]

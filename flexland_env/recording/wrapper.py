@@ -10,22 +10,24 @@ from .stream import Recording
 class RerunRecorder(gym.Wrapper):
     """Record an env's episodes with :class:`~flexland_env.recording.Recording`.
 
-    ``RerunRecorder(env, path, every=1)``: each ``reset`` starts a run ``/episode_<k>`` (k = 0, 1, ...)
-    at the episode's site and logs the start; every ``every``-th step and the last step of an
+    ``RerunRecorder(env, path, every=1, prefix="episode")``: each ``reset`` starts a run
+    ``/<prefix>_<k>`` (k = 0, 1, ...) at the episode's site and logs the start; every ``every``-th step and the last step of an
     episode log a frame with the reward terms (``scalars/reward/<term>`` and ``reward/total``)
     and the env's propellant left [N s]. The simulator is reached as ``env.unwrapped.sim`` and the
     site as ``env.unwrapped.site`` (body frame [m]), nothing else of the env is read. An exception
     in ``reset`` or ``step`` is written to the run's ``events`` and the file flushed before it
     propagates; ``close()`` finalises the file (a file never closed is still readable up to its
-    last flush).
+    last flush). ``path`` may instead be an open :class:`Recording` shared with other recorders
+    (give each its own ``prefix``); it is then left open by ``close()``.
     """
 
-    def __init__(self, env: gym.Env, path, every: int = 1, **recording_options):
+    def __init__(self, env: gym.Env, path, every: int = 1, prefix: str = "episode", **recording_options):
         super().__init__(env)
         if not (isinstance(every, int) and every >= 1):
             raise ValueError(f"every={every!r}: must be an integer >= 1 (log every n-th env step)")
-        self.every = every
-        self.recording = Recording(path, **recording_options)
+        self.every, self.prefix = every, prefix
+        self._owned = not isinstance(path, Recording)
+        self.recording = Recording(path, **recording_options) if self._owned else path
         self.episodes = 0
         self._steps = 0
 
@@ -40,7 +42,7 @@ class RerunRecorder(gym.Wrapper):
     def reset(self, **kwargs):
         observation, info = self._guarded(self.env.reset, **kwargs)
         base = self.env.unwrapped
-        self.recording.start_run(base.sim, f"episode_{self.episodes}", site=base.site)
+        self.recording.start_run(base.sim, f"{self.prefix}_{self.episodes}", site=base.site)
         self.episodes += 1
         self._steps = 0
         self.recording.frame(scalars={"propellant_left": info["propellant_left"]})
@@ -61,6 +63,7 @@ class RerunRecorder(gym.Wrapper):
 
     def close(self):
         try:
-            self.recording.close()
+            if self._owned:
+                self.recording.close()
         finally:
             super().close()

@@ -25,26 +25,39 @@ import flexland_env  # noqa: F401  (registers FlexProbeLanding-v0)
 OUTCOMES = ("settled", "overturned", "escaped", "time_limit", "failure")
 
 
-def run_episode(env: gym.Env, seed: int | None) -> dict:
-    """One zero-thrust episode; its outcome, steps, landing metrics and total reward."""
-    env.reset(seed=seed)
+def rollout(env: gym.Env, seed: int | None, controller=None) -> tuple[float, int, dict]:
+    """One episode from ``env.reset(seed=seed)``: ``controller(observation) -> action`` each step (None: every
+    jet off); returns the total reward, the number of steps and the last step's info."""
+    observation, _ = env.reset(seed=seed)
     zero = np.zeros(env.action_space.shape, dtype=env.action_space.dtype)
     total, steps = 0.0, 0
     while True:
-        _, reward, terminated, truncated, info = env.step(zero)
+        action = zero if controller is None else controller(observation)
+        observation, reward, terminated, truncated, info = env.step(action)
         total += reward
         steps += 1
         if terminated or truncated:
-            landing = info["landing"]
-            return {"seed": seed, "outcome": info["outcome"], "steps": steps, "return": total,
-                    "drift": landing["drift"], "rest_time": landing["rest_time"],
-                    "first_contact_time": landing["first_contact_time"],
-                    "later_contact_times": landing["later_contact_times"],
-                    "drift_from_site": info["drift_from_site"], "material": info["material"],
-                    "failure": info.get("failure")}
+            return total, steps, info
 
 
-def _spread(values: list) -> dict | None:
+def episode_record(seed: int | None, total: float, steps: int, info: dict) -> dict:
+    """An episode's outcome, steps, landing metrics and total reward, from its last step's ``info``."""
+    landing = info["landing"]
+    return {"seed": seed, "outcome": info["outcome"], "steps": steps, "return": total,
+            "drift": landing["drift"], "rest_time": landing["rest_time"],
+            "first_contact_time": landing["first_contact_time"],
+            "later_contact_times": landing["later_contact_times"],
+            "drift_from_site": info["drift_from_site"], "material": info["material"],
+            "failure": info.get("failure")}
+
+
+def run_episode(env: gym.Env, seed: int | None) -> dict:
+    """One zero-thrust episode; its outcome, steps, landing metrics and total reward."""
+    return episode_record(seed, *rollout(env, seed))
+
+
+def spread(values: list) -> dict | None:
+    """Mean, median, 90th percentile and count of ``values`` (None when empty)."""
     if not values:
         return None
     v = np.asarray(values, dtype=float)
@@ -57,9 +70,9 @@ def summarise(episodes: list[dict]) -> dict:
     rates = {f"{o}_rate": sum(e["outcome"] == o for e in episodes) / n for o in OUTCOMES}
     settled = [e for e in episodes if e["outcome"] == "settled"]
     return {"episodes": n, "success_rate": rates.pop("settled_rate"), **rates,
-            "drift_m": _spread([e["drift"] for e in settled if e["drift"] is not None]),
-            "time_to_rest_s": _spread([e["rest_time"] for e in settled if e["rest_time"] is not None]),
-            "final_distance_from_site_m": _spread([e["drift_from_site"] for e in episodes]),
+            "drift_m": spread([e["drift"] for e in settled if e["drift"] is not None]),
+            "time_to_rest_s": spread([e["rest_time"] for e in settled if e["rest_time"] is not None]),
+            "final_distance_from_site_m": spread([e["drift_from_site"] for e in episodes]),
             "mean_return": float(np.mean([e["return"] for e in episodes]))}
 
 

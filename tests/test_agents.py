@@ -1,0 +1,240 @@
+"""agents/: the SB3 adapter over Gymnasium vector envs, the PPO config, checkpoints, and a train-kill-resume-evaluate smoke run.
+
+The adapter is checked against Stable-Baselines3's own ``DummyVecEnv`` over the same seeded envs
+(an independent reference for autoreset, ``terminal_observation`` and ``TimeLimit.truncated``),
+on CartPole with a short time limit so that episodes end both ways. The smoke run trains PPO on
+the cheap rigid rung with 20 s episodes in subprocesses, kills one with SIGKILL and resumes it.
+"""
+
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+import warnings
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.vector import AutoresetMode
+
+pytest.importorskip("stable_baselines3")
+from stable_baselines3.common.vec_env import DummyVecEnv  # noqa: E402
+
+from agents.checkpoints import latest_checkpoint, list_checkpoints, write_directory  # noqa: E402
+from agents.ppo_config import load_run_config  # noqa: E402
+from agents.sb3_vec import GymnasiumVecEnv, split_infos  # noqa: E402
+from flexland_env.config import ConfigError  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+N_ENVS = 3
+
+
+def cartpole():
+    return gym.make("CartPole-v1", max_episode_steps=12)
+
+
+def run(vec_env, actions):
+    """Observations, rewards, dones and infos of ``vec_env`` seeded 7 (env i: 7 + i) under ``actions``."""
+    vec_env.seed(7)
+    out = [(vec_env.reset(), None, None, None)]
+    for a in actions:
+        out.append(vec_env.step(a))
+    return out
+
+
+@pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
+def test_adapter_steps_like_sb3s_own_vec_env(mode):
+    actions = np.random.default_rng(0).integers(0, 2, (60, N_ENVS))
+    ours = run(GymnasiumVecEnv(gym.vector.SyncVectorEnv([cartpole] * N_ENVS, autoreset_mode=mode)), actions)
+    reference = run(DummyVecEnv([cartpole] * N_ENVS), actions)
+    truncations = terminations = 0
+    for k, ((obs, rew, done, info), (obs_r, rew_r, done_r, info_r)) in enumerate(zip(ours, reference)):
+        np.testing.assert_array_equal(obs, obs_r, err_msg=f"step {k}")
+        if k == 0:
+            continue
+        np.testing.assert_array_equal(rew, rew_r)
+        np.testing.assert_array_equal(done, done_r)
+        for i in range(N_ENVS):
+            assert info[i]["TimeLimit.truncated"] == info_r[i]["TimeLimit.truncated"]
+            assert ("terminal_observation" in info[i]) == bool(done[i])
+            if done[i]:
+                np.testing.assert_array_equal(info[i]["terminal_observation"], info_r[i]["terminal_observation"])
+                truncations += info[i]["TimeLimit.truncated"]
+                terminations += not info[i]["TimeLimit.truncated"]
+    assert truncations > 0 and terminations > 0, "the run must end episodes both ways to test anything"
+
+
+def test_adapter_seeds_env_i_with_seed_plus_i():
+    venv = GymnasiumVecEnv(gym.vector.SyncVectorEnv([cartpole] * N_ENVS))
+    venv.seed(11)
+    obs = venv.reset()
+    for i in range(N_ENVS):
+        np.testing.assert_array_equal(obs[i], cartpole().reset(seed=11 + i)[0])
+    assert not np.array_equal(obs[0], obs[1])
+
+
+def test_adapter_reads_the_declared_autoreset_mode():
+    venv = gym.vector.SyncVectorEnv([cartpole] * 2, autoreset_mode=AutoresetMode.SAME_STEP)
+    assert GymnasiumVecEnv(venv).mode is AutoresetMode.SAME_STEP
+    venv.metadata = {**venv.metadata, "autoreset_mode": "SameStep"}  # the enum's value is accepted too
+    assert GymnasiumVecEnv(venv).mode is AutoresetMode.SAME_STEP
+    venv.metadata = {k: v for k, v in venv.metadata.items() if k != "autoreset_mode"}
+    with pytest.warns(UserWarning, match="assuming NEXT_STEP"):
+        assert GymnasiumVecEnv(venv).mode is AutoresetMode.NEXT_STEP
+    venv.metadata = {**venv.metadata, "autoreset_mode": "sometimes"}
+    with pytest.raises(ValueError, match="autoreset_mode"):
+        GymnasiumVecEnv(venv)
+
+
+def test_adapter_refuses_what_it_cannot_bridge():
+    with pytest.raises(TypeError, match="VectorEnv"):
+        GymnasiumVecEnv(cartpole())
+    with pytest.raises(TypeError, match="Box observation"):
+        GymnasiumVecEnv(gym.vector.SyncVectorEnv([lambda: gym.make("Blackjack-v1")] * 2))
+
+
+def test_split_infos_follows_the_masks_into_nested_dicts():
+    infos = {"a": np.array([1.0, 0.0, 3.0]), "_a": np.array([True, False, True]),
+             "nested": {"b": np.array([0, 5, 0]), "_b": np.array([False, True, False])},
+             "_nested": np.array([False, True, False])}
+    assert split_infos(infos, 3) == [{"a": 1.0}, {"nested": {"b": 5}}, {"a": 3.0}]
+
+
+# ---------------------------------------------------------------------------------------------- config
+def test_run_config_errors_name_the_field():
+    cfg = load_run_config(ROOT / "configs" / "ppo.yaml")
+    assert cfg.vectorization_mode == "vector_entry_point" and cfg.ppo.net_arch == [64, 64]
+    with pytest.raises(ConfigError, match=r"ppo: unknown field\(s\) \['gama'\]"):
+        load_run_config(ROOT / "configs" / "ppo.yaml", {"ppo.gama": 0.9})
+    with pytest.raises(ConfigError, match="ppo.gamma=1.5"):
+        load_run_config(None, {"ppo.gamma": 1.5})
+    with pytest.raises(ConfigError, match="vectorization_mode='fast'"):
+        load_run_config(None, {"vectorization_mode": "fast"})
+    with pytest.raises(ConfigError, match="ppo.batch_size=100: must be a divisor of n_envs x ppo.n_steps = 4096"):
+        load_run_config(None, {"ppo.batch_size": 100})
+    with pytest.raises(ConfigError, match="env.config"):
+        load_run_config(None, {"env.config": "/no/such/env.yaml"})
+    with pytest.raises(ConfigError, match="not found"):
+        load_run_config("/no/such/ppo.yaml")
+
+
+# ---------------------------------------------------------------------------------------------- checkpoints
+def test_checkpoints_are_complete_or_ignored(tmp_path):
+    def files(d):
+        for name in ("model.zip", "vecnormalize.pkl", "config.yaml", "progress.json"):
+            (d / name).write_text(name)
+
+    write_directory(tmp_path / "checkpoints" / "step_000000000100", files)
+    write_directory(tmp_path / "checkpoints" / "step_000000000020", files)
+    (tmp_path / "checkpoints" / ".tmp-step_000000000300-1").mkdir()  # a writer killed midway
+    files(tmp_path / "checkpoints" / ".tmp-step_000000000300-1")
+    (tmp_path / "checkpoints" / "step_000000000200").mkdir()  # incomplete (not written by write_directory)
+    assert [p.name for p in list_checkpoints(tmp_path)] == ["step_000000000020", "step_000000000100"]
+    assert latest_checkpoint(tmp_path).name == "step_000000000100"
+
+    def fails(d):
+        (d / "model.zip").write_text("half")
+        raise OSError("disk full")
+
+    with pytest.raises(OSError):
+        write_directory(tmp_path / "checkpoints" / "step_000000000100", fails)
+    assert (tmp_path / "checkpoints" / "step_000000000100" / "model.zip").read_text() == "model.zip"
+
+
+# ---------------------------------------------------------------------------------------------- smoke run
+CHEAP = ["--set", "env.overrides={scene.probe.model: rigid, time_limit: 20.0}", "--set", "n_envs=2",
+         "--set", "ppo.n_steps=32", "--set", "ppo.batch_size=32", "--set", "evaluation.n_envs=1",
+         "--set", "evaluation.episodes=1", "--set", "checkpoint.every_steps=64", "--set", "max_wall_seconds=null"]
+
+
+def agents_command(module, *args):
+    return [sys.executable, "-m", f"agents.{module}", *args]
+
+
+def finite_numbers(value):
+    """Every number in a JSON value, which must all be finite."""
+    if isinstance(value, dict):
+        return [x for v in value.values() for x in finite_numbers(v)]
+    if isinstance(value, list):
+        return [x for v in value for x in finite_numbers(v)]
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        assert math.isfinite(value), value
+        return [value]
+    return []
+
+
+@pytest.mark.filterwarnings("ignore::DeprecationWarning")
+def test_train_kill_resume_and_evaluate(tmp_path):
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    run_dir = tmp_path / "smoke"
+    # 1. train "forever" and kill the process outright once two checkpoints are written
+    first = subprocess.Popen(agents_command("train_ppo", "--runs-dir", str(tmp_path), "--name", "smoke", *CHEAP,
+                                            "--set", "total_timesteps=100000", "--set", "evaluation.every_steps=100000"),
+                             cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 240
+    while (latest_checkpoint(run_dir) is None or int(latest_checkpoint(run_dir).name[5:]) < 128) \
+            and first.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.2)
+    first.send_signal(signal.SIGKILL)
+    _, err = first.communicate()
+    assert first.returncode == -signal.SIGKILL, err.decode()[-2000:]
+    killed_at = latest_checkpoint(run_dir)
+    assert killed_at is not None and not (run_dir / "final").exists()
+    step = json.loads((killed_at / "progress.json").read_text())["num_timesteps"]
+    assert step == int(killed_at.name[5:]) >= 128
+
+    # 2. resume: the step counter continues from the checkpoint, with an evaluation on the way
+    resumed = subprocess.run(agents_command("train_ppo", "--runs-dir", str(tmp_path), "--name", "smoke", "--resume",
+                                            "--set", f"total_timesteps={step + 128}",
+                                            "--set", "evaluation.every_steps=64"),
+                             cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
+    assert resumed.returncode == 0, resumed.stderr[-3000:]
+    summary = json.loads(resumed.stdout[resumed.stdout.index("{"):])
+    assert summary["start_timesteps"] == step and summary["num_timesteps"] >= step + 128
+    progress = json.loads((run_dir / "final" / "progress.json").read_text())
+    assert progress["resumed_from"] == [step] and progress["num_timesteps"] == summary["num_timesteps"]
+    assert progress["evaluations"] and all(e["num_timesteps"] > step for e in progress["evaluations"])
+    finite_numbers(progress)
+    for name in ("model.zip", "vecnormalize.pkl", "config.yaml"):
+        assert (run_dir / "final" / name).is_file()
+    assert list((run_dir / "tb").glob("PPO_1/events.out.tfevents.*")), "TensorBoard logs continue in one run"
+    assert load_run_config(run_dir / "config.yaml").total_timesteps == step + 128
+
+    # 3. evaluate against the passive probe on the same starts
+    out = tmp_path / "eval.json"
+    evaluated = subprocess.run(agents_command("evaluate", "--policy", str(run_dir / "final"), "--episodes", "2",
+                                              "--seed", "3", "--json", str(out), "--figure", str(tmp_path / "e.png")),
+                               cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
+    assert evaluated.returncode == 0, evaluated.stderr[-3000:]
+    result = json.loads(out.read_text())
+    finite_numbers(result)
+    assert (tmp_path / "e.png").stat().st_size > 10_000
+    for name in ("policy", "passive"):
+        s = result["summary"][name]
+        assert s["episodes"] == 2 and 0.0 <= s["success_rate"] <= 1.0
+        assert [e["seed"] for e in result["episodes"][name]] == [3, 4]
+    assert result["summary"]["passive"]["propellant_used_Ns"]["mean"] == 0.0
+    assert set(result["goal"]) == {"success_rate_ok", "mean_drift_ok", "met"}
+    # the passive side is agents.passive's own episode
+    from agents.passive import run_episode
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        single = gym.make("FlexProbeLanding-v0", overrides={"scene.probe.model": "rigid", "time_limit": 20.0})
+    passive = run_episode(single, 3)
+    recorded = {k: v for k, v in result["episodes"]["passive"][0].items() if k != "propellant_used"}
+    assert recorded == json.loads(json.dumps(passive))
+
+
+def test_cli_errors_name_what_is_wrong(tmp_path):
+    bad = subprocess.run(agents_command("train_ppo", "--runs-dir", str(tmp_path), "--set", "ppo.n_epochs=0"),
+                         cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert bad.returncode == 2 and "ppo.n_epochs=0" in bad.stderr
+    for policy, message in ((tmp_path / "nothing", "no such policy directory"), (tmp_path, "model.zip is missing")):
+        missing = subprocess.run(agents_command("evaluate", "--policy", str(policy)),
+                                 cwd=ROOT, capture_output=True, text=True, timeout=120)
+        assert missing.returncode == 2 and message in missing.stderr, missing.stderr

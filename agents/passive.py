@@ -1,12 +1,14 @@
 """The passive hard-landing baseline: zero thrust over the reset distribution, and the paper's case.
 
-    python -m agents.passive --episodes 20 --seed 0 [--json passive.json] [--config ENV.yaml]
+    python -m agents.passive --episodes 20 --seed 0 [--json passive.json] [--config ENV.yaml] [--rerun FILE.rrd]
 
 Runs ``--episodes`` episodes of FlexProbeLanding-v0 with every jet off, seeded ``seed, seed+1, ...``,
 then the paper's deterministic case on its own (``paper_case=True``), and prints (and with ``--json``
 writes) the outcome rates, the drift of the settled episodes (first contact point to rest point,
 :mod:`flexland_env.dynamics.metrics`) as mean, median and 90th percentile, the time to rest, and the
-horizontal distance of the centre of mass from the site at the end of every episode.
+horizontal distance of the centre of mass from the site at the end of every episode. ``--rerun``
+records every step of every episode (runs ``/episode_<k>``, the paper's case ``/paper_case_0``) to
+one rerun file (:mod:`flexland_env.recording`; open it with ``rerun FILE.rrd``).
 """
 
 from __future__ import annotations
@@ -82,16 +84,28 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=0, help="seed of the first episode (then seed+1, ...)")
     parser.add_argument("--json", metavar="FILE", help="write the results here as JSON")
     parser.add_argument("--config", metavar="ENV_YAML", help="env config (default: configs/env_default.yaml values)")
+    parser.add_argument("--rerun", metavar="FILE.rrd", help="record every episode to this rerun file (rerun FILE.rrd)")
     args = parser.parse_args(argv)
     if args.episodes < 1:
         parser.error(f"--episodes {args.episodes}: must be at least 1")
     start = time.perf_counter()
-    env = gym.make("FlexProbeLanding-v0", config=args.config)
-    episodes = [run_episode(env, args.seed + i) for i in tqdm(range(args.episodes), unit="episode")]
-    env.close()
-    paper_env = gym.make("FlexProbeLanding-v0", config=args.config, paper_case=True)
-    paper = run_episode(paper_env, None)
-    paper_env.close()
+    recording = None
+    if args.rerun:
+        from flexland_env.recording import Recording, RerunRecorder
+
+        recording = Recording(args.rerun)
+    try:
+        env = gym.make("FlexProbeLanding-v0", config=args.config)
+        env = RerunRecorder(env, recording) if recording else env
+        episodes = [run_episode(env, args.seed + i) for i in tqdm(range(args.episodes), unit="episode")]
+        env.close()
+        paper_env = gym.make("FlexProbeLanding-v0", config=args.config, paper_case=True)
+        paper_env = RerunRecorder(paper_env, recording, prefix="paper_case") if recording else paper_env
+        paper = run_episode(paper_env, None)
+        paper_env.close()
+    finally:
+        if recording:
+            recording.close()
     result = {"command": " ".join(["python -m agents.passive", *(argv if argv is not None else sys.argv[1:])]),
               "distribution": summarise(episodes), "paper_case": paper, "episodes": episodes,
               "wall_seconds": time.perf_counter() - start}

@@ -1,5 +1,6 @@
 """Rerun recordings: read back with rerun-sdk's own reader, entities, frame counts, poses, robustness."""
 
+import json
 import math
 
 import gymnasium as gym
@@ -190,3 +191,17 @@ def test_land_script_writes_a_recording(tmp_path):
     path = tmp_path / "land.rrd"
     assert land.main(["--until", "0.3", "--rerun", str(path), "--no-progress", "--json"]) == 0
     assert summarise(path)["/landing/probe/chassis"]["frames"] == 4
+
+
+def test_passive_baseline_records_its_episodes_and_the_paper_case(tmp_path):
+    from agents import passive
+
+    config = tmp_path / "cheap_env.yaml"
+    config.write_text("scene: {probe: {model: rigid}}\ntime_limit: 5.0\nreset: {materials: [silicone_rubber]}\n")
+    path = tmp_path / "passive.rrd"
+    assert passive.main(["--episodes", "1", "--config", str(config), "--rerun", str(path),
+                         "--json", str(tmp_path / "passive.json")]) == 0
+    result = json.loads((tmp_path / "passive.json").read_text())
+    summary = summarise(path)
+    for run, steps in (("episode_0", result["episodes"][0]["steps"]), ("paper_case_0", result["paper_case"]["steps"])):
+        assert summary[f"/{run}/probe/chassis"]["frames"] == steps + 1, run

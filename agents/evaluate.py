@@ -83,17 +83,20 @@ class _Watch:
 def evaluate(policy: Policy, episodes: int, seed: int, rerun: str | None = None) -> dict:
     """Both controllers over episodes ``seed .. seed + episodes - 1``: their summaries and episode records.
 
-    ``rerun``: record the policy's episodes to this ``.rrd`` file (runs ``/episode_<i>``).
+    ``rerun``: record every step of both controllers' episodes to this ``.rrd`` file (runs ``/policy_<i>``
+    and ``/passive_<i>``, :mod:`flexland_env.recording`).
     """
     envs = {name: gym.make(ENV_ID, **policy.config.env.kwargs()) for name in CONTROLLERS}
     env = envs["policy"]
     if env.observation_space != policy.model.observation_space or env.action_space != policy.model.action_space:
         raise ValueError(f"the policy's spaces {policy.model.observation_space}, {policy.model.action_space} are not "
                          f"the env's {env.observation_space}, {env.action_space}")
+    recording = None
     if rerun is not None:
-        from flexland_env.recording import RerunRecorder
+        from flexland_env.recording import Recording, RerunRecorder
 
-        envs["policy"] = RerunRecorder(env, rerun)
+        recording = Recording(rerun)
+        envs = {name: RerunRecorder(e, recording, prefix=name) for name, e in envs.items()}
     total_impulse = env.unwrapped.config.thrusters.total_impulse
     records = {name: [] for name in CONTROLLERS}
     try:
@@ -113,6 +116,8 @@ def evaluate(policy: Policy, episodes: int, seed: int, rerun: str | None = None)
     finally:
         for e in envs.values():
             e.close()
+        if recording is not None:
+            recording.close()
     summaries = {}
     for name in CONTROLLERS:
         summaries[name] = {**summarise(records[name]),
@@ -171,6 +176,8 @@ def plot(records: dict, path: str) -> None:
                                                                        zip(CONTROLLERS, data)], showfliers=False)
         for k, d in enumerate(data):
             ax.plot(k + 1 + rng.uniform(-0.08, 0.08, len(d)), d, "o", alpha=0.6, ms=4)
+        if not any(data):
+            ax.text(0.5, 0.5, "no settled episodes", transform=ax.transAxes, ha="center", va="center")
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
     fig.suptitle("PPO policy against the passive probe, same initial conditions")
@@ -187,7 +194,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--json", metavar="FILE", help="write the results here as JSON")
     parser.add_argument("--figure", metavar="FILE.png", help="draw the drift and time-to-rest distributions here")
     parser.add_argument("--rerun", metavar="FILE.rrd",
-                        help="record the policy's episodes to this rerun file (open it with: rerun FILE.rrd)")
+                        help="record both controllers' episodes to this rerun file (open it with: rerun FILE.rrd)")
     args = parser.parse_args(argv)
     if args.episodes < 1:
         parser.error(f"--episodes {args.episodes}: must be at least 1")

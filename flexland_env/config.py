@@ -287,12 +287,20 @@ class InitialConfig:
 class IntegratorConfig:
     """Time integration.
 
-    method: "symplectic_euler" (fixed step, Numba) or "rk45" (the paper's method, scipy's
-    RK45 with the Numba right-hand side); dt [s]: the fixed step, or null to take
-    ``safety`` times the model's stable step; rtol, atol: RK45 tolerances; fast_flight: move
-    the probe as a rigid body while it is clear of the surface and barely vibrating
+    method: "symplectic_euler" (fixed step, Numba), "rk45" (the paper's method, scipy's
+    RK45 with the Numba right-hand side) or "implicit" (stiff-stable: explicit kick by the
+    outside forces, implicit theta-method with Newton on the shell,
+    ``flexland_env.dynamics.implicit``); dt [s]: the fixed step, or null to take ``safety``
+    times the model's stable step (for "implicit": the step clear of the surface, null for
+    the contact step); rtol, atol: RK45 tolerances; fast_flight: move the probe as a rigid
+    body while it is clear of the surface and barely vibrating
     (``flexland_env.dynamics.flight``); unsafe: allow a fixed step above the stability limit
     (for stability studies: divergence is then detected and reported).
+
+    "implicit" only: contact_dt [s] the step while a point is in or near contact (null:
+    ``safety`` times the contact limit); theta in [0.5, 1] (0.5: implicit midpoint, no
+    numerical damping; larger damps high frequencies); newton_tol [m/s] the Newton residual
+    as a velocity; newton_max_iterations.
     """
 
     method: str = "symplectic_euler"
@@ -302,8 +310,12 @@ class IntegratorConfig:
     atol: float = 1e-9
     fast_flight: bool = True
     unsafe: bool = False
+    contact_dt: float | None = None
+    theta: float = 0.5
+    newton_tol: float = 1e-9
+    newton_max_iterations: int = 30
 
-    METHODS = ("symplectic_euler", "rk45")
+    METHODS = ("symplectic_euler", "rk45", "implicit")
 
     def __post_init__(self) -> None:
         require_choice("integrator.method", self.method, self.METHODS)
@@ -315,6 +327,14 @@ class IntegratorConfig:
         require_positive("integrator.atol", self.atol)
         require(isinstance(self.fast_flight, bool), "integrator.fast_flight", self.fast_flight, "true or false")
         require(isinstance(self.unsafe, bool), "integrator.unsafe", self.unsafe, "true or false")
+        if self.contact_dt is not None:
+            require_positive("integrator.contact_dt", self.contact_dt)
+        require(isinstance(self.theta, (int, float)) and 0.5 <= self.theta <= 1.0, "integrator.theta", self.theta,
+                "in [0.5, 1]")
+        require_positive("integrator.newton_tol", self.newton_tol)
+        require(isinstance(self.newton_max_iterations, int) and not isinstance(self.newton_max_iterations, bool)
+                and self.newton_max_iterations >= 1, "integrator.newton_max_iterations", self.newton_max_iterations,
+                "an integer >= 1")
 
 
 @dataclasses.dataclass(frozen=True)

@@ -160,6 +160,63 @@ def record_event(events, n_events, kind, time, point, kinetic):
 
 
 @njit(cache=True)
+def kick(dt, pos, vel, new_velocity, acc, block_of, bc, bv, bw, bacc, balpha, rotations, spin, integrals,
+         nonconservative):
+    """Kick: free points' velocities ``vel + dt acc`` into ``new_velocity``, blocks' rates in place,
+    bound points' velocities from their blocks; adds the non-conservative forces' work over it."""
+    for i in range(pos.shape[0]):
+        if block_of[i] < 0:
+            for k in range(3):
+                new_velocity[i, k] = vel[i, k] + dt * acc[i, k]
+    for b in range(bc.shape[0]):
+        for k in range(3):
+            bv[b, k] += dt * bacc[b, k]
+            bw[b, k] += dt * balpha[b, k]
+    bound_velocities(new_velocity, pos, block_of, bc, bv, bw, rotations, spin)
+    add_step_work(integrals, nonconservative, vel, new_velocity, dt)
+
+
+@njit(cache=True)
+def advance_springs_and_clearance(dt, vel, springs, spring_out, spring_rate, clearance):
+    """After a step of ``dt`` [s] at velocities ``vel``: tangential springs advanced by their rates,
+    broad-phase clearances lowered by ``CLEARANCE_SAFETY`` times each point's travel."""
+    for i in range(vel.shape[0]):
+        speed = math.sqrt(vel[i, 0] ** 2 + vel[i, 1] ** 2 + vel[i, 2] ** 2)
+        clearance[i] -= CLEARANCE_SAFETY * speed * dt
+        for k in range(3):
+            springs[i, k] = spring_out[i, k] + dt * spring_rate[i, k]
+
+
+@njit(cache=True)
+def record_contact_change(events, n_events, contacts, time, origin, pos, in_contact, centre, kinetic, point):
+    """Record a contact start (or end, at the centre of mass ``centre``) when the number of points
+    in contact goes from zero to some (or back); returns ``(n_events, contacts now)``."""
+    now = 0
+    for i in range(pos.shape[0]):
+        now += in_contact[i]
+    if (now > 0) != (contacts > 0):
+        contact_centroid(origin, pos, in_contact, point)
+        if now == 0:
+            for k in range(3):
+                point[k] = centre[k]
+        n_events = record_event(events, n_events, 1.0 if now > 0 else -1.0, time, point, kinetic)
+    return n_events, now
+
+
+@njit(cache=True)
+def recentre(origin, pos, bc):
+    """Move ``origin`` onto point 0 once it drifts beyond ``RECENTRE_DISTANCE`` (positions follow)."""
+    if abs(pos[0, 0]) + abs(pos[0, 1]) + abs(pos[0, 2]) > RECENTRE_DISTANCE:
+        for k in range(3):
+            shift = pos[0, k]
+            origin[k] += shift
+            for i in range(pos.shape[0]):
+                pos[i, k] -= shift
+            for b in range(bc.shape[0]):
+                bc[b, k] -= shift
+
+
+@njit(cache=True)
 def symplectic_euler_steps(n_steps, dt, time, origin, pos, vel, bc, bv, bq, bw, springs, integrals, spin,
                            points, shell, blocks, gravity, surface, contact, jets, work, clearance, events,
                            contacts_before):
@@ -190,17 +247,8 @@ def symplectic_euler_steps(n_steps, dt, time, origin, pos, vel, bc, bv, bq, bw, 
         evaluate(origin, pos, vel, bc, bv, bq, bw, springs, clearance, spin, points, shell, blocks, gravity,
                  surface, contact, jets, acc, bacc, balpha, spring_out, spring_rate, in_contact, penetration,
                  energies, powers, nonconservative, force, rotations)
-        # kick
-        for i in range(pos.shape[0]):
-            if block_of[i] < 0:
-                for k in range(3):
-                    new_velocity[i, k] = vel[i, k] + dt * acc[i, k]
-        for b in range(bc.shape[0]):
-            for k in range(3):
-                bv[b, k] += dt * bacc[b, k]
-                bw[b, k] += dt * balpha[b, k]
-        bound_velocities(new_velocity, pos, block_of, bc, bv, bw, rotations, spin)
-        add_step_work(integrals, nonconservative, vel, new_velocity, dt)
+        kick(dt, pos, vel, new_velocity, acc, block_of, bc, bv, bw, bacc, balpha, rotations, spin, integrals,
+             nonconservative)
         # drift
         for i in range(pos.shape[0]):
             for k in range(3):
@@ -208,10 +256,7 @@ def symplectic_euler_steps(n_steps, dt, time, origin, pos, vel, bc, bv, bq, bw, 
             if block_of[i] < 0:
                 for k in range(3):
                     pos[i, k] += dt * vel[i, k]
-            speed = math.sqrt(vel[i, 0] ** 2 + vel[i, 1] ** 2 + vel[i, 2] ** 2)
-            clearance[i] -= CLEARANCE_SAFETY * speed * dt
-            for k in range(3):
-                springs[i, k] = spring_out[i, k] + dt * spring_rate[i, k]
+        advance_springs_and_clearance(dt, vel, springs, spring_out, spring_rate, clearance)
         for b in range(bc.shape[0]):
             for k in range(3):
                 bc[b, k] += dt * bv[b, k]
@@ -223,24 +268,9 @@ def symplectic_euler_steps(n_steps, dt, time, origin, pos, vel, bc, bv, bq, bw, 
         deepest = np.argmax(penetration)
         if penetration[deepest] > PENETRATION_LIMIT:
             return TOO_DEEP, step + 1, n_events, contacts, deepest
-        now = 0
-        for i in range(pos.shape[0]):
-            now += in_contact[i]
-        if (now > 0) != (contacts > 0):
-            contact_centroid(origin, pos, in_contact, point)
-            if now == 0:
-                for k in range(3):
-                    point[k] = centre[k]
-            n_events = record_event(events, n_events, 1.0 if now > 0 else -1.0, time, point, energies[0])
-        contacts = now
-        if abs(pos[0, 0]) + abs(pos[0, 1]) + abs(pos[0, 2]) > RECENTRE_DISTANCE:
-            for k in range(3):
-                shift = pos[0, k]
-                origin[k] += shift
-                for i in range(pos.shape[0]):
-                    pos[i, k] -= shift
-                for b in range(bc.shape[0]):
-                    bc[b, k] -= shift
+        n_events, contacts = record_contact_change(events, n_events, contacts, time, origin, pos, in_contact, centre,
+                                                   energies[0], point)
+        recentre(origin, pos, bc)
         if n_events >= events.shape[0] - 1:
             return EVENTS_FULL, step + 1, n_events, contacts, -1
     return OK, n_steps, n_events, contacts, -1

@@ -25,12 +25,13 @@ from .fields import ANCHORED, anchor_gravity, needs_anchor
 from .flight import fly
 from .forces import evaluate
 from .frame import centrifugal_potential
+from .implicit import Implicit
 from .integrators import ScipyRK45, SimulationError, SymplecticEuler, Workspace, contact_centroid
 from .ledger import EnergyLedger
 from .metrics import LandingMetrics, landing_metrics
 from .model import ProbeModel, build_probe_model, quaternion_multiply, rotation_matrix
 from .rigid_probe import RigidContact
-from .stability import rigid_time_step, stable_time_step
+from .stability import implicit_time_step, rigid_time_step, stable_time_step
 from .state import CONTACT_WORK, DAMPING_WORK, JET_WORK, State
 
 __all__ = ["SimulationError", "Simulator"]
@@ -86,6 +87,12 @@ class Simulator:
         if self.scene.probe.model == "rigid":
             self.stability = rigid_time_step(self.probe, self.scene.contact)
             self.integrator = RigidContact(self, self._fixed_step("the rigid probe's stable contact step"))
+        elif config.method == "implicit":
+            self.stability = implicit_time_step(self.probe, self.scene.contact)
+            contact_dt = self._fixed_step("the contact limit of the implicit scheme (contact is explicit)",
+                                          "contact_dt")
+            self.integrator = Implicit(self, config.dt if config.dt is not None else contact_dt, contact_dt,
+                                       config.theta, config.newton_tol, config.newton_max_iterations)
         else:
             self.stability = stable_time_step(self.probe, self.scene.contact)
             if config.method == "rk45":
@@ -121,12 +128,14 @@ class Simulator:
         self.initial_kinetic = self._ledger_now().kinetic
         self._record_sample()
 
-    def _fixed_step(self, what: str) -> float:
-        """The scene's fixed step (or ``safety`` times the limit), refused above the limit unless unsafe."""
+    def _fixed_step(self, what: str, field: str = "dt") -> float:
+        """The scene's fixed step ``integrator.<field>`` (or ``safety`` times the limit), refused above the
+        limit unless unsafe."""
         config = self.scene.integrator
-        self.dt = config.dt if config.dt is not None else config.safety * self.stability["limit"]
+        step = getattr(config, field)
+        self.dt = step if step is not None else config.safety * self.stability["limit"]
         if self.dt > self.stability["limit"] and not config.unsafe:
-            raise ValueError(f"integrator.dt={self.dt:.3g} s is above {what}: {self.stability['limit']:.3g} s; "
+            raise ValueError(f"integrator.{field}={self.dt:.3g} s is above {what}: {self.stability['limit']:.3g} s; "
                              "set integrator.unsafe: true to run it anyway")
         return self.dt
 

@@ -70,16 +70,21 @@ def damping_max_rate(probe: ProbeModel, iterations: int = 200, seed: int = 0) ->
     return rate
 
 
+def contact_max_frequency(probe: ProbeModel, contact: ContactParameters) -> float:
+    """sqrt(K_n / m) [rad/s] of the stiffest contact spring on the lightest contact mass (a plane: the stiffest)."""
+    is_contact = probe.contact_offset >= 0
+    k_contact = np.array([hertz_secant_stiffness(e, math.inf, contact.point_radius, contact.reference_penetration)
+                          for e in probe.e_star[is_contact]])
+    return math.sqrt(float(np.max(k_contact / probe.contact_mass[is_contact])))
+
+
 def stable_time_step(probe: ProbeModel, contact: ContactParameters) -> dict:
     """The explicit stability limits [s] of ``probe``: per source and overall (``"limit"``)."""
     lam = shell_max_eigenvalue(probe)
     omega_shell = math.sqrt(lam)
     zeta_shell = 0.5 * damping_max_rate(probe) / omega_shell
-    is_contact = probe.contact_offset >= 0
-    k_contact = np.array([hertz_secant_stiffness(e, math.inf, contact.point_radius, contact.reference_penetration)
-                          for e in probe.e_star[is_contact]])
-    omega_contact_sq = float(np.max(k_contact / probe.contact_mass[is_contact]))
-    omega_contact = math.sqrt(omega_contact_sq)
+    omega_contact = contact_max_frequency(probe, contact)
+    omega_contact_sq = omega_contact * omega_contact
     limits = {
         "shell": damped_limit(omega_shell, zeta_shell),
         "contact": damped_limit(omega_contact, contact.damping_ratio),
@@ -90,14 +95,18 @@ def stable_time_step(probe: ProbeModel, contact: ContactParameters) -> dict:
     return limits
 
 
-def rigid_time_step(probe: ProbeModel, contact: ContactParameters) -> dict:
+def rigid_time_step(probe: ProbeModel, contact: ContactParameters, subset: np.ndarray | None = None) -> dict:
     """The explicit limit [s] of the rigid rung: every contact spring acting on the whole probe at once.
+
+    ``subset``: indices of the points that make contact (default: every contact point).
 
     Translation: omega_t^2 = sum K_i / M; rotation: omega_r^2 = sum K_i |r_i|^2 / I_min (r_i from
     the centre of mass); damping: the contact dampers together, zeta = sum C_i / (2 M omega_t).
     All contact points pressed at once is the stiffest case, so this bounds every landing.
     """
     is_contact = probe.contact_offset >= 0
+    if subset is not None:
+        is_contact &= np.isin(np.arange(probe.n_points), subset)
     stiffness = np.array([hertz_secant_stiffness(e, math.inf, contact.point_radius, contact.reference_penetration)
                           for e in probe.e_star[is_contact]])
     damping = 2.0 * contact.damping_ratio * np.sqrt(stiffness * probe.contact_mass[is_contact])
@@ -114,3 +123,32 @@ def rigid_time_step(probe: ProbeModel, contact: ContactParameters) -> dict:
     zeta = damping.sum() / (2.0 * mass * omega_t)
     limit = damped_limit(max(omega_t, omega_r), zeta)
     return {"limit": limit, "omega_translation": omega_t, "omega_rotation": omega_r, "zeta_contact": zeta}
+
+
+def implicit_time_step(probe: ProbeModel, contact: ContactParameters) -> dict:
+    """The limit [s] of the implicit scheme (:mod:`flexland_env.dynamics.implicit`): its shell step is
+    unconditionally stable, its contact is explicit, so the kick-drift limit of the stiffest contact
+    spring on the lightest contact mass (with the contact damping) bounds the step in contact."""
+    omega_contact = contact_max_frequency(probe, contact)
+    limit = damped_limit(omega_contact, contact.damping_ratio)
+    return {"limit": limit, "contact": limit, "omega_contact": omega_contact}
+
+
+def shell_modes(probe: ProbeModel) -> tuple[np.ndarray, np.ndarray]:
+    """Free-vibration modes of the rest shell on its free vertices (bound vertices clamped), dense.
+
+    Returns ``(omega, shapes)``: angular frequencies [rad/s] ascending (the rigid-body modes
+    near zero first) and mode shapes (n_modes, n_vertices, 3) [m], mass-normalised
+    (``shape^T M shape = 1`` kg^1/2 units), zero on bound vertices. For small meshes (a dense
+    eigenproblem of 3 n_free unknowns).
+    """
+    shell = probe.shell
+    nv = probe.n_vertices
+    free = np.flatnonzero(probe.point_block[:nv] < 0)
+    dofs = (3 * free[:, None] + np.arange(3)).ravel()
+    k = shell.hessian(shell.rest_positions)[dofs][:, dofs].toarray()
+    inv_sqrt_m = 1.0 / np.sqrt(np.repeat(probe.point_mass[free], 3))
+    lam, vec = np.linalg.eigh(inv_sqrt_m[:, None] * k * inv_sqrt_m[None, :])
+    shapes = np.zeros((len(lam), nv, 3))
+    shapes[:, free, :] = (inv_sqrt_m[:, None] * vec).T.reshape(len(lam), len(free), 3)
+    return np.sqrt(np.clip(lam, 0.0, None)), shapes

@@ -1,0 +1,304 @@
+"""The stiff-stable integrator: explicit kick by the outside forces, implicit theta-method on the shell.
+
+``integrator.method: implicit``. One step of ``h`` [s] is a Lie splitting of two maps:
+
+1. **Kick** by everything but the shell (contact normal force and friction, gravity, Coriolis
+   and centrifugal terms, jets; for the blocks their share of those and the gyroscopic term
+   of Euler's equations), evaluated once at the start of the step by the one right-hand side
+   :func:`flexland_env.dynamics.forces.evaluate` with the shell left out; the tangential springs
+   and the broad phase advance as in kick-drift. This is the kick of
+   ``symplectic_euler`` (:func:`flexland_env.dynamics.integrators.kick`).
+2. **Implicit shell step**: the shell's membrane and bending forces and its Kelvin-Voigt
+   damping, with the free points' 3 and each rigid block's 6 degrees of freedom, by the
+   one-leg theta-method: the stage rate ``u`` (velocity at ``t + theta h``) solves
+   ``M (u - u*) = theta h J^T F_int(x0 + theta h u, u)`` (``u*`` the velocities after the
+   kick, ``J`` the bound points' 3x6 Jacobians ``[I, -[r]x R]``); then ``x1 = x0 + h u`` and
+   ``v1 = u* + (u - u*) / theta``. ``theta = 1/2`` is the implicit midpoint rule: second order
+   for the shell, no numerical dissipation of a linear undamped mode at any ``omega h`` (the
+   amplification factor has modulus 1); ``theta > 1/2`` damps, with the analytic factor
+   :func:`theta_amplification`.
+
+Newton: modified Newton on ``u`` with the matrix ``M + J^T (theta h C + theta^2 h^2 K) J``
+(``K`` the shell Hessian, ``C`` the Kelvin-Voigt damping matrix, both from
+:mod:`flexland_env.probe.shell_kernels`; the damping force's dependence on positions and the
+bound points' geometric terms are left out of the matrix, which changes the convergence rate
+only, not the converged answer). It is factorised once (``scipy.sparse.linalg.splu``) and
+reused across steps until a step needs more than :data:`REFACTOR_ITERATIONS` iterations or
+the step size changes. Converged when the residual as a velocity (``max |r_j / M_j|``) is
+below ``newton_tol`` [m/s]; a step that does not converge in ``newton_max_iterations``
+iterations even with a fresh matrix stops the run with a :class:`SimulationError`.
+
+Contact is explicit, so its springs bound the step: while a contact point is in contact or
+could reach the surface within one step (broad phase), the step drops to
+``contact_dt`` (``safety`` times the contact limit of
+:func:`flexland_env.dynamics.stability.implicit_time_step`); clear of the surface the
+step is ``dt``.
+
+Ledger: the kick's work is added exactly as in kick-drift; the Kelvin-Voigt work of the
+implicit step is ``h F_damp(x_theta, u) . u`` (the damping force times the step's
+displacement), so the material dissipation is counted separately and exactly. For
+``theta = 1/2`` the kinetic-energy change of the implicit step equals ``h F_int . u``
+exactly, and what is left in the ledger's balance is the elastic energy's quadrature error;
+for ``theta > 1/2`` the balance also holds the scheme's numerical dissipation,
+``(theta - 1/2) (|dv|_M^2 + |dx|_K^2)`` per step for a linear shell (measured in
+``tests/test_implicit.py``, ``docs/DYNAMICS.md`` section 8).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.linalg import splu
+
+from ..probe.shell_kernels import bending_hessian_triplets, hinge_curvatures, membrane_hessian_triplets
+from .fields import anchor_gravity, needs_anchor
+from .forces import evaluate
+from .implicit_kernels import finish_step, internal_residual, scaled_residual_norm
+from .integrators import (CLEARANCE_SAFETY, FOLD_LIMIT, PENETRATION_LIMIT, SimulationError, advance_springs_and_clearance,
+                          centre_of_mass, first_folded_hinge, first_non_finite, kick, record_contact_change,
+                          recentre, events_list)
+from .state import DAMPING_WORK, State
+
+#: a step needing more Newton iterations than this refactorises the matrix for the next one.
+REFACTOR_ITERATIONS = 6
+#: the residual's round-off floor in units of eps |x| K / m (the largest observed on a steel chassis at rest,
+#: eps |x| K theta h / m being the error of one position rounded, is about 10 times that).
+ROUNDOFF_FACTOR = 32.0
+DEBUG = False
+
+
+def theta_amplification(omega_h: float, theta: float) -> complex:
+    """Amplification factor of the one-leg theta-method on x'' = -omega^2 x for ``omega_h`` = omega h.
+
+    The two eigenvalues are this and its conjugate: lambda = (1 + (1 - theta) i w) / (1 - theta i w)
+    with w = omega h; |lambda| = 1 for theta = 1/2, and the modal energy is multiplied by
+    |lambda|^2 per step.
+    """
+    w = complex(0.0, omega_h)
+    return (1.0 + (1.0 - theta) * w) / (1.0 - theta * w)
+
+
+def _empty_shell(shell: tuple) -> tuple:
+    """The shell argument tuple with no triangles and no hinges (same dtypes): ``evaluate`` without the shell."""
+    return tuple(np.ascontiguousarray(a[:0]) if isinstance(a, np.ndarray) else a for a in shell)
+
+
+class Implicit:
+    """Stiff-stable integrator (see the module docstring).
+
+    Args:
+        sim: the :class:`~flexland_env.dynamics.simulator.Simulator` (core, workspace, probe).
+        dt: the step clear of the surface [s]; contact_dt: the step near or in contact [s].
+        theta: in [1/2, 1]; newton_tol [m/s]; newton_max_iterations.
+    """
+
+    name = "implicit"
+
+    def __init__(self, sim, dt: float, contact_dt: float, theta: float, newton_tol: float,
+                 newton_max_iterations: int):
+        self.core, self.work, probe = sim.core, sim.work, sim.probe
+        self.dt, self.contact_dt = float(dt), float(min(dt, contact_dt))
+        self.theta, self.newton_tol, self.max_iterations = float(theta), float(newton_tol), int(newton_max_iterations)
+        self.contacts = 0
+        self.steps = 0
+        self.newton_iterations = 0
+        self.factorisations = 0
+        block_of = probe.point_block
+        self.free = np.flatnonzero(block_of < 0).astype(np.int64)
+        nf, nb = len(self.free), probe.n_blocks
+        self.n_gen = 3 * nf + 6 * nb
+        self.mass = np.concatenate([np.repeat(probe.point_mass[self.free], 3),
+                                    np.concatenate([np.concatenate([np.full(3, m), i])
+                                                    for m, i in zip(probe.block_mass, probe.block_inertia)])
+                                    if nb else np.zeros(0)])
+        self.external_shell = _empty_shell(self.core.shell)
+        self.contact_point = probe.contact_offset >= 0
+        s = probe.shell
+        n, nt, nh = probe.n_points, len(s.triangles), len(s.hinges)
+        self._rows = np.empty(81 * nt + 144 * nh, dtype=np.int64)
+        self._cols = np.empty_like(self._rows)
+        self._elastic = np.empty(len(self._rows))
+        self._damping = np.empty(len(self._rows))
+        self._lu, self._lu_step = None, None
+        self._stage_rate = np.zeros(self.n_gen)  # last step's (u - u*) / (theta h): the next guess
+        # stage scratch
+        self._pos, self._vel = np.zeros((n, 3)), np.zeros((n, 3))
+        self._bc, self._bv, self._bq, self._bw = np.zeros((nb, 3)), np.zeros((nb, 3)), np.zeros((nb, 4)), np.zeros((nb, 3))
+        self._rot, self._force = np.zeros((nb, 3, 3)), np.zeros((n, 3))
+        self._generalised, self._residual = np.zeros(self.n_gen), np.zeros(self.n_gen)
+        self._new_velocity = np.zeros((n, 3))
+        self._centre, self._point = np.zeros(3), np.zeros(3)
+
+    # ------------------------------------------------------------------ Newton matrix
+    def _jacobian(self) -> sp.csr_matrix:
+        """J (3 np x n_gen) at the stage arrays: identity on free points, [I, -[r]x R] on bound ones."""
+        probe_block = self.core.points[1]
+        nf = len(self.free)
+        rows = [(3 * self.free[:, None] + np.arange(3)).ravel()]
+        cols = [np.arange(3 * nf)]
+        vals = [np.ones(3 * nf)]
+        bound = np.flatnonzero(probe_block >= 0)
+        if len(bound):
+            b = probe_block[bound]
+            base = 3 * nf + 6 * b
+            r = self._pos[bound] - self._bc[b]
+            cross = np.zeros((len(bound), 3, 3))  # [r]x
+            cross[:, 0, 1], cross[:, 0, 2], cross[:, 1, 2] = -r[:, 2], r[:, 1], -r[:, 0]
+            cross[:, 1, 0], cross[:, 2, 0], cross[:, 2, 1] = r[:, 2], -r[:, 1], r[:, 0]
+            rot_block = -np.einsum("pij,pjk->pik", cross, self._rot[b])
+            point_rows = 3 * bound[:, None] + np.arange(3)
+            rows += [point_rows.ravel(), np.repeat(point_rows, 3, axis=1).ravel()]
+            cols += [(base[:, None] + np.arange(3)).ravel(),
+                     np.tile(base[:, None] + 3 + np.arange(3), (1, 3)).ravel()]
+            vals += [np.ones(3 * len(bound)), rot_block.ravel()]
+        n = 3 * len(probe_block)
+        return sp.coo_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                             shape=(n, self.n_gen)).tocsr()
+
+    def _factorise(self, h: float) -> None:
+        """Factorise M + J^T (theta h C + theta^2 h^2 K) J at the current stage arrays."""
+        shell = self.core.shell
+        triangles, tri_rest_sq, tri_stiffness, tri_loss_time, hinges, hinge_stiffness, hinge_rest_phi, \
+            hinge_loss_time, curvature = shell
+        x = self._pos
+        m = 81 * len(triangles)
+        rows, cols = self._rows, self._cols
+        membrane_hessian_triplets(x, triangles, tri_rest_sq, tri_stiffness, rows[:m], cols[:m], self._elastic[:m])
+        bending_hessian_triplets(x, hinges, hinge_stiffness, hinge_rest_phi, curvature, rows[m:], cols[m:],
+                                 self._elastic[m:])
+        # the damping matrix: the Gauss-Newton part of the same Hessians with tau-scaled stiffness, taken
+        # about the current shape (rest lengths and angles set to the current ones, so the stress terms vanish)
+        e = x[triangles[:, [2, 0, 1]]] - x[triangles[:, [1, 2, 0]]]
+        current_sq = np.ascontiguousarray(np.einsum("tik,tik->ti", e, e))
+        tri_damping = np.ascontiguousarray(tri_stiffness * tri_loss_time[:, None, None])
+        membrane_hessian_triplets(x, triangles, current_sq, tri_damping, rows[:m], cols[:m], self._damping[:m])
+        bending_hessian_triplets(x, hinges, hinge_stiffness * hinge_loss_time, hinge_curvatures(x, hinges, curvature),
+                                 curvature, rows[m:], cols[m:], self._damping[m:])
+        th = self.theta * h
+        n = 3 * x.shape[0]
+        a = sp.coo_matrix((th * th * self._elastic + th * self._damping, (rows, cols)), shape=(n, n)).tocsr()
+        jac = self._jacobian()
+        matrix = (sp.diags(self.mass) + jac.T @ a @ jac).tocsc()
+        # round-off floor of the residual: positions carry eps |x| of error, the forces that error times the
+        # stiffness (the matrix' diagonal beyond the mass); a stiff shell cannot be solved below it
+        stiffness = (matrix.diagonal() - self.mass) / (th * th)
+        floor = ROUNDOFF_FACTOR * np.finfo(float).eps * np.abs(x).max() * th * np.abs(stiffness) / self.mass
+        self._tolerance = np.maximum(self.newton_tol, floor)
+        self._lu = splu(matrix, permc_spec="MMD_AT_PLUS_A")  # symmetric: the least fill-in of SuperLU's orderings
+        self._lu_step = h
+        self.factorisations += 1
+
+    # ------------------------------------------------------------------ stepping
+    def advance(self, state: State, until: float) -> list:
+        """Step up to ``until`` [s] (the last step shortened to land on it); returns the contact events."""
+        events = []
+        while state.time < until - 1e-12:
+            h = self._step_size(state)
+            if state.time + h > until - 1e-9 * h:
+                h = until - state.time
+            events += self._step(state, h)
+        return events
+
+    def _step_size(self, state: State) -> float:
+        """``dt`` clear of the surface, ``contact_dt`` in contact or when a point could reach it within ``dt``."""
+        if self.contacts > 0:
+            return self.contact_dt
+        speed = np.sqrt((state.velocity[self.contact_point] ** 2).sum(axis=1))
+        reach = CLEARANCE_SAFETY * speed * self.dt
+        return self.contact_dt if np.any(self.work.clearance[self.contact_point] <= reach) else self.dt
+
+    def _step(self, state: State, h: float) -> list:
+        core, work = self.core, self.work
+        mass_points, block_of, offset = core.points[0], core.points[1], core.points[2]
+        origin, pos, vel = state.origin, state.position, state.velocity
+        bc, bv, bq, bw = state.block_centre, state.block_velocity, state.block_attitude, state.block_rate
+        folded = first_folded_hinge(pos, core.shell[4], math.cos(FOLD_LIMIT))
+        if folded >= 0:
+            raise SimulationError(state.time, f"the shell folded at hinge {folded} (vertices "
+                                  f"{core.shell[4][folded].tolist()}): neighbouring triangles bent by more than "
+                                  f"{math.degrees(FOLD_LIMIT):.0f} degrees (dt = {h:.3g} s)")
+        g_code, poly, field = core.gravity
+        centre_of_mass(origin, pos, mass_points, block_of, bc, core.blocks[0], self._centre)
+        if needs_anchor(g_code, self._centre, field):
+            anchor_gravity(self._centre, poly, field)
+        acc, bacc, balpha, spring_out, spring_rate, in_contact, penetration, energies, powers, nonconservative, \
+            force, rotations = work.outputs()
+        evaluate(origin, pos, vel, bc, bv, bq, bw, state.spring, work.clearance, core.spin, core.points,
+                 self.external_shell, core.blocks, core.gravity, core.surface, core.contact, core.jets, acc, bacc,
+                 balpha, spring_out, spring_rate, in_contact, penetration, energies, powers, nonconservative, force,
+                 rotations)
+        if not (math.isfinite(energies[0]) and math.isfinite(energies[3])):
+            raise SimulationError(state.time, f"non-finite position or velocity of point {first_non_finite(pos, vel)} "
+                                  f"(dt = {h:.3g} s)")
+        deepest = int(np.argmax(penetration))
+        if penetration[deepest] > PENETRATION_LIMIT:
+            raise SimulationError(state.time, f"point {deepest} is {penetration[deepest]:.3g} m inside the surface "
+                                  f"(limit {PENETRATION_LIMIT} m): the contact model has failed (dt = {h:.3g} s)")
+        # 1. the outside forces' kick (rotations: the blocks' at the start of the step)
+        kick(h, pos, vel, self._new_velocity, acc, block_of, bc, bv, bw, bacc, balpha, rotations, core.spin,
+             state.integrals, nonconservative)
+        vel[:] = self._new_velocity
+        u_start = self._generalised_velocity(vel, bv, bw)
+        # 2. the implicit shell step from (x0, u*)
+        pos0, bc0, bq0, rot0 = pos.copy(), bc.copy(), bq.copy(), rotations.copy()
+        u = u_start + self.theta * h * self._stage_rate
+        power = self._solve(state, u, u_start, h, pos0, bc0, bq0, rot0)
+        state.integrals[DAMPING_WORK] -= h * power
+        self._stage_rate[:] = (u - u_start) / (self.theta * h)
+        finish_step(u, u_start, self.theta, h, pos0, bc0, bq0, rot0, self.free, block_of, offset, core.spin, pos,
+                    vel, bc, bv, bq, bw, rotations)
+        advance_springs_and_clearance(h, vel, state.spring, spring_out, spring_rate, work.clearance)
+        state.time += h
+        self.steps += 1
+        n_events, self.contacts = record_contact_change(work.events, 0, self.contacts, state.time, origin, pos,
+                                                        in_contact, self._centre, energies[0], self._point)
+        recentre(origin, pos, bc)
+        return events_list(work.events, n_events)
+
+    def _generalised_velocity(self, vel, bv, bw) -> np.ndarray:
+        return np.concatenate([vel[self.free].ravel(), np.concatenate([bv, bw], axis=1).ravel()])
+
+    def _solve(self, state: State, u, u_start, h, pos0, bc0, bq0, rot0) -> float:
+        """Modified Newton on the stage rate ``u`` (in place); returns the dissipated power [W] at the stage.
+
+        A stale matrix whose iteration grows or stalls is refreshed at the first guess and the
+        iteration restarted; with a fresh matrix that fails too, the run stops."""
+        core = self.core
+        args = (self.free, core.points[1], core.points[2], core.spin, core.shell, self._pos, self._vel, self._bc,
+                self._bv, self._bq, self._bw, self._rot, self._force, self._generalised, self._residual)
+        theta_h = self.theta * h
+        guess = u.copy()
+        fresh = False
+        if self._lu is None or self._lu_step != h:
+            internal_residual(u, u_start, theta_h, self.mass, pos0, bc0, bq0, rot0, *args)
+            self._factorise(h)
+            fresh = True
+        iterations, previous = 0, math.inf
+        while True:
+            _, power = internal_residual(u, u_start, theta_h, self.mass, pos0, bc0, bq0, rot0, *args)
+            norm = scaled_residual_norm(self._residual, self.mass, self._tolerance)
+            if DEBUG:
+                print(iterations, fresh, norm)
+            if norm <= 1.0:
+                break
+            diverging = not math.isfinite(norm) or norm > previous
+            if diverging or iterations >= self.max_iterations:
+                if fresh:
+                    raise SimulationError(state.time, f"Newton {'diverged' if diverging else 'did not converge'} "
+                                          f"in {iterations} iterations (residual {norm:.3g} times its tolerance, "
+                                          f"newton_tol = {self.newton_tol:.3g} m/s or the round-off floor; "
+                                          f"dt = {h:.3g} s): the step is too large for this deformation")
+                u[:] = guess  # a stale matrix: refresh it at the first guess and start again
+                internal_residual(u, u_start, theta_h, self.mass, pos0, bc0, bq0, rot0, *args)
+                self._factorise(h)
+                fresh, iterations, previous = True, 0, math.inf
+                continue
+            u -= self._lu.solve(self._residual)
+            iterations += 1
+            previous = norm
+            self.newton_iterations += 1
+        if iterations > REFACTOR_ITERATIONS:
+            self._lu = None
+        return power

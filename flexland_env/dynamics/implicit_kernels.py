@@ -1,0 +1,133 @@
+"""Numba kernels of the implicit integrator (:mod:`flexland_env.dynamics.implicit`).
+
+The implicit part of a step solves for the generalised velocity ``u`` at the stage
+``t0 + theta h``: one 3-vector [m/s] per free point, then per rigid block its centre-of-mass
+velocity [m/s] and its absolute angular velocity in the block frame [rad/s] (6 numbers).
+Layout: free point ``free[k]`` owns entries ``3k .. 3k+2``; block ``b`` owns
+``3 nf + 6b .. 3 nf + 6b + 5`` (translation first). Positions at the stage are those of the
+start moved by ``theta h`` times ``u`` (blocks: ``c0 + theta h u_c`` and the attitude turned by
+the relative rate ``u_w - R0^T Omega`` over ``theta h``); bound points follow their blocks.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from ..probe.shell_kernels import add_bending_forces_with_damping, add_membrane_forces_with_damping
+from .forces import place_bound_points
+from .rigid import rotate_quaternion
+
+
+@njit(cache=True)
+def stage_state(u, step, pos0, bc0, bq0, rotations0, free, block_of, offset, spin, pos, vel, bc, bv, bq, bw,
+                rotations):
+    """Positions [m] and velocities [m/s] of every point ``step`` [s] after the start at rate ``u``.
+
+    ``pos0``, ``bc0``, ``bq0``, ``rotations0`` are the start of the step (points relative to the
+    origin, block centres, attitudes, rotation matrices); the results go into ``pos``, ``vel``,
+    ``bc``, ``bv`` (= u_c), ``bq``, ``bw`` (= u_w) and ``rotations``.
+    """
+    nf = free.shape[0]
+    rel = np.empty(3)
+    for k in range(nf):
+        i = free[k]
+        for a in range(3):
+            vel[i, a] = u[3 * k + a]
+            pos[i, a] = pos0[i, a] + step * u[3 * k + a]
+    for b in range(bc0.shape[0]):
+        base = 3 * nf + 6 * b
+        for a in range(3):
+            bv[b, a] = u[base + a]
+            bw[b, a] = u[base + 3 + a]
+            bc[b, a] = bc0[b, a] + step * u[base + a]
+            rel[a] = u[base + 3 + a] - rotations0[b, 2, a] * spin  # w_abs - R0^T Omega
+        for a in range(4):
+            bq[b, a] = bq0[b, a]
+        rotate_quaternion(bq[b], rel, step)
+    place_bound_points(pos, vel, block_of, offset, bc, bv, bq, bw, spin, rotations)
+
+
+@njit(cache=True)
+def generalised_force(force, pos, bc, rotations, free, block_of, out):
+    """Point forces [N] (np, 3) as generalised forces ``J^T F``: free points' forces, each
+    block's total force [N] and its torque about its centre [N m] in the block frame."""
+    nf = free.shape[0]
+    for k in range(nf):
+        for a in range(3):
+            out[3 * k + a] = force[free[k], a]
+    out[3 * nf:] = 0.0
+    for i in range(pos.shape[0]):
+        b = block_of[i]
+        if b < 0:
+            continue
+        base = 3 * nf + 6 * b
+        d0, d1, d2 = pos[i, 0] - bc[b, 0], pos[i, 1] - bc[b, 1], pos[i, 2] - bc[b, 2]
+        f0, f1, f2 = force[i, 0], force[i, 1], force[i, 2]
+        t0, t1, t2 = d1 * f2 - d2 * f1, d2 * f0 - d0 * f2, d0 * f1 - d1 * f0
+        out[base] += f0
+        out[base + 1] += f1
+        out[base + 2] += f2
+        r = rotations[b]
+        for a in range(3):
+            out[base + 3 + a] += r[0, a] * t0 + r[1, a] * t1 + r[2, a] * t2  # R^T tau
+
+
+@njit(cache=True)
+def internal_residual(u, u_start, theta_h, mass, pos0, bc0, bq0, rotations0, free, block_of, offset, spin, shell,
+                      pos, vel, bc, bv, bq, bw, rotations, force, generalised, residual):
+    """Residual ``M (u - u_start) - theta h J^T F_int(x_theta, v_theta)`` of the implicit stage.
+
+    ``F_int`` is the shell's membrane and bending force plus its Kelvin-Voigt damping force;
+    ``mass`` (ngen,) the generalised masses [kg, kg m^2]. Fills the stage arrays of
+    :func:`stage_state` and ``force`` (np, 3) [N]; returns ``(elastic energy [J], dissipated
+    power [W] >= 0)`` at the stage.
+    """
+    triangles, tri_rest_sq, tri_stiffness, tri_loss_time, hinges, hinge_stiffness, hinge_rest_phi, \
+        hinge_loss_time, curvature = shell
+    stage_state(u, theta_h, pos0, bc0, bq0, rotations0, free, block_of, offset, spin, pos, vel, bc, bv, bq, bw,
+                rotations)
+    force[:, :] = 0.0
+    w_m, p_m = add_membrane_forces_with_damping(pos, vel, triangles, tri_rest_sq, tri_stiffness, tri_loss_time, force)
+    w_b, p_b = add_bending_forces_with_damping(pos, vel, hinges, hinge_stiffness, hinge_rest_phi, curvature,
+                                               hinge_loss_time, force)
+    generalised_force(force, pos, bc, rotations, free, block_of, generalised)
+    for j in range(u.shape[0]):
+        residual[j] = mass[j] * (u[j] - u_start[j]) - theta_h * generalised[j]
+    return w_m + w_b, p_m + p_b
+
+
+@njit(cache=True)
+def scaled_residual_norm(residual, mass, tolerance):
+    """max_j |residual_j / mass_j| / tolerance_j: the residual as a velocity [m/s] (rad/s for block
+    rotations) against each unknown's tolerance (NaN when the residual is not finite)."""
+    worst = 0.0
+    for j in range(residual.shape[0]):
+        r = abs(residual[j] / mass[j]) / tolerance[j]
+        if r != r:
+            return r
+        if r > worst:
+            worst = r
+    return worst
+
+
+@njit(cache=True)
+def finish_step(u, u_start, theta, h, pos0, bc0, bq0, rotations0, free, block_of, offset, spin, pos, vel, bc, bv,
+                bq, bw, rotations):
+    """End of the step from the converged stage rate ``u``: positions moved by ``h u``, velocities
+    ``u_start + (u - u_start) / theta`` (blocks likewise), bound points placed on their blocks."""
+    end = np.empty_like(u)
+    for j in range(u.shape[0]):
+        end[j] = u_start[j] + (u[j] - u_start[j]) / theta
+    nf = free.shape[0]
+    stage_state(u, h, pos0, bc0, bq0, rotations0, free, block_of, offset, spin, pos, vel, bc, bv, bq, bw, rotations)
+    for k in range(nf):
+        for a in range(3):
+            vel[free[k], a] = end[3 * k + a]
+    for b in range(bc0.shape[0]):
+        base = 3 * nf + 6 * b
+        for a in range(3):
+            bv[b, a] = end[base + a]
+            bw[b, a] = end[base + 3 + a]
+    place_bound_points(pos, vel, block_of, offset, bc, bv, bq, bw, spin, rotations)
+

@@ -6,6 +6,7 @@ on CartPole with a short time limit so that episodes end both ways. The smoke ru
 the cheap rigid rung with 20 s episodes in subprocesses, kills one with SIGKILL and resumes it.
 """
 
+import importlib.util
 import json
 import math
 import os
@@ -204,10 +205,12 @@ def test_train_kill_resume_and_evaluate(tmp_path):
     assert list((run_dir / "tb").glob("PPO_1/events.out.tfevents.*")), "TensorBoard logs continue in one run"
     assert load_run_config(run_dir / "config.yaml").total_timesteps == step + 128
 
-    # 3. evaluate against the passive probe on the same starts
-    out = tmp_path / "eval.json"
+    # 3. evaluate against the passive probe on the same starts (recorded to rerun when rerun-sdk is installed)
+    out, rrd = tmp_path / "eval.json", tmp_path / "eval.rrd"
+    rerun = ["--rerun", str(rrd)] if importlib.util.find_spec("rerun") else []
     evaluated = subprocess.run(agents_command("evaluate", "--policy", str(run_dir / "final"), "--episodes", "2",
-                                              "--seed", "3", "--json", str(out), "--figure", str(tmp_path / "e.png")),
+                                              "--seed", "3", "--json", str(out), "--figure", str(tmp_path / "e.png"),
+                                              *rerun),
                                cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
     assert evaluated.returncode == 0, evaluated.stderr[-3000:]
     result = json.loads(out.read_text())
@@ -219,6 +222,13 @@ def test_train_kill_resume_and_evaluate(tmp_path):
         assert [e["seed"] for e in result["episodes"][name]] == [3, 4]
     assert result["summary"]["passive"]["propellant_used_Ns"]["mean"] == 0.0
     assert set(result["goal"]) == {"success_rate_ok", "mean_drift_ok", "met"}
+    if rerun:
+        from flexland_env.recording import summarise
+
+        entities = summarise(rrd)
+        for name in ("policy", "passive"):
+            for i, episode in enumerate(result["episodes"][name]):
+                assert entities[f"/{name}_{i}/probe/chassis"]["frames"] == episode["steps"] + 1  # reset + steps
     # the passive side is agents.passive's own episode
     from agents.passive import run_episode
 

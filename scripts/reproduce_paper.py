@@ -273,14 +273,15 @@ def sweep_plan(quick: bool, body: dict) -> list[tuple[str, str, dict]]:
 
 
 def expected_cost(job: tuple) -> float:
-    """Sort key: the rigid runs, then the flexible runs by modulus (step ~ 1/E), the landing between 20 and 50 MPa.
+    """Sort key: the rigid runs, then the flexible runs by modulus (step ~ 1/E), the landing after 10 MPa.
 
     The 360 s landing keeps the full model on for about 120 s of its hop (the chassis vibrates too much
-    for the fast path), as much work as a rebound run at about 30 MPa.
+    for the fast path), as much work as a rebound run at about 30 MPa; it comes before the 20 MPa
+    run because Figs. 14-16 rest on it alone.
     """
     label, scene, overrides, kind = job
     if kind == "landing":
-        return 30.0
+        return 15.0
     if overrides.get("probe.model") == "rigid" or "steel" in scene:
         return 0.0
     return overrides.get("probe.material", MATERIALS.get(label, (None, 1e6))[1]) / 1e6

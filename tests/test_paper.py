@@ -40,7 +40,7 @@ def _rebounds(quick) -> str:
 
 
 @pytest.mark.xfail(strict=True, reason="measured on the quick path (radar model, 0.15 m chassis): rebound "
-                   "1.031 J at 1 MPa, 0.7xx J at 3 MPa, 0.379 J for rigid steel -- it rises as the modulus falls")
+                   "1.036 J at 1 MPa, 0.669 J at 3 MPa, 0.353 J for rigid steel: it rises as the modulus falls")
 def test_rebound_energy_falls_as_the_modulus_falls(quick):
     rebounds = [s["rebound_kinetic_energy"] for s in quick["sweep"]]
     assert all(a < b for a, b in zip(rebounds, rebounds[1:])), _rebounds(quick)
@@ -54,7 +54,7 @@ def test_the_rubber_chassis_rebound_below_the_escape_energy(quick):
         assert not run["escaped"]
 
 
-@pytest.mark.xfail(strict=True, reason="measured on the quick path: rigid steel rebounds with 0.379 J against "
+@pytest.mark.xfail(strict=True, reason="measured on the quick path: rigid steel rebounds with 0.353 J against "
                    "an escape energy of 2.251 J (captured, like the rubbers)")
 def test_the_steel_chassis_rebounds_above_the_escape_energy(quick):
     steel = quick["by_label"]["steel"]

@@ -47,7 +47,7 @@ def run(vec_env, actions):
     return out
 
 
-@pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
+@pytest.mark.parametrize("mode", list(AutoresetMode))
 def test_adapter_steps_like_sb3s_own_vec_env(mode):
     actions = np.random.default_rng(0).integers(0, 2, (60, N_ENVS))
     ours = run(GymnasiumVecEnv(gym.vector.SyncVectorEnv([cartpole] * N_ENVS, autoreset_mode=mode)), actions)

@@ -50,6 +50,9 @@ def test_a_landing_recording_holds_every_entity_and_one_frame_per_sample(sim, tm
         assert entry["frames"] == 6, name
         np.testing.assert_allclose(entry["times"], expected, atol=1e-9, err_msg=name)
     assert rec.frames == {"landing": 6}
+    from rerun.chunk import RrdReader
+
+    assert len(RrdReader(str(path)).blueprints()) == 1  # the viewer layout
 
     # the last frame is the simulator's state, body frame
     s = sim.state

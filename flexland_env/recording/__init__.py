@@ -32,8 +32,9 @@ entity                                 archetype                   what
                                                                    built-in body), logged once
 ``/<run>/site/surface``                Mesh3D, static              the *contact* surface (the scene's surface
                                                                    model) on a 0.5 m grid, 30 m x 30 m around
-                                                                   the site: what the probe touches (the shape's
-                                                                   facets lie up to ~0.2 m off it)
+                                                                   the site: what the probe touches (on the
+                                                                   default scene the shape's facets lie 0.6-1.4 m
+                                                                   below it there)
 ``/<run>/site/point``                  Points3D, static            the landing site
 ``/<run>/probe/chassis``               Mesh3D                      the deforming chassis mid-surface
 ``/<run>/probe/blocks``                Cylinders3D                 the three steel blocks (pose fitted to their
@@ -49,6 +50,10 @@ entity                                 archetype                   what
 ``/<run>/scalars/reward/<term>``       Scalars                     env reward terms and ``total`` (RerunRecorder)
 ``/<run>/events``                      TextLog                     touchdowns, lift-offs, the end, errors
 =====================================  ==========================  =============================================
+
+The file also carries a viewer layout (a rerun blueprint): a tab per run (the first ten) with a
+close-up of its site and probe, its energy and other plots and its events, and a tab of the whole
+asteroid with every probe.
 
 :mod:`.geometry` is the only module that reads the simulator; :mod:`.readback` reads files back.
 """

@@ -15,6 +15,8 @@ RERUN_VERSION = "0.41.0"
 TIMELINE = "sim_time"
 #: jet arrows: metres of arrow per newton of force (as in the env's rgb_array picture).
 ARROW_PER_NEWTON = 0.5
+#: runs that get a tab of their own in the viewer layout.
+LAYOUT_RUNS = 10
 #: wall seconds between the batcher's writes to the file (what a killed process can lose at most).
 FLUSH_SECONDS = 1.0
 
@@ -79,7 +81,11 @@ class Recording:
         self._shape_logged = False
         self._closed = False
         if sim is not None:
-            self.start_run(sim, run, site=site)
+            try:
+                self.start_run(sim, run, site=site)
+            except BaseException:
+                self.close()
+                raise
 
     # ------------------------------------------------------------------ runs
     def start_run(self, sim, run: str, site=None) -> None:
@@ -121,6 +127,22 @@ class Recording:
         log(f"{run}/probe/trajectory", rr.LineStrips3D.from_fields(colors=COLOURS["trajectory"], radii=0.01), static=True)
         log(f"{run}/probe/jets", rr.Arrows3D.from_fields(colors=COLOURS["jets"]), static=True)
         log(f"{run}/scalars/energy", rr.SeriesLines(names=list(LEDGER_TERMS)), static=True)
+        self._send_layout()
+
+    def _send_layout(self) -> None:
+        """The viewer layout: a tab per run (the first ``LAYOUT_RUNS``) with a close-up of its site, its
+        plots and events, and a tab of the whole asteroid."""
+        import rerun.blueprint as rrb
+
+        runs = [rrb.Horizontal(
+            rrb.Spatial3DView(name=f"{run}: landing site", origin="/", contents=[f"/{run}/site/**", f"/{run}/probe/**"]),
+            rrb.Vertical(rrb.TimeSeriesView(name=f"{run}: energy [J]", origin=f"/{run}/scalars/energy"),
+                         rrb.TimeSeriesView(name=f"{run}: scalars", origin=f"/{run}/scalars",
+                                            contents=["$origin/**", "- $origin/energy"])),
+            rrb.TextLogView(name=f"{run}: events", origin=f"/{run}/events"), column_shares=[3, 2, 1], name=run)
+            for run in list(self.frames)[:LAYOUT_RUNS]]
+        self.stream.send_blueprint(rrb.Blueprint(rrb.Tabs(
+            *runs, rrb.Spatial3DView(name="asteroid", origin="/", contents=["/asteroid/**", "/*/probe/**"]))))
 
     # ------------------------------------------------------------------ frames
     def frame(self, time: float | None = None, scalars: dict | None = None, jets=None) -> None:
@@ -170,7 +192,8 @@ class Recording:
             log(f"{run}/scalars/{name}", rr.Scalars(value))
         events = run_events(self.sim, self._events_seen)
         self._events_seen += len(events)
-        for t, kind, point in events:
+        for t, kind, point in events:  # at their own time (the frame's logs are done)
+            self.stream.set_time(TIMELINE, duration=t)
             log(f"{run}/events", rr.TextLog(f"{kind} at t = {t:.3f} s, point {np.round(point, 3).tolist()} m"))
         self.frames[run] += 1
 
@@ -212,7 +235,8 @@ def run_recorded(sim, recording: Recording, until: float | None = None, every: f
     """Run ``sim`` to ``until`` [s] (default: the scene's duration) like ``sim.run``, logging a frame
     at the start and every ``every`` simulated seconds (default: the scene's sample interval, so a
     frame per recorded sample, and the run is ``sim.run(until)``'s bit for bit; a longer ``every``
-    keeps sampling at the sample interval in between). Returns the landing metrics."""
+    keeps sampling at the sample interval in between, a shorter one also samples that often).
+    Returns the landing metrics."""
     until = sim.scene.simulation.duration if until is None else float(until)
     every = sim.scene.simulation.sample_interval if every is None else float(every)
     if not (math.isfinite(every) and every > 0):

@@ -23,6 +23,21 @@ def print_table(rows: list[dict], columns: list[tuple[str, str, str]]) -> None:
         print("| " + " | ".join(format(row[key], spec) for _, key, spec in columns) + " |")
 
 
+def plot_height_and_displacement(axes, t, height, com) -> None:
+    """On two axes: ``height`` [m] above the surface, and the displacement of ``com`` (n, 3) [m]
+    from its first sample (x, y, z and total), against time ``t`` [s]."""
+    import numpy as np
+
+    axes[0].plot(t, height)
+    axes[0].set_ylabel("centre of mass above surface [m]")
+    displacement = com - com[0]
+    for k, name in enumerate("xyz"):
+        axes[1].plot(t, displacement[:, k], label=name)
+    axes[1].plot(t, np.linalg.norm(displacement, axis=1), "k", label="total")
+    axes[1].set_ylabel("displacement [m]")
+    axes[1].legend()
+
+
 def pyplot():
     """matplotlib.pyplot on the off-screen Agg backend."""
     import matplotlib

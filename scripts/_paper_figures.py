@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from _figures import pyplot
+from _figures import plot_height_and_displacement, pyplot
 from flexland_env.probe.chassis import make_chassis
 
 
@@ -105,15 +105,8 @@ def plot_landing_figures(landed: dict, body: str, out: Path, prefix: str) -> Non
     plt.close(fig)
 
     fig, axes = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
-    axes[0].plot(t, col["height_m"])
-    axes[0].set_ylabel("(a) centre of mass above surface [m]")
-    d = com - com[0]
-    for k, name in enumerate("xyz"):
-        axes[1].plot(t, d[:, k], label=name)
-    axes[1].plot(t, np.linalg.norm(d, axis=1), "k", label="total")
-    axes[1].set_ylabel("(b) displacement [m]")
+    plot_height_and_displacement(axes, t, col["height_m"], com)
     axes[1].set_xlabel("time [s]")
-    axes[1].legend(fontsize=8)
     for start in starts:
         for ax in axes:
             ax.axvline(start, color="0.7", lw=0.6, zorder=0)

@@ -18,8 +18,6 @@ import json
 import sys
 import time
 
-import numpy as np
-
 from flexland_env.config import ConfigError, load_scene, parse_value
 from flexland_env.dynamics import SimulationError, Simulator
 
@@ -44,18 +42,13 @@ def plot_landing(sim: Simulator, path: str) -> None:
         import matplotlib.pyplot as plt
     except ImportError:
         raise SystemExit("--plot needs matplotlib: pip install -e '.[viz]'") from None
+    from _figures import plot_height_and_displacement  # scripts/ is on the path when land.py runs
+
     samples = sim.samples()
     t, com = samples["time"], samples["com"]
     height = -sim.asteroid.surface.query(com).depth
     fig, axes = plt.subplots(3, 1, figsize=(8, 9), sharex=True)
-    axes[0].plot(t, height)
-    axes[0].set_ylabel("centre of mass above surface [m]")
-    displacement = com - com[0]
-    for k, name in enumerate("xyz"):
-        axes[1].plot(t, displacement[:, k], label=name)
-    axes[1].plot(t, np.linalg.norm(displacement, axis=1), "k", label="total")
-    axes[1].set_ylabel("displacement [m]")
-    axes[1].legend()
+    plot_height_and_displacement(axes[:2], t, height, com)
     axes[2].plot(t, samples["kinetic"], label="kinetic (rotating frame)")
     axes[2].plot(t, samples["material_dissipation"], label="material dissipation")
     axes[2].plot(t, samples["collision_dissipation"], label="collision dissipation")

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 import sys
 from pathlib import Path
 
@@ -88,6 +89,7 @@ class PPOSection:
         require(isinstance(self.net_arch, (list, tuple)) and len(self.net_arch) > 0
                 and all(isinstance(w, int) and w > 0 for w in self.net_arch), "ppo.net_arch", self.net_arch,
                 "a non-empty list of positive layer widths")
+        object.__setattr__(self, "net_arch", tuple(self.net_arch))  # YAML gives a list; compare by value
         _finite("ppo.log_std_init", self.log_std_init, -10.0, 2.0)
 
 
@@ -183,7 +185,11 @@ class RunConfig:
         return plain(dataclasses.asdict(self))
 
     def dump(self, path: str | Path) -> None:
-        Path(path).write_text(yaml.safe_dump(self.as_dict(), sort_keys=False))
+        """Write the config as YAML, atomically (a temporary file renamed over ``path``)."""
+        path = Path(path)
+        tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+        tmp.write_text(yaml.safe_dump(self.as_dict(), sort_keys=False))
+        os.replace(tmp, path)
 
 
 def load_run_config(path: str | Path | None, overrides: dict | None = None) -> RunConfig:

@@ -26,7 +26,7 @@ pytest.importorskip("stable_baselines3")
 from stable_baselines3.common.vec_env import DummyVecEnv  # noqa: E402
 
 from agents.checkpoints import latest_checkpoint, list_checkpoints, write_directory  # noqa: E402
-from agents.ppo_config import load_run_config  # noqa: E402
+from agents.ppo_config import RunConfig, load_run_config  # noqa: E402
 from agents.sb3_vec import GymnasiumVecEnv, split_infos  # noqa: E402
 from flexland_env.config import ConfigError  # noqa: E402
 
@@ -108,7 +108,8 @@ def test_split_infos_follows_the_masks_into_nested_dicts():
 # ---------------------------------------------------------------------------------------------- config
 def test_run_config_errors_name_the_field():
     cfg = load_run_config(ROOT / "configs" / "ppo.yaml")
-    assert cfg.vectorization_mode == "vector_entry_point" and cfg.ppo.net_arch == [64, 64]
+    assert cfg.vectorization_mode == "vector_entry_point" and cfg.ppo.net_arch == (64, 64)
+    assert cfg == RunConfig(), "configs/ppo.yaml writes out the defaults of agents/ppo_config.py"
     with pytest.raises(ConfigError, match=r"ppo: unknown field\(s\) \['gama'\]"):
         load_run_config(ROOT / "configs" / "ppo.yaml", {"ppo.gama": 0.9})
     with pytest.raises(ConfigError, match="ppo.gamma=1.5"):
@@ -121,6 +122,16 @@ def test_run_config_errors_name_the_field():
         load_run_config(None, {"env.config": "/no/such/env.yaml"})
     with pytest.raises(ConfigError, match="not found"):
         load_run_config("/no/such/ppo.yaml")
+
+
+def test_run_config_survives_its_own_yaml(tmp_path):
+    cfg = load_run_config(ROOT / "configs" / "ppo.yaml", {"ppo.net_arch": [32, 16], "max_wall_seconds": None,
+                                                          "env.overrides": {"scene.probe.model": "rigid"}})
+    cfg.dump(tmp_path / "run.yaml")
+    assert load_run_config(tmp_path / "run.yaml") == cfg
+    assert cfg.env.kwargs()["overrides"] == {"scene.probe.model": "rigid"}
+    nested = load_run_config(None, {"env.overrides.scene.probe.model": "rigid"})  # --set env.overrides.a.b=...
+    assert nested.env.kwargs() == cfg.env.kwargs()
 
 
 # ---------------------------------------------------------------------------------------------- checkpoints

@@ -15,12 +15,14 @@ def plot_fig12(rows: list[dict], body: str, path: Path) -> None:
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(7.5, 5))
     for model, marker in (("flexible", "o"), ("rigid", "s")):
-        pts = [(r["young_modulus_pa"], r["rebound_kinetic_energy_j"]) for r in rows
-               if r["model"] == model and r["rebound_kinetic_energy_j"] is not None]
-        if pts:
-            e, k = zip(*pts)
-            label = "flexible shell, explicit step" if model == "flexible" else "rigid rung (stiff limit, no deformation)"
-            ax.plot(e, k, marker=marker, ls="-" if model == "flexible" else ":", label=label)
+        for key, fill, what in (("rebound_kinetic_energy_j", "full", "total kinetic energy (the paper's)"),
+                                ("centre_of_mass_rebound_energy_j", "none", "of it the centre of mass's")):
+            pts = [(r["young_modulus_pa"], r[key]) for r in rows if r["model"] == model and r[key] is not None]
+            if pts:
+                e, k = zip(*pts)
+                how = "flexible shell, explicit step" if model == "flexible" else "rigid rung (stiff limit)"
+                ax.plot(e, k, marker=marker, fillstyle=fill, ls="-" if model == "flexible" else ":",
+                        color="tab:blue" if model == "flexible" else "tab:orange", label=f"{how}: {what}")
     escape = [r["escape_energy_j"] for r in rows if r["escape_energy_j"] is not None]
     if escape:
         ax.axhline(float(np.median(escape)), color="r", ls="--", label=f"escape energy {np.median(escape):.2f} J")

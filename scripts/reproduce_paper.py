@@ -48,6 +48,7 @@ from flexland_env.config import load_scene
 from flexland_env.dynamics import Simulator
 from flexland_env.dynamics.metrics import SPELL_GAP, contact_spells
 from flexland_env.dynamics.rigid_probe import RigidProbe
+from flexland_env.probe.chassis import BLOCKS_MASS, CHASSIS_MASS
 
 ROOT = Path(__file__).resolve().parents[1]
 RADAR_MODEL = ROOT.parent / "shared" / "data" / "bennu" / "bennu_radar_nolan2013.obj"
@@ -386,10 +387,26 @@ def landing_table(sweep: list[dict], landed: dict) -> list[dict]:
     return rows
 
 
-def write_fig12(sweep: list[dict], body_label: str, out: Path, prefix: str) -> list[dict]:
+def centre_of_mass_rebound_energy(series: dict) -> float:
+    """``M v^2 / 2`` [J] of the centre of mass over the run's last ``SPELL_GAP`` s (the free flight after the rebound).
+
+    ``v`` is the mean velocity of that second (position difference over time): in free flight it is
+    the velocity half-way through, within ``g SPELL_GAP`` (8e-5 m/s on Bennu) of the rebound's.
+    The rest of the rebound kinetic energy is the probe's rotation and vibration.
+    """
+    t = series["time_s"]
+    i = int(np.searchsorted(t, t[-1] - SPELL_GAP - 1e-9))
+    x = np.column_stack([series["com_x_m"], series["com_y_m"], series["com_z_m"]])
+    v = (x[-1] - x[i]) / (t[-1] - t[i])
+    return float(0.5 * (CHASSIS_MASS + BLOCKS_MASS) * v @ v)
+
+
+def write_fig12(sweep: list[dict], series: dict, body_label: str, out: Path, prefix: str) -> list[dict]:
     """Fig. 12's CSV, PNG and printed table; returns its rows."""
     rows = [{"label": s["label"], "young_modulus_pa": s["young_modulus_pa"], "model": s["model"],
              "dt_s": s["dt_s"], "rebound_kinetic_energy_j": s["rebound_kinetic_energy"],
+             "centre_of_mass_rebound_energy_j": centre_of_mass_rebound_energy(series[s["label"]])
+             if s["stop"] == "rebound clear" else None,
              "escape_energy_j": s["escape_energy"], "escaped": s["escaped"],
              "first_contact_s": s["first_contact_time"], "material_dissipation_j": s["material_dissipation_j"],
              "collision_dissipation_j": s["collision_dissipation_j"], "steps": s["steps"], "wall_s": s["wall_s"],
@@ -398,6 +415,7 @@ def write_fig12(sweep: list[dict], body_label: str, out: Path, prefix: str) -> l
     plot_fig12(rows, body_label, out / f"{prefix}fig12_rebound_vs_modulus.png")
     print_table(rows, [("run", "label", "s"), ("E [Pa]", "young_modulus_pa", ".3g"), ("model", "model", "s"),
                        ("step [s]", "dt_s", ".3g"), ("rebound KE [J]", "rebound_kinetic_energy_j", ".4f"),
+                       ("of it centre of mass [J]", "centre_of_mass_rebound_energy_j", ".4f"),
                        ("escape energy [J]", "escape_energy_j", ".3f"), ("escaped", "escaped", ""),
                        ("material dissipation [J]", "material_dissipation_j", ".3f"),
                        ("collision dissipation [J]", "collision_dissipation_j", ".3f"), ("steps", "steps", "d"),
@@ -444,7 +462,7 @@ def report(sweep: list[dict], series: dict, landed: dict, body_label: str, quick
     """Write the figures, their CSVs and ``paper[_quick]_summary.json``; print the tables; return the summary."""
     prefix = "paper_quick_" if quick else "paper_"
     out.mkdir(parents=True, exist_ok=True)
-    rows12 = write_fig12(sweep, body_label, out, prefix) if sweep else []
+    rows12 = write_fig12(sweep, series, body_label, out, prefix) if sweep else []
     write_fig13(sweep, series, body_label, out, prefix)
     if landed:
         write_landing(landed, body_label, out, prefix)

@@ -11,6 +11,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
@@ -131,3 +132,19 @@ def test_an_absent_radar_model_falls_back_to_the_builtin_body_and_says_so(monkey
     assert "SYNTHETIC" in label and "absent.obj" in label
     with pytest.raises(SystemExit, match="nope.obj"):
         paper.resolve_body(str(tmp_path / "nope.obj"))
+
+
+def test_the_centre_of_mass_rebound_energy_of_a_ballistic_series():
+    """A centre of mass moving at a known constant velocity: exactly M v^2 / 2 with M = 118 kg."""
+    t = np.arange(0.0, 3.0001, 0.1)
+    v = np.array([0.03, -0.02, 0.05])
+    x = np.array([1.0, 2.0, 255.0]) + t[:, None] * v
+    series = {"time_s": t, "com_x_m": x[:, 0], "com_y_m": x[:, 1], "com_z_m": x[:, 2]}
+    assert paper.centre_of_mass_rebound_energy(series) == pytest.approx(0.5 * 118.0 * v @ v, rel=1e-9)
+
+
+def test_the_centre_of_mass_takes_no_more_than_the_rebound_energy(quick):
+    """Rotation and vibration are >= 0, so the centre of mass's part cannot exceed the total."""
+    for run in quick["sweep"]:
+        part = paper.centre_of_mass_rebound_energy(quick["series"][run["label"]])
+        assert 0.0 < part <= run["rebound_kinetic_energy"], run["label"]

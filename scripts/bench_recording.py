@@ -9,8 +9,8 @@ reset between runs. ``env``: ``--steps`` zero-thrust steps of FlexProbeLanding-v
 inside ``RerunRecorder``. Reported: median wall and process CPU seconds of each (CPU time, all
 threads, is the steadier figure on a shared machine), their ratios, the median wall milliseconds
 of one ``Recording.frame`` call, frames, file size, and bytes per frame beyond the
-static part (the file of a recording with no frames). An untimed run first compiles what the Numba
-cache does not hold.
+static part (the file of a recording with no frames). An untimed run of the same window first
+compiles what the Numba cache does not hold.
 """
 
 from __future__ import annotations
@@ -60,7 +60,7 @@ def bench_landing(args, folder: str) -> dict:
 
     sim = Simulator(load_scene(args.config, parse_set(args.set)))
     initial = sim.scene.initial
-    sim.run(min(args.until, 0.5))  # compiles what the cache does not hold, untimed
+    sim.run(args.until)  # compiles what the cache does not hold (also kernels first met at touchdown), untimed
     plain, recorded, frame_ms, path = [], [], [], os.path.join(folder, "landing.rrd")
     for _ in tqdm(range(args.repeats), unit="pair"):
         sim.reset_state(initial)

@@ -21,7 +21,8 @@ trajectory_points=500)``: ``frame(time=None, scalars=None, jets=None)`` logs one
 [N, body frame], default the simulator's current jet force; scalars name -> finite number);
 ``note(text, error=False)`` a line of text; ``flush()``; ``close()``. The ``with`` block closes the
 file also when the run raises (the error is written to ``/<run>/events``); a process killed
-outright leaves the file readable up to the last flush (every frame starts one).
+outright leaves the file readable up to the batcher's last write (about once a second; tested for
+an exception, not for a kill).
 
 Entities (``<run>`` is ``landing`` for ``scripts/land.py``, ``episode_<k>`` for the env):
 

@@ -136,7 +136,8 @@ def test_the_env_wrapper_records_every_step_of_every_episode(tmp_path):
                 break
         steps.append(n)
         rewards.append(total)
-    jets = env.unwrapped.sim.core.jet_force.copy()
+    base = env.unwrapped
+    jets = (np.clip(push, -1, 1).reshape(3, 3) * base.config.thrusters.max_thrust) @ base.frame  # site -> body
     env.close()
     summary = summarise(path)
     for k, n in enumerate(steps):
@@ -159,7 +160,7 @@ def test_the_env_wrapper_keeps_the_frames_before_an_error(tmp_path, monkeypatch)
     zero = np.zeros(9, dtype=np.float32)
     env.step(zero)
     env.step(zero)
-    monkeypatch.setattr(env.unwrapped.sim, "advance", lambda until: (_ for _ in ()).throw(RuntimeError("boom")))
+    monkeypatch.setattr(env.env, "step", lambda action: (_ for _ in ()).throw(RuntimeError("boom")))
     with pytest.raises(RuntimeError, match="boom"):
         env.step(zero)
     with pytest.warns(Warning, match="no footer"):  # the file was never closed: no footer yet

@@ -1,4 +1,4 @@
-"""What a recording reads from the simulator: every access to its attributes is in this module.
+"""What a recording reads from the simulator (and the env): every access to their attributes is here.
 
 :class:`ProbeGeometry` holds what does not change during a run (chassis triangles, the blocks'
 footprints and cylinder size, the site and its surface frame); :func:`read_frame` turns the
@@ -158,6 +158,13 @@ def shape_mesh(sim) -> tuple:
     """The asteroid's shape model: (vertices (n, 3) [m, body frame], faces (m, 3), name)."""
     shape = sim.asteroid.shape
     return np.asarray(shape.vertices, dtype=float), np.asarray(shape.faces, dtype=np.uint32), shape.name
+
+
+def env_jets(env) -> np.ndarray:
+    """The jet forces (B, 3) [N, body frame] a FlexProbeLanding env (unwrapped) applied in its last
+    step: its site-frame forces turned into the body frame. The env keeps them for its picture; the
+    rigid rung steps outside ``sim.core``, so the simulator's own jet array does not hold them."""
+    return np.asarray(env._jets_local, dtype=float) @ np.asarray(env.frame, dtype=float)
 
 
 def run_events(sim, since: int) -> list:

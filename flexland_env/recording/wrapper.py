@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import gymnasium as gym
 
+from .geometry import env_jets
 from .stream import Recording
 
 
@@ -13,8 +14,9 @@ class RerunRecorder(gym.Wrapper):
     ``RerunRecorder(env, path, every=1, prefix="episode")``: each ``reset`` starts a run
     ``/<prefix>_<k>`` (k = 0, 1, ...) at the episode's site and logs the start; every ``every``-th step and the last step of an
     episode log a frame with the reward terms (``scalars/reward/<term>`` and ``reward/total``)
-    and the env's propellant left [N s]. The simulator is reached as ``env.unwrapped.sim`` and the
-    site as ``env.unwrapped.site`` (body frame [m]), nothing else of the env is read. An exception
+    and the env's propellant left [N s]. The simulator is reached as ``env.unwrapped.sim``, the
+    site as ``env.unwrapped.site`` (body frame [m]) and the jet forces through
+    :func:`~flexland_env.recording.geometry.env_jets`; nothing else of the env is read. An exception
     in ``reset`` or ``step`` is written to the run's ``events`` and the file flushed before it
     propagates; ``close()`` finalises the file (a file never closed is still readable up to its
     last flush). ``path`` may instead be an open :class:`Recording` shared with other recorders
@@ -45,7 +47,7 @@ class RerunRecorder(gym.Wrapper):
         self.recording.start_run(base.sim, f"{self.prefix}_{self.episodes}", site=base.site)
         self.episodes += 1
         self._steps = 0
-        self.recording.frame(scalars={"propellant_left": info["propellant_left"]})
+        self.recording.frame(scalars={"propellant_left": info["propellant_left"]}, jets=env_jets(base))
         return observation, info
 
     def step(self, action):
@@ -55,7 +57,7 @@ class RerunRecorder(gym.Wrapper):
             scalars = {f"reward/{name}": value for name, value in info.get("reward_terms", {}).items()}
             scalars["reward/total"] = reward
             scalars["propellant_left"] = info["propellant_left"]
-            self.recording.frame(scalars=scalars)
+            self.recording.frame(scalars=scalars, jets=env_jets(self.env.unwrapped))
             if info.get("outcome") is not None:
                 self.recording.note(f"episode ends: {info['outcome']}"
                                     + (f" ({info['failure']})" if info.get("failure") else ""))

@@ -13,13 +13,14 @@ two differ in three ways that :class:`GymnasiumVecEnv` bridges:
   - ``NEXT_STEP`` (Gymnasium's default, assumed with a warning when the key is missing) and
     ``DISABLED``: the step returns the last observation; the adapter then resets the finished
     sub-environments at once with ``reset(options={"reset_mask": done})`` (Gymnasium's partial
-    reset, which also cancels the pending next-step reset), so the vector env must support it.
+    reset, which also cancels the pending next-step reset), so the vector env must support it; one
+    that resets the other sub-environments too is detected and stops the run with an error.
 * **Infos.** Gymnasium returns one dict of arrays with ``"_key"`` masks; SB3 one dict per
   sub-environment. ``info["TimeLimit.truncated"]`` is ``truncated and not terminated`` (SB3
   bootstraps the value of such steps).
 * **Seeds.** ``seed(s)`` (SB3 calls it from ``model.set_random_seed``) gives sub-environment i the
-  seed ``s + i`` at the next ``reset()``, as SB3's own vector envs do; later episodes continue each
-  sub-environment's generator.
+  seed ``s + i`` at the next ``reset()``, as SB3's own vector envs do (passed to Gymnasium as the
+  int ``s``, which means the same); later episodes continue each sub-environment's generator.
 
 Only ``Box`` observation spaces are handled (FlexProbeLanding's); others raise ``TypeError``.
 """
@@ -78,7 +79,7 @@ class GymnasiumVecEnv(VecEnv):
 
     # ------------------------------------------------------------------ stepping
     def reset(self) -> np.ndarray:
-        seeds = None if all(s is None for s in self._seeds) else list(self._seeds)
+        seeds = _as_gymnasium_seed(self._seeds)
         options = self._options[0] if self._options[0] else None
         if any(o != self._options[0] for o in self._options):
             raise ValueError("per-environment reset options differ; a Gymnasium vector env takes one options dict")
@@ -114,6 +115,10 @@ class GymnasiumVecEnv(VecEnv):
                     per_env[i]["terminal_observation"] = obs[i].copy()
                 new_obs, reset_infos = self.venv.reset(options={"reset_mask": dones.copy()})
                 new_obs, reset_infos = np.asarray(new_obs), split_infos(reset_infos, self.num_envs)
+                if not np.array_equal(new_obs[~dones], obs[~dones]):
+                    raise RuntimeError(f"{type(self.venv).__name__} ignored options['reset_mask']: a partial reset "
+                                       f"changed sub-environments that had not ended; a {self.mode.name} vector env "
+                                       f"must support Gymnasium's partial reset (or declare SAME_STEP autoreset)")
                 for i in np.flatnonzero(dones):
                     obs[i] = new_obs[i]
                     self.reset_infos[i] = reset_infos[i]
@@ -159,6 +164,16 @@ class GymnasiumVecEnv(VecEnv):
         if envs is None:
             return [False] * len(idx)
         return [_is_wrapped(envs[i], wrapper_class) for i in idx]
+
+
+def _as_gymnasium_seed(seeds: list) -> int | list | None:
+    """SB3's per-env seeds as Gymnasium's ``reset(seed=...)``: None, an int s (env i gets s + i) when they are
+    consecutive (every vector env takes that form), else the list."""
+    if all(s is None for s in seeds):
+        return None
+    if all(s is not None for s in seeds) and list(seeds) == list(range(seeds[0], seeds[0] + len(seeds))):
+        return int(seeds[0])
+    return list(seeds)
 
 
 def _is_wrapped(env: gym.Env, wrapper_class: type[gym.Wrapper]) -> bool:

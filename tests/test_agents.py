@@ -35,7 +35,7 @@ N_ENVS = 3
 
 
 def cartpole():
-    return gym.make("CartPole-v1", max_episode_steps=12)
+    return gym.make("CartPole-v1", max_episode_steps=20)
 
 
 def run(vec_env, actions):
@@ -49,16 +49,17 @@ def run(vec_env, actions):
 
 @pytest.mark.parametrize("mode", list(AutoresetMode))
 def test_adapter_steps_like_sb3s_own_vec_env(mode):
-    actions = np.random.default_rng(0).integers(0, 2, (60, N_ENVS))
+    actions = np.random.default_rng(0).integers(0, 2, (100, N_ENVS))
     ours = run(GymnasiumVecEnv(gym.vector.SyncVectorEnv([cartpole] * N_ENVS, autoreset_mode=mode)), actions)
     reference = run(DummyVecEnv([cartpole] * N_ENVS), actions)
-    truncations = terminations = 0
+    truncations = terminations = mixed = 0
     for k, ((obs, rew, done, info), (obs_r, rew_r, done_r, info_r)) in enumerate(zip(ours, reference)):
         np.testing.assert_array_equal(obs, obs_r, err_msg=f"step {k}")
         if k == 0:
             continue
         np.testing.assert_array_equal(rew, rew_r)
         np.testing.assert_array_equal(done, done_r)
+        mixed += done.any() and not done.all()
         for i in range(N_ENVS):
             assert info[i]["TimeLimit.truncated"] == info_r[i]["TimeLimit.truncated"]
             assert ("terminal_observation" in info[i]) == bool(done[i])
@@ -67,6 +68,7 @@ def test_adapter_steps_like_sb3s_own_vec_env(mode):
                 truncations += info[i]["TimeLimit.truncated"]
                 terminations += not info[i]["TimeLimit.truncated"]
     assert truncations > 0 and terminations > 0, "the run must end episodes both ways to test anything"
+    assert mixed > 0, "some steps must end some episodes and not others (a partial reset)"
 
 
 def test_adapter_seeds_env_i_with_seed_plus_i():
@@ -76,6 +78,22 @@ def test_adapter_seeds_env_i_with_seed_plus_i():
     for i in range(N_ENVS):
         np.testing.assert_array_equal(obs[i], cartpole().reset(seed=11 + i)[0])
     assert not np.array_equal(obs[0], obs[1])
+
+
+class ResetsEverything(gym.vector.SyncVectorEnv):
+    """A vector env that ignores Gymnasium's partial reset (``options["reset_mask"]``)."""
+
+    def reset(self, *, seed=None, options=None):
+        return super().reset(seed=seed)
+
+
+def test_adapter_detects_a_vector_env_that_ignores_the_reset_mask():
+    venv = GymnasiumVecEnv(ResetsEverything([cartpole] * N_ENVS))
+    venv.seed(7)
+    venv.reset()
+    with pytest.raises(RuntimeError, match="ignored options\\['reset_mask'\\]"):
+        for a in np.random.default_rng(0).integers(0, 2, (100, N_ENVS)):
+            venv.step(a)
 
 
 def test_adapter_reads_the_declared_autoreset_mode():
@@ -159,6 +177,7 @@ def test_checkpoints_are_complete_or_ignored(tmp_path):
 
 # ---------------------------------------------------------------------------------------------- smoke run
 CHEAP = ["--set", "env.overrides={scene.probe.model: rigid, time_limit: 20.0}", "--set", "n_envs=2",
+         "--set", "vectorization_mode=sync",
          "--set", "ppo.n_steps=32", "--set", "ppo.batch_size=32", "--set", "evaluation.n_envs=1",
          "--set", "evaluation.episodes=1", "--set", "checkpoint.every_steps=64", "--set", "max_wall_seconds=null"]
 
@@ -180,7 +199,7 @@ def finite_numbers(value):
 
 
 @pytest.mark.filterwarnings("ignore::DeprecationWarning")
-def test_train_kill_resume_and_evaluate(tmp_path):
+def test_train_kill_resume_and_evaluate(tmp_path, capsys):
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     run_dir = tmp_path / "smoke"
     # 1. train "forever" and kill the process outright once two checkpoints are written
@@ -200,12 +219,14 @@ def test_train_kill_resume_and_evaluate(tmp_path):
     assert step == int(killed_at.name[5:]) >= 128
 
     # 2. resume: the step counter continues from the checkpoint, with an evaluation on the way
-    resumed = subprocess.run(agents_command("train_ppo", "--runs-dir", str(tmp_path), "--name", "smoke", "--resume",
-                                            "--set", f"total_timesteps={step + 128}",
-                                            "--set", "evaluation.every_steps=64"),
-                             cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
-    assert resumed.returncode == 0, resumed.stderr[-3000:]
-    summary = json.loads(resumed.stdout[resumed.stdout.index("{"):])
+    #    (in this process from here on: the simulator's kernels compile once for resume and evaluation)
+    from agents import evaluate, train_ppo
+
+    capsys.readouterr()
+    assert train_ppo.main(["--runs-dir", str(tmp_path), "--name", "smoke", "--resume",
+                           "--set", f"total_timesteps={step + 128}", "--set", "evaluation.every_steps=64"]) == 0
+    printed = capsys.readouterr().out
+    summary = json.loads(printed[printed.index("{"):])
     assert summary["start_timesteps"] == step and summary["num_timesteps"] >= step + 128
     progress = json.loads((run_dir / "final" / "progress.json").read_text())
     assert progress["resumed_from"] == [step] and progress["num_timesteps"] == summary["num_timesteps"]
@@ -219,11 +240,8 @@ def test_train_kill_resume_and_evaluate(tmp_path):
     # 3. evaluate against the passive probe on the same starts (recorded to rerun when rerun-sdk is installed)
     out, rrd = tmp_path / "eval.json", tmp_path / "eval.rrd"
     rerun = ["--rerun", str(rrd)] if importlib.util.find_spec("rerun") else []
-    evaluated = subprocess.run(agents_command("evaluate", "--policy", str(run_dir / "final"), "--episodes", "2",
-                                              "--seed", "3", "--json", str(out), "--figure", str(tmp_path / "e.png"),
-                                              *rerun),
-                               cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
-    assert evaluated.returncode == 0, evaluated.stderr[-3000:]
+    assert evaluate.main(["--policy", str(run_dir / "final"), "--episodes", "2", "--seed", "3", "--json", str(out),
+                          "--figure", str(tmp_path / "e.png"), *rerun]) == 0
     result = json.loads(out.read_text())
     finite_numbers(result)
     assert (tmp_path / "e.png").stat().st_size > 10_000

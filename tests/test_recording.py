@@ -209,3 +209,18 @@ def test_passive_baseline_records_its_episodes_and_the_paper_case(tmp_path):
     summary = summarise(path)
     for run, steps in (("episode_0", result["episodes"][0]["steps"]), ("paper_case_0", result["paper_case"]["steps"])):
         assert summary[f"/{run}/probe/chassis"]["frames"] == steps + 1, run
+
+
+def test_the_trajectory_strip_is_thinned_but_keeps_its_ends(sim, tmp_path):
+    path = tmp_path / "thin.rrd"
+    coms = []
+    with Recording(path, sim, trajectory_points=2) as rec:
+        for k in range(6):
+            if k:
+                sim.run(0.1 * k)
+            coms.append(sim.centre_of_mass()[0])
+            rec.frame()
+    strips = [np.asarray(s).reshape(-1, 3) for s in values(path, "/landing/probe/trajectory", "LineStrips3D:strips")]
+    # frames kept at a stride doubled whenever more than 2 x stride were logged, plus the last frame
+    assert [len(s) for s in strips] == [1, 2, 2, 3, 2, 3]
+    np.testing.assert_allclose(strips[-1], np.array(coms)[[0, 4, 5]], rtol=1e-7)

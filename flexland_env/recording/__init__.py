@@ -17,7 +17,7 @@ API::
     env = RerunRecorder(gym.make("FlexProbeLanding-v0"), "rollouts.rrd", every=1)  # gymnasium.Wrapper
 
 ``Recording(path, sim=None, *, run="landing", site=None, patch_half_width=15, patch_spacing=0.5,
-trajectory_points=500)``: ``frame(time=None, scalars=None, jets=None)`` logs one frame (jets (B, 3)
+trajectory_points=250)``: ``frame(time=None, scalars=None, jets=None)`` logs one frame (jets (B, 3)
 [N, body frame], default the simulator's current jet force; scalars name -> finite number);
 ``note(text, error=False)`` a line of text; ``flush()``; ``close()``. The ``with`` block closes the
 file also when the run raises (the error is written to ``/<run>/events``); a process killed
@@ -41,7 +41,7 @@ entity                                 archetype                   what
 ``/<run>/probe/blocks``                Cylinders3D                 the three steel blocks (pose fitted to their
                                                                    footprint vertices)
 ``/<run>/probe/centre_of_mass``        Points3D                    the probe's centre of mass
-``/<run>/probe/trajectory``            LineStrips3D                its path so far (thinned beyond 500 points)
+``/<run>/probe/trajectory``            LineStrips3D                its path so far (thinned beyond 250 points)
 ``/<run>/probe/contacts``              Points3D                    the chassis points in contact this frame
 ``/<run>/probe/jets``                  Arrows3D                    jet forces at the blocks, 0.5 m per N
 ``/<run>/scalars/energy``              Scalars, 12 series          the energy ledger [J], series named by term

@@ -50,8 +50,9 @@ class Recording:
         site: the landing site [m, body frame] the drift is measured from and the surface patch is
             centred on (default: ``sim.asteroid.site``, the surface point below the start).
         patch_half_width, patch_spacing: the contact-surface patch around the site [m].
-        trajectory_points: the centre-of-mass line strip logged per frame holds at most about
-            this many points (earlier points thinned to every 2nd, 4th, ... frame).
+        trajectory_points: the centre-of-mass line strip logged per frame holds at most
+            ``trajectory_points + 1`` points: the frames at a stride (1, 2, 4, ...) doubled whenever
+            more than ``stride * trajectory_points`` frames were logged, plus the last frame.
         application_id: rerun's application id (the viewer groups recordings by it).
 
     The file is streamed from the start (written at least every ``FLUSH_SECONDS`` of wall time);
@@ -59,7 +60,7 @@ class Recording:
     """
 
     def __init__(self, path, sim=None, *, run: str = "landing", site=None, patch_half_width: float = 15.0,
-                 patch_spacing: float = 0.5, trajectory_points: int = 500, application_id: str = "flexland"):
+                 patch_spacing: float = 0.5, trajectory_points: int = 250, application_id: str = "flexland"):
         rr = import_rerun()
         self._rr = rr
         self.path = Path(path)

@@ -54,7 +54,8 @@ def plot_fig13(rows: list[dict], labels: list[str], body: str, path: Path) -> No
     for ax in axes[-1]:
         ax.set_xlabel("time [s]")
     axes[0, 0].legend(fontsize=8)
-    fig.suptitle(f"Fig. 13: four chassis materials, release to rebound\n{body}", fontsize=9)
+    fig.suptitle("Fig. 13: four chassis materials, from 0.1 m above the surface until the rebound is clear "
+                 f"(displacement since then)\n{body}", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)

@@ -273,19 +273,20 @@ def sweep_plan(quick: bool, body: dict) -> list[tuple[str, str, dict]]:
     return plan
 
 
-def expected_cost(job: tuple) -> float:
-    """Sort key: the rigid runs, then the flexible runs by modulus (step ~ 1/E), the landing after 10 MPa.
+def expected_cost(job: tuple) -> tuple:
+    """Sort key: the rigid runs; then the paper's four materials and the landing; then the other moduli.
 
-    The 360 s landing keeps the full model on for about 120 s of its hop (the chassis vibrates too much
-    for the fast path), as much work as a rebound run at about 30 MPa; it comes before the 20 MPa
-    run because Figs. 14-16 rest on it alone.
+    Within each group by cost: a flexible run's steps grow as E (the step is ~ 1/E); the 360 s landing
+    keeps the full model on for about 120 s of its hop (the chassis vibrates too much for the fast
+    path), as much work as a 1 MPa rebound run fifteen times over.
     """
     label, scene, overrides, kind = job
     if kind == "landing":
-        return 15.0
+        return (1, 15.0)
     if overrides.get("probe.model") == "rigid" or "steel" in scene:
-        return 0.0
-    return overrides.get("probe.material", MATERIALS.get(label, (None, 1e6))[1]) / 1e6
+        return (0, 0.0)
+    modulus = overrides.get("probe.material", MATERIALS.get(label, (None, 1e6))[1])
+    return (1 if label in MATERIALS else 2, modulus / 1e6)
 
 
 def run_all(quick: bool, body: dict, cache: RunCache, only_cached: bool = False) -> tuple[list[dict], dict, dict, list]:

@@ -124,18 +124,20 @@ def test_the_env_wrapper_records_every_step_of_every_episode(tmp_path):
     env = RerunRecorder(gym.make("FlexProbeLanding-v0", overrides=CHEAP_ENV), path)
     push = np.zeros(9, dtype=np.float32)
     push[2] = -1.0  # block 0 pressed towards the surface
-    steps, rewards = [], []
+    steps, rewards, heights = [], [], []
     for seed in (0, 1):
-        env.reset(seed=seed)
-        n, total = 0, []
+        _, info = env.reset(seed=seed)
+        n, total, height = 0, [], [info["height"]]
         while True:
-            _, reward, terminated, truncated, _ = env.step(push)
+            _, reward, terminated, truncated, info = env.step(push)
             n += 1
             total.append(reward)
+            height.append(info["height"])
             if terminated or truncated:
                 break
         steps.append(n)
         rewards.append(total)
+        heights.append(height)
     base = env.unwrapped
     jets = (np.clip(push, -1, 1).reshape(3, 3) * base.config.thrusters.max_thrust) @ base.frame  # site -> body
     env.close()
@@ -146,6 +148,8 @@ def test_the_env_wrapper_records_every_step_of_every_episode(tmp_path):
         assert summary[f"/episode_{k}/scalars/reward/total"]["frames"] == n
         got = [float(v[0]) for v in values(path, f"/episode_{k}/scalars/reward/total", "Scalars:scalars")]
         np.testing.assert_allclose(got, rewards[k], rtol=1e-12)
+        recorded = [float(v[0]) for v in values(path, f"/episode_{k}/scalars/height", "Scalars:scalars")]
+        np.testing.assert_allclose(recorded, heights[k], atol=1e-6)  # the env's own reading, every step
         for term in ("settle", "failure", "drift", "speed", "propellant"):
             assert f"/episode_{k}/scalars/reward/{term}" in summary
     arrows = values(path, "/episode_1/probe/jets", "Arrows3D:vectors")[-1]

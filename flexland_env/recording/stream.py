@@ -146,15 +146,18 @@ class Recording:
             *runs, rrb.Spatial3DView(name="asteroid", origin="/", contents=["/asteroid/**", "/*/probe/**"]))))
 
     # ------------------------------------------------------------------ frames
-    def frame(self, time: float | None = None, scalars: dict | None = None, jets=None) -> None:
+    def frame(self, time: float | None = None, scalars: dict | None = None, jets=None, sim=None) -> None:
         """Log the simulator's current state as one frame at ``time`` [s] on ``sim_time`` (default: the
         simulator's time), with extra ``scalars`` (name -> finite number, logged as
         ``/<run>/scalars/<name>``; e.g. ``{"reward/drift": -0.1}``) and ``jets`` (B, 3) [N, body frame]
-        (default: the force the simulator applies now)."""
+        (default: the force the simulator applies now); ``sim`` replaces the run's simulator object from
+        here on (an env hands out its simulator with the current pose written in)."""
         rr = self._rr
         if self.sim is None or self._closed:
             raise RuntimeError(f"rerun recording {str(self.path)!r}: "
                                + ("closed" if self._closed else "no run started (pass sim or call start_run)"))
+        if sim is not None:
+            self.sim = sim
         extra = {}
         for name, value in (scalars or {}).items():
             if not isinstance(name, str) or not name or name.startswith("/"):

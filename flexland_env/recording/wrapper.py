@@ -47,7 +47,7 @@ class RerunRecorder(gym.Wrapper):
         self.recording.start_run(base.sim, f"{self.prefix}_{self.episodes}", site=base.site)
         self.episodes += 1
         self._steps = 0
-        self.recording.frame(scalars={"propellant_left": info["propellant_left"]}, jets=env_jets(base))
+        self.recording.frame(scalars={"propellant_left": info["propellant_left"]}, jets=env_jets(base), sim=base.sim)
         return observation, info
 
     def step(self, action):
@@ -57,7 +57,8 @@ class RerunRecorder(gym.Wrapper):
             scalars = {f"reward/{name}": value for name, value in info.get("reward_terms", {}).items()}
             scalars["reward/total"] = reward
             scalars["propellant_left"] = info["propellant_left"]
-            self.recording.frame(scalars=scalars, jets=env_jets(self.env.unwrapped))
+            base = self.env.unwrapped
+            self.recording.frame(scalars=scalars, jets=env_jets(base), sim=base.sim)  # base.sim: the pose now
             if info.get("outcome") is not None:
                 self.recording.note(f"episode ends: {info['outcome']}"
                                     + (f" ({info['failure']})" if info.get("failure") else ""))

@@ -7,6 +7,7 @@
     python scripts/bench.py step [--config SCENE]
     python scripts/bench.py env [--episodes N] [--max-steps K] [--set FIELD=VALUE]
     python scripts/bench.py landing [--skip landing rebound steel]
+    python scripts/bench.py implicit [--edge H] [--window S] [--silicone-steps ...] [--steel-steps ...]
 
 Each subcommand warms up (compiles) first, times repeats inside the same run and reports
 medians and ratios, so figures taken on a shared, noisy machine stay comparable.
@@ -28,6 +29,7 @@ BENCHMARKS = {
     "step": "_bench_step",
     "env": "_bench_env",
     "landing": "_bench_landing",
+    "implicit": "_bench_implicit",
 }
 
 

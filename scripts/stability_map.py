@@ -1,12 +1,14 @@
 #!/usr/bin/env python
-"""Stability map of the explicit kick-drift scheme: chassis Young's modulus against time step.
+"""Stability map: chassis Young's modulus against time step, kick-drift and the implicit scheme.
 
     python scripts/stability_map.py [--moduli 1e6 1e7 1e8] [--ratios 0.5 0.9 1.1 2] [--steps 2000]
+                                    [--methods symplectic_euler implicit]
 
-For each modulus the model's predicted stable step (``flexland_env.dynamics.stability``: the
+For each modulus the model's predicted explicit stable step (``flexland_env.dynamics.stability``: the
 shell's highest frequency, its Kelvin-Voigt damping and the contact spring) is computed; the
 probe, tumbling in free flight (the centrifugal load of the tumble excites its modes), is then
-run for ``--steps`` steps at each multiple of that limit (``integrator.unsafe``). A run is
+run for ``--steps`` steps at each multiple of that limit (``integrator.unsafe``) by each of
+``--methods`` (the implicit scheme's step clear of the surface is ``integrator.dt``). A run is
 *unstable* when the simulator stops it (non-finite state or ledger off by more than 2%),
 *stable but inaccurate* when its energy ledger is off by more than ``--tolerance`` of the
 energy in play, *stable* otherwise. Writes ``docs/figures/stability_map.csv`` and ``.png``
@@ -27,9 +29,9 @@ from flexland_env.dynamics import SimulationError, Simulator
 OUT = Path(__file__).resolve().parents[1] / "docs" / "figures"
 
 
-def scene(modulus: float, dt: float | None, edge: float) -> dict:
+def scene(modulus: float, dt: float | None, edge: float, method: str = "symplectic_euler") -> dict:
     """Overrides of a free-flight scene far from the surface (full model, unsafe steps allowed)."""
-    overrides = {"probe.material": modulus, "probe.edge_length": edge, "integrator.fast_flight": False,
+    overrides = {"integrator.method": method, "probe.material": modulus, "probe.edge_length": edge, "integrator.fast_flight": False,
                  "integrator.unsafe": True, "initial.position": [0.0, 0.0, 400.0],
                  "initial.velocity": [0.0, 0.0, 0.0], "initial.angular_velocity": [0.3, 0.2, 0.5],
                  "asteroid.gravity.model": "point_mass"}
@@ -38,9 +40,10 @@ def scene(modulus: float, dt: float | None, edge: float) -> dict:
     return overrides
 
 
-def classify(modulus: float, dt: float, steps: int, edge: float, tolerance: float) -> tuple[str, float]:
+def classify(modulus: float, dt: float, steps: int, edge: float, tolerance: float,
+             method: str = "symplectic_euler") -> tuple[str, float]:
     """Run one point of the map; returns (verdict, relative ledger error)."""
-    sim = Simulator(load_scene(None, scene(modulus, dt, edge)))
+    sim = Simulator(load_scene(None, scene(modulus, dt, edge, method)))
     try:
         sim.advance(steps * dt)
     except SimulationError:
@@ -59,20 +62,23 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--edge", type=float, default=0.15, help="chassis edge length [m] (default %(default)s)")
     parser.add_argument("--tolerance", type=float, default=1e-3,
                         help="ledger error beyond which a stable run counts as inaccurate (default %(default)s)")
+    parser.add_argument("--methods", nargs="+", default=["symplectic_euler"], choices=["symplectic_euler", "implicit"],
+                        help="integrators to map (default %(default)s)")
     parser.add_argument("--out", type=Path, default=OUT, help="folder for the CSV and PNG (default docs/figures)")
     args = parser.parse_args(argv)
 
     rows = []
-    with tqdm(total=len(args.moduli) * len(args.ratios), unit="run") as bar:
+    with tqdm(total=len(args.moduli) * len(args.ratios) * len(args.methods), unit="run") as bar:
         for modulus in args.moduli:
             limit = Simulator(load_scene(None, scene(modulus, None, args.edge))).stability["limit"]
-            for ratio in args.ratios:
-                verdict, error = classify(modulus, ratio * limit, args.steps, args.edge, args.tolerance)
-                rows.append({"young_modulus_pa": modulus, "predicted_limit_s": limit, "ratio": ratio,
-                             "dt_s": ratio * limit, "verdict": verdict, "ledger_error": error})
-                bar.update()
+            for method in args.methods:
+                for ratio in args.ratios:
+                    verdict, error = classify(modulus, ratio * limit, args.steps, args.edge, args.tolerance, method)
+                    rows.append({"method": method, "young_modulus_pa": modulus, "predicted_limit_s": limit,
+                                 "ratio": ratio, "dt_s": ratio * limit, "verdict": verdict, "ledger_error": error})
+                    bar.update()
     write_csv(rows, args.out / "stability_map.csv")
-    print_table(rows, [("E [Pa]", "young_modulus_pa", ".0e"), ("predicted limit [s]", "predicted_limit_s", ".3g"),
+    print_table(rows, [("method", "method", "s"), ("E [Pa]", "young_modulus_pa", ".0e"), ("predicted limit [s]", "predicted_limit_s", ".3g"),
                        ("dt / limit", "ratio", ".2f"), ("verdict", "verdict", "s"), ("ledger error", "ledger_error", ".1e")])
     plot(rows, args.out / "stability_map.png")
     return 0
@@ -81,20 +87,24 @@ def main(argv: list[str] | None = None) -> int:
 def plot(rows: list[dict], path: Path) -> None:
     plt = pyplot()
 
-    style = {"stable": ("o", "tab:green"), "inaccurate": ("s", "tab:orange"), "unstable": ("x", "tab:red")}
+    colours = {"stable": "tab:green", "inaccurate": "tab:orange", "unstable": "tab:red"}
+    # per method a marker and a small sideways offset, so both methods' points at one modulus show
+    methods = {"symplectic_euler": ("o", 1 / 1.12, "kick-drift"), "implicit": ("D", 1.12, "implicit")}
     fig, ax = plt.subplots(figsize=(7, 5))
-    for verdict, (marker, colour) in style.items():
-        pts = [(r["young_modulus_pa"], r["dt_s"]) for r in rows if r["verdict"] == verdict]
-        if pts:
-            ax.scatter(*zip(*pts), marker=marker, color=colour, label=verdict, s=60)
+    for method, (marker, shift, name) in methods.items():
+        for verdict, colour in colours.items():
+            pts = [(r["young_modulus_pa"] * shift, r["dt_s"]) for r in rows
+                   if r["verdict"] == verdict and r.get("method", "symplectic_euler") == method]
+            if pts:
+                ax.scatter(*zip(*pts), marker=marker, color=colour, label=f"{name}: {verdict}", s=50)
     moduli = sorted({r["young_modulus_pa"] for r in rows})
     limits = [next(r["predicted_limit_s"] for r in rows if r["young_modulus_pa"] == e) for e in moduli]
-    ax.plot(moduli, limits, "k--", label="predicted limit")
+    ax.plot(moduli, limits, "k--", label="predicted explicit limit")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("chassis Young's modulus [Pa]")
     ax.set_ylabel("time step [s]")
-    ax.set_title("kick-drift (symplectic Euler): stability against the predicted limit")
+    ax.set_title("stability against the predicted explicit limit")
     ax.legend()
     fig.tight_layout()
     fig.savefig(path, dpi=120)

@@ -6,9 +6,12 @@
 Scene: the paper's silicone landing (``configs/paper_silicone.yaml``) from release through the
 first rebound (``--window`` s), with the chassis modulus of each ``--moduli`` value; the fast
 path in flight is on for every method (it is exact until the probe nears the surface, and the
-same for all). Methods: kick-drift at ``--safeties`` times its stability limit, scipy's RK45
-(the paper's method) at each of ``--rtols``. Errors, against a reference run of RK45 at
-``--reference-rtol`` (far tighter than any point on the chart): the relative error of the
+same for all). Methods (``--methods``): kick-drift at ``--safeties`` times its stability limit,
+scipy's RK45 (the paper's method) at each of ``--rtols``, the implicit scheme at each of
+``--implicit-steps`` (its step near and in contact). Errors, against a reference run (RK45 at
+``--reference-rtol``, or with ``--reference implicit`` the implicit scheme at
+``--reference-step``, for chassis too stiff for the explicit methods; far tighter than any
+point on the chart either way): the relative error of the
 kinetic energy at the end of the window (the rebound energy) and the distance between the
 centres of mass at the end [m]. Writes ``work_precision.csv`` and ``.png`` in ``--out``.
 """
@@ -50,21 +53,32 @@ def main(argv: list[str] | None = None) -> int:
                         help="kick-drift steps as fractions of the stability limit")
     parser.add_argument("--rtols", type=float, nargs="+", default=[1e-4, 1e-5, 1e-6, 1e-7],
                         help="RK45 relative tolerances (atol = rtol * 1e-3)")
+    parser.add_argument("--implicit-steps", type=float, nargs="+", default=[2e-3, 1e-3, 5e-4, 2.5e-4],
+                        help="implicit steps near and in contact [s]")
+    parser.add_argument("--methods", nargs="+", default=["kick-drift", "rk45", "implicit"],
+                        choices=["kick-drift", "rk45", "implicit"], help="methods on the chart")
+    parser.add_argument("--reference", default="rk45", choices=["rk45", "implicit"], help="reference method")
     parser.add_argument("--reference-rtol", type=float, default=1e-9, help="reference RK45 tolerance")
+    parser.add_argument("--reference-step", type=float, default=2.5e-5, help="reference implicit step [s]")
     parser.add_argument("--out", type=Path, default=ROOT / "docs" / "figures", help="folder for CSV and PNG")
     args = parser.parse_args(argv)
 
     def rk45(rtol):
         return {"integrator.method": "rk45", "integrator.rtol": rtol, "integrator.atol": rtol * 1e-3}
 
+    def implicit(step):
+        return {"integrator.method": "implicit", "integrator.contact_dt": step, "integrator.unsafe": True}
+
+    sweeps = {"kick-drift": [(s, {"integrator.safety": s}) for s in args.safeties],
+              "rk45": [(r, rk45(r)) for r in args.rtols],
+              "implicit": [(h, implicit(h)) for h in args.implicit_steps]}
+    runs = [(method, setting, overrides) for method in args.methods for setting, overrides in sweeps[method]]
     rows = []
-    total = len(args.moduli) * (1 + len(args.safeties) + len(args.rtols))
-    with tqdm(total=total, unit="run") as bar:
+    with tqdm(total=len(args.moduli) * (1 + len(runs)), unit="run") as bar:
         for modulus in args.moduli:
-            reference = run_once(modulus, args.window, rk45(args.reference_rtol))
+            reference = run_once(modulus, args.window, rk45(args.reference_rtol) if args.reference == "rk45"
+                                 else implicit(args.reference_step))
             bar.update()
-            runs = [("kick-drift", s, {"integrator.safety": s}) for s in args.safeties]
-            runs += [("rk45", r, rk45(r)) for r in args.rtols]
             for method, setting, overrides in runs:
                 result = run_once(modulus, args.window, overrides)
                 rows.append({
@@ -89,7 +103,7 @@ def plot(rows: list[dict], path: Path) -> None:
     moduli = sorted({r["young_modulus_pa"] for r in rows})
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
     for modulus in moduli:
-        for method, marker in (("kick-drift", "o-"), ("rk45", "s--")):
+        for method, marker in (("kick-drift", "o-"), ("rk45", "s--"), ("implicit", "D-.")):
             pts = sorted((r["wall_s"], r["kinetic_energy_error"], r["position_error_m"]) for r in rows
                          if r["young_modulus_pa"] == modulus and r["method"] == method)
             if not pts:

@@ -7,8 +7,8 @@ import pytest
 
 from flexland_env.config import ConfigError, load_scene
 from flexland_env.dynamics import SimulationError, Simulator
+from flexland_env.dynamics.scenarios import flat_drop, run_free_mode
 from flexland_env.dynamics.implicit import theta_amplification
-from flexland_env.dynamics.stability import shell_modes
 
 #: the coarse chassis (180 points) with the silicone's Kelvin-Voigt damping, full model throughout.
 COARSE = {"probe.edge_length": 0.15, "integrator.fast_flight": False}
@@ -16,19 +16,6 @@ COARSE = {"probe.edge_length": 0.15, "integrator.fast_flight": False}
 TUMBLING = {"asteroid.gravity.model": "point_mass", "initial.position": [0.0, 0.0, 400.0],
             "initial.velocity": [0.05, 0.0, 0.02], "initial.angular_velocity": [0.3, 0.2, 1.0]}
 IMPLICIT = {"integrator.method": "implicit"}
-
-
-def over_the_plane(base: dict, height: float, speed: float, sideways: float = 0.0) -> dict:
-    """Overrides placing the chassis flat over the plane at the site, ``height`` [m] above it, falling at
-    ``speed`` [m/s] with ``sideways`` [m/s] along the plane."""
-    local = {"asteroid.surface.model": "plane", "asteroid.gravity.model": "uniform"}
-    plane = Simulator(load_scene(None, {**base, **local, "probe.model": "rigid"})).asteroid.surface
-    n, site = plane.normal, plane.point
-    axis = np.cross([0.0, 0.0, 1.0], n)
-    angle = math.acos(n[2])
-    along = np.cross(n, axis) / np.linalg.norm(axis)
-    return {**local, "initial.attitude": [math.cos(angle / 2), *(math.sin(angle / 2) * axis / np.linalg.norm(axis))],
-            "initial.position": list(site + height * n), "initial.velocity": list(-speed * n + sideways * along)}
 
 
 def test_the_implicit_scheme_stays_stable_where_kick_drift_diverges():
@@ -60,7 +47,7 @@ def test_the_implicit_scheme_converges_to_kick_drift_on_a_silicone_drop_with_fir
     # a drop onto a plane (the blocks' bottoms 5 mm above it) with sideways speed: two contact spells with friction,
     # the Kelvin-Voigt damping and gravity. The outside forces are a first-order kick, so the error against a fine
     # kick-drift reference (12.5 us, its own error about 1e-3 in kinetic energy) must halve with the step
-    scene = {**COARSE, **over_the_plane(COARSE, 0.04, 0.3, 0.05)}
+    scene = {**COARSE, **flat_drop(COARSE, 0.04, 0.3, 0.05)}
     until = 0.25
     reference = Simulator(load_scene(None, {**scene, "integrator.safety": 0.05}))
     reference.run(until)
@@ -93,46 +80,13 @@ def test_implicit_settings_are_validated(field, value):
         load_scene(None, {f"integrator.{field}": value})
 
 
-def mode_scene(theta: float) -> dict:
-    """A free, spinless, weightless coarse shell (blocks as steel shell, no rigid bodies) far from any surface."""
-    return {**COARSE, **IMPLICIT, "probe.blocks": "shell", "integrator.theta": theta,
-            "asteroid.gravity.model": "uniform", "asteroid.gravity.uniform_acceleration": (0.0, 0.0, 0.0),
-            "asteroid.rotation_period": 1e15, "initial.position": [0.0, 0.0, 400.0], "initial.velocity": [0, 0, 0]}
-
-
-#: the mode's largest displacement [m]: small against the 2 cm thickness, so the shell is linear to about 1e-5.
-AMPLITUDE = 1e-4
-
-
-def run_mode(theta: float, omega_h: float, n_steps: int, damped: bool = False, mode: int = -1):
-    """Excite one shell mode (default the highest, ``AMPLITUDE`` at its largest displacement) and step it; returns
-    the simulator, the initial energy [J] (the shell's own energy function at the displaced shape) and the mode's
-    omega [rad/s]. Undamped: no Kelvin-Voigt damping anywhere (the steel footprints' loss time zeroed too); damped:
-    the materials' own loss times."""
-    sim = Simulator(load_scene(None, mode_scene(theta)))
-    if not damped:
-        sim.probe.shell.tri_loss_time[:] = 0.0
-        sim.probe.shell.hinge_loss_time[:] = 0.0
-    omega, shapes = shell_modes(sim.probe)
-    sim.state.position += shapes[mode] / np.abs(shapes[mode]).max() * AMPLITUDE
-    start = sim.probe.shell.energy(sim.state.position)
-    sim._refresh()  # the ledger starts from the displaced shell
-    sim.initial_energy = sim.ledger().mechanical
-    sim.integrator.dt = sim.integrator.contact_dt = omega_h / omega[mode]
-    # the integrator alone: the simulator would stop a run whose ledger is off by 2%, which is what theta > 1/2
-    # does on purpose here
-    sim.integrator.advance(sim.state, n_steps * sim.integrator.dt)
-    sim._refresh()
-    return sim, start, omega[mode]
-
-
 @pytest.mark.parametrize("omega_h", [0.1, 1.0, 10.0])
 def test_numerical_dissipation_of_a_shell_mode_matches_the_theta_method_theory(omega_h):
-    # a linear mode under the theta-method keeps |lambda|^2 of its energy per step (lambda the amplification factor):
+    # a linear mode (1e-4 m against the 2 cm thickness: linear to about 1e-5) under the theta-method keeps |lambda|^2 of its energy per step (lambda the amplification factor):
     # 1 for the implicit midpoint rule at every omega h, less for theta > 1/2
     n_steps = max(int(round(2 * 2 * math.pi / omega_h)), 4)  # two periods
     for theta in (0.5, 0.6):
-        sim, start, _ = run_mode(theta, omega_h, n_steps)
+        sim, start, _ = run_free_mode(theta, omega_h, n_steps)
         ledger = sim.ledger()
         end = ledger.kinetic + ledger.membrane + ledger.bending
         expected = abs(theta_amplification(omega_h, theta)) ** (2 * n_steps)
@@ -147,7 +101,7 @@ def test_material_dissipation_is_counted_apart_from_the_scheme():
     # with the Kelvin-Voigt damping on (the top mode lives in the steel footprints, damping ratio about 20), the
     # implicit midpoint rule's ledger puts the lost energy in the material dissipation, not in the balance (the
     # scheme itself dissipates nothing, as above)
-    sim, start, omega = run_mode(0.5, 1.0, 40, damped=True)
+    sim, start, omega = run_free_mode(0.5, 1.0, 40, damped=True)
     ledger = sim.ledger()
     end = ledger.kinetic + ledger.membrane + ledger.bending
     lost = start - end
@@ -159,7 +113,7 @@ def test_material_dissipation_is_counted_apart_from_the_scheme():
 def test_a_steel_chassis_drops_at_millisecond_steps_and_rebounds_as_the_rigid_rung_less_its_vibration():
     # 201 GPa: kick-drift needs 0.07 us steps on this mesh; the implicit scheme takes 0.5 and 1 ms
     base = {**COARSE, "probe.material": "steel"}
-    elastic = {**base, **over_the_plane(base, 0.036, 0.3), "contact.restitution": 1.0}
+    elastic = {**base, **flat_drop(base, 0.036, 0.3), "contact.restitution": 1.0}
     rigid = Simulator(load_scene(None, {**elastic, "probe.model": "rigid", "integrator.safety": 0.2}))
     rigid.run(0.05)
     normal = rigid.asteroid.surface.normal

@@ -121,7 +121,7 @@ class Implicit:
         self._cols = np.empty_like(self._rows)
         self._elastic = np.empty(len(self._rows))
         self._damping = np.empty(len(self._rows))
-        self._lu, self._lu_step = None, None
+        self.matrix, self._lu, self._lu_step = None, None, None
         self._stage_rate = np.zeros(self.n_gen)  # last step's (u - u*) / (theta h): the next guess
         # stage scratch
         self._pos, self._vel = np.zeros((n, 3)), np.zeros((n, 3))
@@ -186,6 +186,7 @@ class Implicit:
         stiffness = (matrix.diagonal() - self.mass) / (th * th)
         floor = ROUNDOFF_FACTOR * np.finfo(float).eps * np.abs(x).max() * th * np.abs(stiffness) / self.mass
         self._tolerance = np.maximum(self.newton_tol, floor)
+        self.matrix = matrix  # the last factorised Newton matrix (for diagnostics and benchmarks)
         self._lu = splu(matrix, permc_spec="MMD_AT_PLUS_A")  # symmetric: the least fill-in of SuperLU's orderings
         self._lu_step = h
         self.factorisations += 1

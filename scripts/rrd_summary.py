@@ -4,7 +4,8 @@
     python scripts/rrd_summary.py landing.rrd [--json]
 
 Reads the file with rerun-sdk's own reader (``rerun.chunk.RrdReader``), also a file whose writer
-never finished. Static entities (the asteroid, the site patch) show as ``static``. With ``--last``
+never finished. Entities with static parts (the asteroid, the site patch, the chassis triangles) show
+``static``. With ``--last``
 it also prints the last logged value of every scalar and the last frame's chassis extent.
 """
 

@@ -5,8 +5,8 @@
 
 Reads the file with rerun-sdk's own reader (``rerun.chunk.RrdReader``), also a file whose writer
 never finished. Entities with static parts (the asteroid, the site patch, the chassis triangles) show
-``static``. With ``--last``
-it also prints the last logged value of every scalar and the last frame's chassis extent.
+``static``. With ``--last`` it also prints the last logged value of every scalar and the last frame's
+chassis extent.
 """
 
 from __future__ import annotations

@@ -24,9 +24,11 @@ Newton: modified Newton on ``u`` with the matrix ``M + J^T (theta h C + theta^2 
 bound points' geometric terms are left out of the matrix, which changes the convergence rate
 only, not the converged answer). It is factorised once (``scipy.sparse.linalg.splu``) and
 reused across steps until a step needs more than :data:`REFACTOR_ITERATIONS` iterations or
-the step size changes. Converged when the residual as a velocity (``max |r_j / M_j|``) is
-below ``newton_tol`` [m/s]; a step that does not converge in ``newton_max_iterations``
-iterations even with a fresh matrix stops the run with a :class:`SimulationError`.
+the step size changes, or its iteration grows or passes ``newton_max_iterations`` (then it is
+refreshed at the first guess and the step restarted). Converged when the residual as a
+velocity (``max |r_j / M_j|``) is below ``newton_tol`` [m/s] or, per unknown, below its
+round-off floor (:data:`ROUNDOFF_FACTOR`); a step that does not converge even with a fresh
+matrix stops the run with a :class:`SimulationError` ("Newton did not converge" / "diverged").
 
 Contact is explicit, so its springs bound the step: while a contact point is in contact or
 could reach the surface within one step (broad phase), the step drops to
@@ -63,10 +65,9 @@ from .state import DAMPING_WORK, State
 
 #: a step needing more Newton iterations than this refactorises the matrix for the next one.
 REFACTOR_ITERATIONS = 6
-#: the residual's round-off floor in units of eps |x| K / m (the largest observed on a steel chassis at rest,
-#: eps |x| K theta h / m being the error of one position rounded, is about 10 times that).
+#: the residual's round-off floor per unknown, in units of eps |x| theta h K_jj / M_j (the velocity error of one
+#: position rounded): a steel chassis at rest stalls at about 10 of them, so 32 leaves a margin.
 ROUNDOFF_FACTOR = 32.0
-DEBUG = False
 
 
 def theta_amplification(omega_h: float, theta: float) -> complex:
@@ -280,8 +281,6 @@ class Implicit:
         while True:
             _, power = internal_residual(u, u_start, theta_h, self.mass, pos0, bc0, bq0, rot0, *args)
             norm = scaled_residual_norm(self._residual, self.mass, self._tolerance)
-            if DEBUG:
-                print(iterations, fresh, norm)
             if norm <= 1.0:
                 break
             diverging = not math.isfinite(norm) or norm > previous

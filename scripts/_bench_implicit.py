@@ -53,12 +53,12 @@ def _solve_times(sim: Simulator, repeats: int = 20) -> dict:
     integrator = sim.integrator
     matrix = integrator.matrix
     rhs = np.random.default_rng(0).standard_normal(matrix.shape[0]) * integrator.mass
-    exact = integrator._lu.solve(rhs)
+    exact = integrator.factors.solve(rhs)
     jacobi = sp.diags(1.0 / matrix.diagonal())
     lu_times, cg_times, iterations = [], [], []
     for _ in range(repeats):
         start = time.perf_counter()
-        integrator._lu.solve(rhs)
+        integrator.factors.solve(rhs)
         lu_times.append(time.perf_counter() - start)
         count = []
         start = time.perf_counter()

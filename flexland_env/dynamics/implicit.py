@@ -65,6 +65,8 @@ from .state import DAMPING_WORK, State
 
 #: a step needing more Newton iterations than this refactorises the matrix for the next one.
 REFACTOR_ITERATIONS = 6
+#: factorisations kept, one per step size.
+KEPT_FACTORISATIONS = 3
 #: the residual's round-off floor per unknown, in units of eps |x| theta h K_jj / M_j (the velocity error of one
 #: position rounded): a steel chassis at rest stalls at about 10 of them, so 32 leaves a margin.
 ROUNDOFF_FACTOR = 32.0
@@ -122,7 +124,9 @@ class Implicit:
         self._cols = np.empty_like(self._rows)
         self._elastic = np.empty(len(self._rows))
         self._damping = np.empty(len(self._rows))
-        self.matrix, self._lu, self._lu_step = None, None, None
+        self.matrix, self.factors = None, None
+        self._factors = {}  # step [s] -> (SuperLU factors, tolerances) of the last few step sizes (so a short
+        # last step before a sample keeps the main step's)
         self._stage_rate = np.zeros(self.n_gen)  # last step's (u - u*) / (theta h): the next guess
         # stage scratch
         self._pos, self._vel = np.zeros((n, 3)), np.zeros((n, 3))
@@ -187,9 +191,12 @@ class Implicit:
         stiffness = (matrix.diagonal() - self.mass) / (th * th)
         floor = ROUNDOFF_FACTOR * np.finfo(float).eps * np.abs(x).max() * th * np.abs(stiffness) / self.mass
         self._tolerance = np.maximum(self.newton_tol, floor)
-        self.matrix = matrix  # the last factorised Newton matrix (for diagnostics and benchmarks)
-        self._lu = splu(matrix, permc_spec="MMD_AT_PLUS_A")  # symmetric: the least fill-in of SuperLU's orderings
-        self._lu_step = h
+        self.matrix = matrix  # the last factorised Newton matrix and (below) its factors, for diagnostics
+        self.factors = splu(matrix, permc_spec="MMD_AT_PLUS_A")  # symmetric: the least fill-in of SuperLU's orderings
+        self._factors.pop(h, None)
+        if len(self._factors) >= KEPT_FACTORISATIONS:
+            del self._factors[next(iter(self._factors))]  # the least recently used
+        self._factors[h] = (self.factors, self._tolerance)
         self.factorisations += 1
 
     # ------------------------------------------------------------------ stepping
@@ -273,7 +280,10 @@ class Implicit:
         theta_h = self.theta * h
         guess = u.copy()
         fresh = False
-        if self._lu is None or self._lu_step != h:
+        self.factors, self._tolerance = self._factors.pop(h, (None, None))
+        if self.factors is not None:
+            self._factors[h] = (self.factors, self._tolerance)  # the most recently used last
+        else:
             internal_residual(u, u_start, theta_h, self.mass, pos0, bc0, bq0, rot0, *args)
             self._factorise(h)
             fresh = True
@@ -295,10 +305,10 @@ class Implicit:
                 self._factorise(h)
                 fresh, iterations, previous = True, 0, math.inf
                 continue
-            u -= self._lu.solve(self._residual)
+            u -= self.factors.solve(self._residual)
             iterations += 1
             previous = norm
             self.newton_iterations += 1
         if iterations > REFACTOR_ITERATIONS:
-            self._lu = None
+            del self._factors[h]
         return power

@@ -134,3 +134,15 @@ def test_a_steel_chassis_drops_at_millisecond_steps_and_rebounds_as_the_rigid_ru
         # measured: 0.2973 (0.5 ms) and 0.2977 m/s (1 ms) against 0.3000; the chassis keeps about 1% of the energy
         assert sim.centre_of_mass()[1] @ normal == pytest.approx(rebound, rel=0.02)
         assert abs(ledger.balance) < 1e-3 * missing
+
+
+def test_a_reset_implicit_run_is_bit_for_bit_a_new_one():
+    scene = {**COARSE, **TUMBLING, **IMPLICIT, "integrator.dt": 2e-3}
+    sim = Simulator(load_scene(None, scene))
+    sim.run(0.05)
+    sim.reset_state(sim.scene.initial)
+    sim.run(0.05)
+    fresh = Simulator(load_scene(None, scene))
+    fresh.run(0.05)
+    assert np.array_equal(sim.state.position, fresh.state.position)
+    assert np.array_equal(sim.state.block_rate, fresh.state.block_rate)

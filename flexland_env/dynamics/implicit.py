@@ -128,6 +128,7 @@ class Implicit:
         self._factors = {}  # step [s] -> (SuperLU factors, tolerances) of the last few step sizes (so a short
         # last step before a sample keeps the main step's)
         self._stage_rate = np.zeros(self.n_gen)  # last step's (u - u*) / (theta h): the next guess
+        self._state = None  # the state last advanced
         # stage scratch
         self._pos, self._vel = np.zeros((n, 3)), np.zeros((n, 3))
         self._bc, self._bv, self._bq, self._bw = np.zeros((nb, 3)), np.zeros((nb, 3)), np.zeros((nb, 4)), np.zeros((nb, 3))
@@ -201,7 +202,14 @@ class Implicit:
 
     # ------------------------------------------------------------------ stepping
     def advance(self, state: State, until: float) -> list:
-        """Step up to ``until`` [s] (the last step shortened to land on it); returns the contact events."""
+        """Step up to ``until`` [s] (the last step shortened to land on it); returns the contact events.
+
+        A new state object (the simulator's ``reset_state``) starts from a clean slate: no first guess
+        from the last step and no kept factorisations, so a run after a reset is bit for bit a new one."""
+        if state is not self._state:
+            self._state = state
+            self._stage_rate[:] = 0.0
+            self._factors.clear()
         events = []
         while state.time < until - 1e-12:
             h = self._step_size(state)

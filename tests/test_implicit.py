@@ -146,3 +146,20 @@ def test_a_reset_implicit_run_is_bit_for_bit_a_new_one():
     fresh.run(0.05)
     assert np.array_equal(sim.state.position, fresh.state.position)
     assert np.array_equal(sim.state.block_rate, fresh.state.block_rate)
+
+
+def test_steel_blocks_as_shell_regions_run_at_millisecond_steps():
+    # the paper's way (steel footprints in the shell): kick-drift needs under a microsecond; the implicit scheme
+    # takes its default contact step (half the contact limit, 1.3 ms) through a drop and a rebound
+    base = {**COARSE, "probe.blocks": "shell"}
+    scene = {**base, **flat_drop(base, 0.04, 0.3, 0.05)}
+    assert Simulator(load_scene(None, scene)).stability["limit"] < 1e-6
+    coarse = Simulator(load_scene(None, {**scene, **IMPLICIT}))
+    assert coarse.integrator.contact_dt > 1e-3
+    fine = Simulator(load_scene(None, {**scene, **IMPLICIT, "integrator.contact_dt": 2.5e-4}))
+    for sim in (coarse, fine):
+        sim.run(0.15)
+        assert len(sim.events) >= 2 and sim.events[1][0] == -1.0, "landed and lifted off"
+        assert abs(sim.ledger().balance) < 1e-4 * sim.ledger().collision_dissipation
+    # the same first bounce (kinetic energy at the first lift-off) to the first-order error of a 5 times larger step
+    assert coarse.events[1][3] == pytest.approx(fine.events[1][3], rel=0.1)

@@ -4,7 +4,7 @@
 
 scene_file: null            # scene YAML, relative to this file (null: the built-in default scene)
 scene:                      # scene fields set over it
-  probe: {edge_length: 0.15}                              # coarse chassis: about 2x faster than 0.1 m
+  probe: {edge_length: 0.15, model: rigid}                # the rigid rung on the coarse chassis (docs/ENV.md)
   simulation: {rest_speed: 0.003, rest_duration: 5.0}     # "settled": < 3 mm/s in contact for 5 s
 control_interval: 0.5       # s of simulated time per env step
 time_limit: 300.0           # s of simulated time per episode (truncation)
@@ -25,8 +25,8 @@ reward:                     # r = settle_bonus 1[settled] - failure_penalty 1[es
 reset:                      # all uniform, in the local frame of the drawn site
   height: [0.2, 0.6]        # m, chassis centre above the site
   lateral_offset: 1.0       # m, radius of the disk of horizontal start offsets
-  descent_speed: [0.0, 0.05]  # m/s towards the surface
-  lateral_speed: 0.02       # m/s, radius of the disk of horizontal velocities
+  descent_speed: [0.0, 0.1]   # m/s towards the surface (a spring push-off: MASCOT left Hayabusa2 at ~5 cm/s)
+  lateral_speed: 0.05       # m/s, radius of the disk of horizontal velocities
   tilt: 10.0                # deg, chassis normal from the site normal (any axis, any yaw)
   spin: 0.01                # rad/s, bound of each angular-velocity component
   site_angle: 30.0          # deg, half-angle of the cap of sites around the scene's site

@@ -138,12 +138,14 @@ def test_pressing_down_settles_the_probe_and_pays_the_bonus():
     assert info["landing"]["rest_time"] is not None and info["landing"]["overturned"] is False
 
 
-def test_a_numerical_failure_truncates_with_the_reason():
-    env = FlexProbeLanding(overrides={**SHORT, "scene.integrator.dt": 0.01, "scene.integrator.unsafe": True,
-                                      "scene.integrator.fast_flight": False})
+@pytest.mark.parametrize("model, dt", [("flexible", 0.01), ("rigid", 0.05)])
+def test_a_numerical_failure_truncates_with_the_reason(model, dt):
+    # both steps lie far above the model's stable limit; the jets press the probe onto the ground
+    env = FlexProbeLanding(overrides={**SHORT, "scene.probe.model": model, "scene.integrator.dt": dt,
+                                      "scene.integrator.unsafe": True, "scene.integrator.fast_flight": False})
     obs, _ = env.reset(seed=0)
-    for _ in range(6):
-        obs, reward, terminated, truncated, info = env.step(np.zeros(9, np.float32))
+    for _ in range(12):
+        obs, reward, terminated, truncated, info = env.step(np.array([0.0, 0.0, -1.0] * 3, np.float32))
         if truncated:
             break
     assert truncated and not terminated and info["outcome"] == "failure" and info["failure"]

@@ -32,7 +32,17 @@ class Asteroid:
 
     @classmethod
     def from_config(cls, config: AsteroidConfig, site_direction=DEFAULT_SITE_DIRECTION) -> "Asteroid":
-        """Build the body a scene describes; ``site_direction`` is the unit direction of the site."""
+        """The body a scene describes; ``site_direction`` is the unit direction of the site.
+
+        Built once per process for each (config, direction) and shared (loading, checking and
+        fitting a shape takes seconds; environments build many simulators of one body). The body
+        is read-only once built: the dynamics core copies the state it changes (the anchor).
+        """
+        return _from_config(cls, config, tuple(float(v) for v in site_direction))
+
+    @classmethod
+    def build(cls, config: AsteroidConfig, site_direction) -> "Asteroid":
+        """Build the body a scene describes (uncached; see :meth:`from_config`)."""
         shape = load_shape(config.shape_file, units=config.units)
         mass = {"gm": config.effective_gm} if config.effective_gm is not None else {"density": config.density}
         exact = make_gravity("polyhedron", shape, **mass)
@@ -59,3 +69,18 @@ class Asteroid:
     def spin_vector(self) -> np.ndarray:
         """Angular velocity of the body frame [rad/s], along +z."""
         return np.array([0.0, 0.0, self.spin_rate])
+
+
+#: bodies built so far in this process, by the repr of (config, site direction) (configs may hold lists)
+_BUILT: dict[str, Asteroid] = {}
+#: at most this many are kept (the oldest goes first)
+_KEEP = 8
+
+
+def _from_config(cls, config: AsteroidConfig, site_direction: tuple) -> Asteroid:
+    key = repr((cls, config, site_direction))
+    if key not in _BUILT:
+        if len(_BUILT) >= _KEEP:
+            del _BUILT[next(iter(_BUILT))]
+        _BUILT[key] = cls.build(config, site_direction)
+    return _BUILT[key]

@@ -37,7 +37,11 @@ from numba import njit
 from ..contact import friction_force, hertz_secant_stiffness, normal_force, turn_into_tangent_plane
 from ..probe.shell_kernels import (add_bending_damping_forces, add_bending_forces, add_membrane_damping_forces,
                                    add_membrane_forces)
-from .fields import add_gravity_forces, surface_at
+from ..asteroid.grid_kernels import grid_point
+from ..asteroid.mesh_kernels import mesh_point
+from ..asteroid.sh_kernels import sh_point
+from ..asteroid.surface_kernels import plane_point
+from .fields import GRID, HARMONICS, MESH, add_gravity_forces
 from .frame import centrifugal_potential, frame_acceleration
 from .rigid import euler_rate, quaternion_to_matrix
 
@@ -86,38 +90,69 @@ def place_bound_points(pos, vel, block_of, offset, bc, bv, bq, bw, spin, rotatio
 
 
 @njit(cache=True)
-def add_contact_forces(origin, pos, vel, springs, clearance, points, surface, contact, force, spring_out,
-                       spring_rate, in_contact, penetration):
-    """Contact forces of every contact point into ``force``; returns (F.v power, spring energy).
+def query_contacts(origin, pos, clearance, points, surface, depth, normals, radii):
+    """Surface queries of the contact points the broad phase cannot rule out.
 
     A point is queried only when its ``clearance`` (a lower bound of its distance to contact,
     kept by the caller's broad phase) is not positive; the new clearance is written back for
-    points found outside. ``spring_out`` gets the springs turned into the tangent plane,
-    ``spring_rate`` their rates, ``in_contact`` 1 or 0, ``penetration`` d [m] (0 out of contact).
+    points found outside. Writes per point its penetration ``depth`` [m] (the surface depth
+    plus its contact radius; 0 where not queried or outside), the surface ``normals`` (np,3)
+    and the surface's radius of curvature ``radii`` [m] there. Each point calls its surface
+    model's kernel directly (not :func:`surface_at`, whose arguments would hand every model's
+    arrays over at every call: 0.5 us a point).
     """
-    mass, _, _, contact_offset, contact_mass, e_star = points
+    contact_offset = points[3]
     code, harmonics, grid, mesh, plane = surface
+    t1, t2, foot, x, normal = np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.empty(3)
+    for i in range(pos.shape[0]):
+        depth[i] = 0.0
+        if contact_offset[i] < 0.0 or clearance[i] > 0.0:
+            continue
+        for k in range(3):
+            x[k] = origin[k] + pos[i, k]
+        if code == HARMONICS:
+            surface_depth, radii[i] = sh_point(x, harmonics, normal, t1, t2, foot)
+        elif code == GRID:
+            surface_depth, radii[i] = grid_point(x, grid, normal, t1, t2, foot)
+        elif code == MESH:
+            surface_depth, radii[i] = mesh_point(x, mesh, normal, t1, t2, foot)
+        else:
+            surface_depth, radii[i] = plane_point(x, plane, normal, t1, t2, foot)
+        d = surface_depth + contact_offset[i]
+        if d <= 0.0:
+            clearance[i] = -d
+            continue
+        depth[i] = d
+        for k in range(3):
+            normals[i, k] = normal[k]
+
+
+@njit(cache=True)
+def contact_forces(vel, springs, points, contact, depth, normals, radii, force, spring_out, spring_rate, in_contact,
+                   penetration):
+    """Contact forces of the points with a positive ``depth`` (from :func:`query_contacts`) into ``force``.
+
+    Returns (F.v power, spring energy). ``spring_out`` gets the springs turned into the tangent
+    plane, ``spring_rate`` their rates, ``in_contact`` 1 or 0, ``penetration`` d [m] (0 out of
+    contact).
+    """
+    contact_mass, e_star = points[4], points[5]
     zeta, kt_ratio, ct_ratio, mu, point_radius, reference = contact
-    normal, t1, t2, foot, x = np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.empty(3)
-    spring, v_t, f_t, rate = np.empty(3), np.empty(3), np.empty(3), np.empty(3)
+    normal, spring, v_t, f_t, rate = np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.empty(3)
     power = 0.0
     energy = 0.0
-    for i in range(pos.shape[0]):
+    for i in range(vel.shape[0]):
         in_contact[i] = 0
         penetration[i] = 0.0
         for k in range(3):
             spring_out[i, k] = 0.0
             spring_rate[i, k] = 0.0
-        if contact_offset[i] < 0.0 or clearance[i] > 0.0:
+        d = depth[i]
+        if d <= 0.0:
             continue
         for k in range(3):
-            x[k] = origin[k] + pos[i, k]
-        depth, curvature_radius = surface_at(code, x, harmonics, grid, mesh, plane, normal, t1, t2, foot)
-        d = depth + contact_offset[i]
-        if d <= 0.0:
-            clearance[i] = -d
-            continue
-        stiffness = hertz_secant_stiffness(e_star[i], curvature_radius, point_radius, reference)
+            normal[k] = normals[i, k]
+        stiffness = hertz_secant_stiffness(e_star[i], radii[i], point_radius, reference)
         damping = 2.0 * zeta * math.sqrt(stiffness * contact_mass[i])
         vn = vel[i, 0] * normal[0] + vel[i, 1] * normal[1] + vel[i, 2] * normal[2]
         n_force = normal_force(d, -vn, stiffness, damping)
@@ -139,6 +174,18 @@ def add_contact_forces(origin, pos, vel, springs, clearance, points, surface, co
         in_contact[i] = 1
         penetration[i] = d
     return power, energy
+
+
+@njit(cache=True)
+def add_contact_forces(origin, pos, vel, springs, clearance, points, surface, contact, force, spring_out,
+                       spring_rate, in_contact, penetration):
+    """Contact forces of every contact point into ``force``: :func:`query_contacts` then
+    :func:`contact_forces` (outputs as there); returns (F.v power, spring energy)."""
+    n = pos.shape[0]
+    depth, normals, radii = np.empty(n), np.empty((n, 3)), np.empty(n)
+    query_contacts(origin, pos, clearance, points, surface, depth, normals, radii)
+    return contact_forces(vel, springs, points, contact, depth, normals, radii, force, spring_out, spring_rate,
+                          in_contact, penetration)
 
 
 @njit(cache=True)

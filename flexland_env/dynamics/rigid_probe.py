@@ -14,8 +14,8 @@ import math
 import numpy as np
 from numba import njit
 
-from .fields import anchor_gravity, gravity_at, needs_anchor, surface_at
-from .forces import add_contact_forces
+from .fields import POLYHEDRON, anchor_gravity, cheap_gravity_at, gravity_at, needs_anchor, surface_at
+from .forces import contact_forces, query_contacts
 from .integrators import (CLEARANCE_SAFETY, EVENTS_FULL, NON_FINITE, OK, PENETRATION_LIMIT, TOO_DEEP, SimulationError,
                           contact_centroid, events_list, record_event)
 from .frame import frame_acceleration
@@ -102,6 +102,13 @@ class RigidProbe:
         sim.work.clearance[:] = 0.0
 
 
+def rigid_scratch(n: int, batch: tuple = ()) -> tuple:
+    """Zeroed work arrays of :func:`rigid_step` for ``n`` points (with leading axes ``batch``)."""
+    vectors = [np.zeros((*batch, n, 3)) for _ in range(5)]
+    return (*vectors, np.zeros((*batch, n), dtype=np.int8), np.zeros((*batch, n)), np.zeros((*batch, n)),
+            np.zeros((*batch, n, 3)), np.zeros((*batch, n)))
+
+
 @njit(cache=True)
 def share_mass(mass, in_contact, contact_offset, e_star, contact_mass):
     """Share the body's ``mass`` over the points in contact in proportion to their stiffness.
@@ -119,6 +126,146 @@ def share_mass(mass, in_contact, contact_offset, e_star, contact_mass):
 
 
 @njit(cache=True)
+def rigid_step(dt, origin, centre, velocity, attitude, omega, shape, inertia, inverse_inertia, mass, jet_force,
+               jet_arms, springs, clearance, integrals, spin, points, surface, contact, gravity, work, rotation,
+               scratch):
+    """One kick-drift step of ``dt`` [s] of the rigid probe with contact, in place.
+
+    Arguments as :func:`rigid_contact_steps`; ``rotation`` (3,3) and ``scratch`` (11,3) are
+    scratch; on return ``rotation`` is the attitude's matrix at the start of the step and
+    ``scratch[7]`` the relative rate omega - R^T Omega [rad/s, shape frame] used to turn the
+    attitude. Returns ``(status, contacts_now, where)``.
+    """
+    pos, vel, force, spring_out, spring_rate, in_contact, penetration, depth, normals, radii = work
+    g_code, poly, field = gravity
+    arm, f_total, torque, g, frame, x, rel = (scratch[0], scratch[1], scratch[2], scratch[3], scratch[4],
+                                              scratch[5], scratch[7])
+    w_old, w_new, new_velocity = scratch[8], scratch[9], scratch[10]
+    n_points = shape.shape[0]
+    contact_offset, contact_mass, e_star = points[3], points[4], points[5]
+    quaternion_to_matrix(attitude, rotation)
+    for k in range(3):
+        x[k] = origin[k] + centre[k]
+    if needs_anchor(g_code, x, field):
+        anchor_gravity(x, poly, field)
+    # rate relative to the rotating frame, in the body frame: R omega - Omega
+    for k in range(3):
+        w_old[k] = rotation[k, 0] * omega[0] + rotation[k, 1] * omega[1] + rotation[k, 2] * omega[2]
+    w_old[2] -= spin
+    for i in range(n_points):
+        for k in range(3):
+            arm[k] = rotation[k, 0] * shape[i, 0] + rotation[k, 1] * shape[i, 1] + rotation[k, 2] * shape[i, 2]
+            pos[i, k] = centre[k] + arm[k]
+        vel[i, 0] = velocity[0] + w_old[1] * arm[2] - w_old[2] * arm[1]
+        vel[i, 1] = velocity[1] + w_old[2] * arm[0] - w_old[0] * arm[2]
+        vel[i, 2] = velocity[2] + w_old[0] * arm[1] - w_old[1] * arm[0]
+    # which points press; then their share of the mass; then the forces
+    query_contacts(origin, pos, clearance, points, surface, depth, normals, radii)
+    for i in range(n_points):
+        in_contact[i] = 1 if depth[i] > 0.0 else 0
+    share_mass(mass, in_contact, contact_offset, e_star, contact_mass)
+    force[:, :] = 0.0
+    contact_forces(vel, springs, points, contact, depth, normals, radii, force, spring_out, spring_rate, in_contact,
+                   penetration)
+    if g_code == POLYHEDRON:
+        gravity_at(g_code, x, poly, field, g)
+    else:  # without handing the polyhedron's arrays over at every step
+        cheap_gravity_at(g_code, x, field, g)
+    frame_acceleration(spin, x, velocity, frame)
+    f_total[:] = 0.0
+    torque[:] = 0.0
+    for i in range(n_points):
+        for k in range(3):
+            f_total[k] += force[i, k]
+            arm[k] = pos[i, k] - centre[k]
+        torque[0] += arm[1] * force[i, 2] - arm[2] * force[i, 1]
+        torque[1] += arm[2] * force[i, 0] - arm[0] * force[i, 2]
+        torque[2] += arm[0] * force[i, 1] - arm[1] * force[i, 0]
+    for b in range(jet_force.shape[0]):
+        for k in range(3):
+            f_total[k] += jet_force[b, k]
+            arm[k] = rotation[k, 0] * jet_arms[b, 0] + rotation[k, 1] * jet_arms[b, 1] + rotation[k, 2] * jet_arms[b, 2]
+        torque[0] += arm[1] * jet_force[b, 2] - arm[2] * jet_force[b, 1]
+        torque[1] += arm[2] * jet_force[b, 0] - arm[0] * jet_force[b, 2]
+        torque[2] += arm[0] * jet_force[b, 1] - arm[1] * jet_force[b, 0]
+    # kick: translation, then Euler's equations in the shape frame
+    for k in range(3):
+        new_velocity[k] = velocity[k] + dt * (f_total[k] / mass + g[k] + frame[k])
+        rel[k] = rotation[0, k] * torque[0] + rotation[1, k] * torque[1] + rotation[2, k] * torque[2]
+    l0 = inertia[0, 0] * omega[0] + inertia[0, 1] * omega[1] + inertia[0, 2] * omega[2]
+    l1 = inertia[1, 0] * omega[0] + inertia[1, 1] * omega[1] + inertia[1, 2] * omega[2]
+    l2 = inertia[2, 0] * omega[0] + inertia[2, 1] * omega[1] + inertia[2, 2] * omega[2]
+    rel[0] -= omega[1] * l2 - omega[2] * l1
+    rel[1] -= omega[2] * l0 - omega[0] * l2
+    rel[2] -= omega[0] * l1 - omega[1] * l0
+    for k in range(3):
+        omega[k] += dt * (inverse_inertia[k, 0] * rel[0] + inverse_inertia[k, 1] * rel[1]
+                          + inverse_inertia[k, 2] * rel[2])
+    for k in range(3):
+        w_new[k] = rotation[k, 0] * omega[0] + rotation[k, 1] * omega[1] + rotation[k, 2] * omega[2]
+    w_new[2] -= spin
+    # exact work of the contact forces and jets over the step (mean point velocities)
+    contact_work = 0.0
+    for i in range(n_points):
+        for k in range(3):
+            arm[k] = pos[i, k] - centre[k]
+        v0 = new_velocity[0] + w_new[1] * arm[2] - w_new[2] * arm[1]
+        v1 = new_velocity[1] + w_new[2] * arm[0] - w_new[0] * arm[2]
+        v2 = new_velocity[2] + w_new[0] * arm[1] - w_new[1] * arm[0]
+        contact_work += force[i, 0] * (vel[i, 0] + v0) + force[i, 1] * (vel[i, 1] + v1) \
+            + force[i, 2] * (vel[i, 2] + v2)
+    jet_work = 0.0
+    for b in range(jet_force.shape[0]):
+        for k in range(3):
+            arm[k] = rotation[k, 0] * jet_arms[b, 0] + rotation[k, 1] * jet_arms[b, 1] + rotation[k, 2] * jet_arms[b, 2]
+        for k in range(3):
+            old_k = velocity[k] + w_old[(k + 1) % 3] * arm[(k + 2) % 3] - w_old[(k + 2) % 3] * arm[(k + 1) % 3]
+            new_k = new_velocity[k] + w_new[(k + 1) % 3] * arm[(k + 2) % 3] - w_new[(k + 2) % 3] * arm[(k + 1) % 3]
+            jet_work += jet_force[b, k] * (old_k + new_k)
+    integrals[1] += 0.5 * dt * contact_work
+    integrals[2] += 0.5 * dt * jet_work
+    # drift
+    for k in range(3):
+        velocity[k] = new_velocity[k]
+        centre[k] += dt * velocity[k]
+        rel[k] = omega[k] - (rotation[2, k] * spin)  # omega - R^T Omega, shape frame
+    rotate_quaternion(attitude, rel, dt)
+    for i in range(n_points):
+        speed = math.sqrt(vel[i, 0] ** 2 + vel[i, 1] ** 2 + vel[i, 2] ** 2)
+        clearance[i] -= CLEARANCE_SAFETY * speed * dt
+        for k in range(3):
+            springs[i, k] = spring_out[i, k] + dt * spring_rate[i, k]
+    if not (math.isfinite(centre[0]) and math.isfinite(omega[0]) and math.isfinite(f_total[0])):
+        return NON_FINITE, 0, -1
+    deepest = np.argmax(penetration)
+    if penetration[deepest] > PENETRATION_LIMIT:
+        return TOO_DEEP, 0, deepest
+    now = 0
+    for i in range(n_points):
+        now += in_contact[i]
+    return OK, now, -1
+
+
+@njit(cache=True)
+def rigid_kinetic_energy(mass, velocity, inertia, rate):
+    """Kinetic energy [J] of the rigid probe: ``rate`` the relative rate in the shape frame [rad/s]."""
+    kinetic = 0.5 * mass * (velocity[0] ** 2 + velocity[1] ** 2 + velocity[2] ** 2)
+    for k in range(3):
+        kinetic += 0.5 * rate[k] * (inertia[k, 0] * rate[0] + inertia[k, 1] * rate[1] + inertia[k, 2] * rate[2])
+    return kinetic
+
+
+@njit(cache=True)
+def record_contact_change(events, n_events, now, time, origin, centre, pos, in_contact, kinetic, point):
+    """Record a contact start (``now`` > 0) or end at ``time`` [s]; returns the new event count."""
+    contact_centroid(origin, pos, in_contact, point)
+    if now == 0:
+        for k in range(3):
+            point[k] = origin[k] + centre[k]
+    return record_event(events, n_events, 1.0 if now > 0 else -1.0, time, point, kinetic)
+
+
+@njit(cache=True)
 def rigid_contact_steps(n_steps, dt, time, origin, centre, velocity, attitude, omega, shape, inertia,
                         inverse_inertia, mass, jet_force, jet_arms, springs, clearance, integrals, spin, points,
                         surface, contact, gravity, work, events, contacts_before):
@@ -133,126 +280,25 @@ def rigid_contact_steps(n_steps, dt, time, origin, centre, velocity, attitude, o
     ``contact_mass`` :func:`share_mass` rewrites every step); their work
     is added to ``integrals[1]`` with the mean point velocities of each step, the jets' to
     ``integrals[2]``. ``work`` = (pos, vel, force, spring_out, spring_rate, in_contact,
-    penetration) scratch of shape (np,...). Returns ``(status, steps_done, n_events,
+    penetration, depth, normals, radii) scratch of shape (np,...) (:func:`rigid_scratch`). Returns ``(status, steps_done, n_events,
     contacts_after, where)`` with the codes of :mod:`flexland_env.dynamics.integrators`.
     """
-    pos, vel, force, spring_out, spring_rate, in_contact, penetration = work
-    g_code, poly, field = gravity
     rotation = np.empty((3, 3))
-    arm, f_total, torque, g, frame, x, rel = (np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.empty(3),
-                                              np.empty(3), np.empty(3))
-    w_old, w_new, new_velocity, point = np.empty(3), np.empty(3), np.empty(3), np.empty(3)
-    n_points = shape.shape[0]
+    scratch = np.empty((11, 3))
+    point = np.empty(3)
     n_events = 0
     contacts = contacts_before
-    contact_offset, contact_mass, e_star = points[3], points[4], points[5]
     for step in range(n_steps):
-        quaternion_to_matrix(attitude, rotation)
-        for k in range(3):
-            x[k] = origin[k] + centre[k]
-        if needs_anchor(g_code, x, field):
-            anchor_gravity(x, poly, field)
-        # rate relative to the rotating frame, in the body frame: R omega - Omega
-        for k in range(3):
-            w_old[k] = rotation[k, 0] * omega[0] + rotation[k, 1] * omega[1] + rotation[k, 2] * omega[2]
-        w_old[2] -= spin
-        for i in range(n_points):
-            for k in range(3):
-                arm[k] = rotation[k, 0] * shape[i, 0] + rotation[k, 1] * shape[i, 1] + rotation[k, 2] * shape[i, 2]
-                pos[i, k] = centre[k] + arm[k]
-            vel[i, 0] = velocity[0] + w_old[1] * arm[2] - w_old[2] * arm[1]
-            vel[i, 1] = velocity[1] + w_old[2] * arm[0] - w_old[0] * arm[2]
-            vel[i, 2] = velocity[2] + w_old[0] * arm[1] - w_old[1] * arm[0]
-        # first pass: which points press; then their share of the mass; then the forces
-        add_contact_forces(origin, pos, vel, springs, clearance, points, surface, contact, force, spring_out,
-                           spring_rate, in_contact, penetration)
-        share_mass(mass, in_contact, contact_offset, e_star, contact_mass)
-        force[:, :] = 0.0
-        add_contact_forces(origin, pos, vel, springs, clearance, points, surface, contact, force, spring_out,
-                           spring_rate, in_contact, penetration)
-        gravity_at(g_code, x, poly, field, g)
-        frame_acceleration(spin, x, velocity, frame)
-        f_total[:] = 0.0
-        torque[:] = 0.0
-        for i in range(n_points):
-            for k in range(3):
-                f_total[k] += force[i, k]
-                arm[k] = pos[i, k] - centre[k]
-            torque[0] += arm[1] * force[i, 2] - arm[2] * force[i, 1]
-            torque[1] += arm[2] * force[i, 0] - arm[0] * force[i, 2]
-            torque[2] += arm[0] * force[i, 1] - arm[1] * force[i, 0]
-        for b in range(jet_force.shape[0]):
-            for k in range(3):
-                f_total[k] += jet_force[b, k]
-                arm[k] = rotation[k, 0] * jet_arms[b, 0] + rotation[k, 1] * jet_arms[b, 1] + rotation[k, 2] * jet_arms[b, 2]
-            torque[0] += arm[1] * jet_force[b, 2] - arm[2] * jet_force[b, 1]
-            torque[1] += arm[2] * jet_force[b, 0] - arm[0] * jet_force[b, 2]
-            torque[2] += arm[0] * jet_force[b, 1] - arm[1] * jet_force[b, 0]
-        # kick: translation, then Euler's equations in the shape frame
-        for k in range(3):
-            new_velocity[k] = velocity[k] + dt * (f_total[k] / mass + g[k] + frame[k])
-            rel[k] = rotation[0, k] * torque[0] + rotation[1, k] * torque[1] + rotation[2, k] * torque[2]
-        l0 = inertia[0, 0] * omega[0] + inertia[0, 1] * omega[1] + inertia[0, 2] * omega[2]
-        l1 = inertia[1, 0] * omega[0] + inertia[1, 1] * omega[1] + inertia[1, 2] * omega[2]
-        l2 = inertia[2, 0] * omega[0] + inertia[2, 1] * omega[1] + inertia[2, 2] * omega[2]
-        rel[0] -= omega[1] * l2 - omega[2] * l1
-        rel[1] -= omega[2] * l0 - omega[0] * l2
-        rel[2] -= omega[0] * l1 - omega[1] * l0
-        for k in range(3):
-            omega[k] += dt * (inverse_inertia[k, 0] * rel[0] + inverse_inertia[k, 1] * rel[1]
-                              + inverse_inertia[k, 2] * rel[2])
-        for k in range(3):
-            w_new[k] = rotation[k, 0] * omega[0] + rotation[k, 1] * omega[1] + rotation[k, 2] * omega[2]
-        w_new[2] -= spin
-        # exact work of the contact forces and jets over the step (mean point velocities)
-        contact_work = 0.0
-        for i in range(n_points):
-            for k in range(3):
-                arm[k] = pos[i, k] - centre[k]
-            v0 = new_velocity[0] + w_new[1] * arm[2] - w_new[2] * arm[1]
-            v1 = new_velocity[1] + w_new[2] * arm[0] - w_new[0] * arm[2]
-            v2 = new_velocity[2] + w_new[0] * arm[1] - w_new[1] * arm[0]
-            contact_work += force[i, 0] * (vel[i, 0] + v0) + force[i, 1] * (vel[i, 1] + v1) \
-                + force[i, 2] * (vel[i, 2] + v2)
-        jet_work = 0.0
-        for b in range(jet_force.shape[0]):
-            for k in range(3):
-                arm[k] = rotation[k, 0] * jet_arms[b, 0] + rotation[k, 1] * jet_arms[b, 1] + rotation[k, 2] * jet_arms[b, 2]
-            for k in range(3):
-                old_k = velocity[k] + w_old[(k + 1) % 3] * arm[(k + 2) % 3] - w_old[(k + 2) % 3] * arm[(k + 1) % 3]
-                new_k = new_velocity[k] + w_new[(k + 1) % 3] * arm[(k + 2) % 3] - w_new[(k + 2) % 3] * arm[(k + 1) % 3]
-                jet_work += jet_force[b, k] * (old_k + new_k)
-        integrals[1] += 0.5 * dt * contact_work
-        integrals[2] += 0.5 * dt * jet_work
-        # drift
-        for k in range(3):
-            velocity[k] = new_velocity[k]
-            centre[k] += dt * velocity[k]
-            rel[k] = omega[k] - (rotation[2, k] * spin)  # omega - R^T Omega, shape frame
-        rotate_quaternion(attitude, rel, dt)
-        for i in range(n_points):
-            speed = math.sqrt(vel[i, 0] ** 2 + vel[i, 1] ** 2 + vel[i, 2] ** 2)
-            clearance[i] -= CLEARANCE_SAFETY * speed * dt
-            for k in range(3):
-                springs[i, k] = spring_out[i, k] + dt * spring_rate[i, k]
+        status, now, where = rigid_step(dt, origin, centre, velocity, attitude, omega, shape, inertia,
+                                        inverse_inertia, mass, jet_force, jet_arms, springs, clearance, integrals,
+                                        spin, points, surface, contact, gravity, work, rotation, scratch)
         time += dt
-        if not (math.isfinite(centre[0]) and math.isfinite(omega[0]) and math.isfinite(f_total[0])):
-            return NON_FINITE, step + 1, n_events, contacts, -1
-        deepest = np.argmax(penetration)
-        if penetration[deepest] > PENETRATION_LIMIT:
-            return TOO_DEEP, step + 1, n_events, contacts, deepest
-        now = 0
-        for i in range(n_points):
-            now += in_contact[i]
+        if status != OK:
+            return status, step + 1, n_events, contacts, where
         if (now > 0) != (contacts > 0):
-            contact_centroid(origin, pos, in_contact, point)
-            if now == 0:
-                for k in range(3):
-                    point[k] = origin[k] + centre[k]
-            kinetic = 0.5 * mass * (velocity[0] ** 2 + velocity[1] ** 2 + velocity[2] ** 2)
-            for k in range(3):
-                kinetic += 0.5 * rel[k] * (inertia[k, 0] * rel[0] + inertia[k, 1] * rel[1] + inertia[k, 2] * rel[2])
-            n_events = record_event(events, n_events, 1.0 if now > 0 else -1.0, time, point, kinetic)
+            kinetic = rigid_kinetic_energy(mass, velocity, inertia, scratch[7])
+            n_events = record_contact_change(events, n_events, now, time, origin, centre, work[0], work[5],
+                                             kinetic, point)
         contacts = now
         if n_events >= events.shape[0] - 1:
             return EVENTS_FULL, step + 1, n_events, contacts, -1
@@ -276,8 +322,7 @@ class RigidContact:
         self.steps = 0
         n = sim.probe.n_points
         self.points = self.contact_points(sim)
-        self._scratch = (np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3)),
-                         np.zeros(n, dtype=np.int8), np.zeros(n))
+        self._scratch = rigid_scratch(n)
 
     @staticmethod
     def contact_points(sim) -> tuple:

@@ -15,10 +15,11 @@ from pathlib import Path
 from ..config import ConfigError, apply_overrides, build, read_yaml, require, require_positive
 from ..dynamics.metrics import ESCAPE_ALTITUDE
 
-#: the env's default scene fields: the coarse chassis (180 points and a 125 us explicit step, against
-#: 350 points and 58 us for the 0.1 m default of docs/DYNAMICS.md) and a rest test an episode can
-#: reach (3 mm/s for 5 s).
-_DEFAULT_SCENE = {"probe": {"edge_length": 0.15}, "simulation": {"rest_speed": 0.003, "rest_duration": 5.0}}
+#: the env's default scene fields: the rigid rung (the probe as one rigid body, stepped by
+#: flexland_env.dynamics.lander; the chassis' deformation barely changes a landing, docs/ENV.md) on
+#: the coarse chassis (its 60 hull points touch the ground), and a rest test an episode can reach
+#: (3 mm/s for 5 s). The flexible chassis: overrides={"scene.probe.model": "flexible"}.
+_DEFAULT_SCENE = {"probe": {"edge_length": 0.15, "model": "rigid"}, "simulation": {"rest_speed": 0.003, "rest_duration": 5.0}}
 
 
 def _range(field: str, value, low: float = 0.0) -> None:
@@ -89,8 +90,8 @@ class ResetConfig:
 
     height: tuple = (0.2, 0.6)
     lateral_offset: float = 1.0
-    descent_speed: tuple = (0.0, 0.05)
-    lateral_speed: float = 0.02
+    descent_speed: tuple = (0.0, 0.1)
+    lateral_speed: float = 0.05
     tilt: float = 10.0
     spin: float = 0.01
     site_angle: float = 30.0

@@ -13,6 +13,8 @@ from scipy.spatial.transform import Rotation
 
 from ..config import ConfigError, InitialConfig, load_scene
 from ..dynamics import SimulationError, Simulator
+from ..dynamics.lander import Landers
+from ..dynamics.metrics import landing_metrics
 from ..dynamics.model import rotation_matrix
 from .config import EnvConfig, load_env_config
 from .reward import reward_terms
@@ -44,6 +46,14 @@ class FlexProbeLanding(gym.Env):
     budget. The dynamics are :class:`flexland_env.dynamics.Simulator` (discrete shell, contact with
     friction, polyhedron gravity in the rotating frame); this class only turns actions into jet
     forces and the simulator's state into observations and rewards.
+
+    Fidelity: by default the probe is the *rigid rung* (`scene.probe.model: rigid`): one rigid
+    body touching the ground at the chassis rim and block footprints, stepped in compiled code
+    (:class:`flexland_env.dynamics.lander.Landers`, flight steps up to 20 ms) — the chassis'
+    deformation barely changes a landing here (docs/ENV.md measures it) and the rung runs some
+    hundred times faster. `overrides={"scene.probe.model": "flexible"}` steps the full shell
+    model instead (a few steps per second); the elastic-energy observation is 0 on the rigid rung.
+    The native vector form is :class:`flexland_env.envs.vector.FlexProbeLandingVector`.
 
     All vectors are in the **site frame**: the local surface frame of the target landing site,
     axes (tangent1, tangent2, normal) of the surface model at the site, origin at the site. The
@@ -105,10 +115,12 @@ class FlexProbeLanding(gym.Env):
 
     The last half metre before touchdown, drawn from `reset` in the config
     (`configs/env_default.yaml`, all uniform): the chassis centre 0.2-0.6 m above the site and up
-    to 1 m off it horizontally; descending at 0-0.05 m/s with up to 0.02 m/s sideways; the chassis
+    to 1 m off it horizontally; descending at 0-0.1 m/s (a spring push-off from a hovering
+    spacecraft: MASCOT left Hayabusa2 at about 5 cm/s) with up to 0.05 m/s sideways; the chassis
     normal tilted up to 10 deg from the site normal, any yaw; each component of the angular
     velocity within +-0.01 rad/s; the site anywhere within 30 deg of the scene's site (above the
-    +z pole on the default scene); the chassis silicone rubber (1 MPa) or a 2 MPa rubber. Gravity
+    +z pole on the default scene); the chassis silicone rubber (1 MPa) or a 2 MPa rubber (the
+    material matters to the flexible chassis only; `info["material"]` names it). Gravity
     is about 8e-5 m/s^2, so a probe touching down at a few cm/s rebounds (the regolith's
     restitution is 0.3) into a series of hops lasting minutes: without thrust it comes to rest,
     if at all, after several minutes. With `paper_case=True` every reset is the scene's own
@@ -185,13 +197,35 @@ class FlexProbeLanding(gym.Env):
         self.n_blocks = first.probe.n_blocks
         self.action_space = spaces.Box(-1.0, 1.0, (3 * self.n_blocks,), np.float32)
         self.observation_space = spaces.Box(OBSERVATION_LOW, OBSERVATION_HIGH, dtype=np.float32)
-        self.sim: Simulator = first
+        self._sim: Simulator = first
+        #: the rigid rung's compiled probes (``scene.probe.model: rigid``) and this env's slot in them
+        self._landers: Landers | None = None
+        self._slot = 0
         self._episode_started = False
+
+    @property
+    def rigid(self) -> bool:
+        """True when the probe is the rigid rung, stepped by :class:`flexland_env.dynamics.lander.Landers`."""
+        return self.scene.probe.model == "rigid"
+
+    @property
+    def sim(self) -> Simulator:
+        """The simulator; for the rigid rung, with the probe's current pose written into its state."""
+        if self._landers is not None:
+            self._landers.write_pose(self._slot)
+            return self._landers.sim
+        return self._sim
+
+    def _attach(self, landers: Landers, slot: int) -> None:
+        """Step this env's probe as probe ``slot`` of ``landers`` (shared by a vector env)."""
+        self._landers, self._slot = landers, int(slot)
 
     # ------------------------------------------------------------------ episode
     def _simulator(self, material) -> Simulator:
         """The simulator of a chassis material (None: the scene's own), built once and reused."""
         key = repr(material)
+        if self.rigid and self._simulators:  # the rigid rung does not depend on the chassis material
+            return next(iter(self._simulators.values()))
         if key not in self._simulators:
             scene = self.scene if material is None else load_scene(
                 self.config.scene_file, {**self.config.scene_overrides(), "probe.material": material})
@@ -201,23 +235,31 @@ class FlexProbeLanding(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         if self.config.paper_case:
-            self.sim = self._simulator(None)
-            site = self.sim.asteroid.site.copy()
-            self.sim.reset_state(self.scene.initial)
+            self._material = self.scene.probe.material
+            self._sim = self._simulator(None)
+            site = self._sim.asteroid.site.copy()
+            initial = self.scene.initial
+            self._sim.reset_state(initial)
         else:
             for _ in range(MAX_DRAWS):
                 initial, site = self._draw_start()
-                self.sim.reset_state(initial)
-                if not self.sim.work.in_contact.any():
+                self._sim.reset_state(initial)
+                if not self._sim.work.in_contact.any():
                     break
             else:
                 raise ConfigError(f"reset: {MAX_DRAWS} draws in a row started the probe touching the surface; "
                                   f"raise reset.height ({self.config.reset.height}) or lower reset.tilt")
-        surface = self.sim.asteroid.surface.query(site)
+        if self.rigid:
+            if self._landers is None:
+                self._landers = Landers(self._sim, 1)
+            self._landers.reset(self._slot, initial)
+        self._events: list = []
+        self._samples: list[dict] = []
+        surface = self._sim.asteroid.surface.query(site)
         self.site = site
         #: rows: tangent1, tangent2, normal of the site (body frame); site frame = frame @ body vector
         self.frame = np.stack([surface.tangent1[0], surface.tangent2[0], surface.normal[0]])
-        self.escape_energy = -self.sim.probe.total_mass * self.sim.effective_potential(site)
+        self.escape_energy = -self._sim.probe.total_mass * self._sim.effective_potential(site)
         self.impulse_left = self.config.thrusters.total_impulse
         self._jets_local = np.zeros((self.n_blocks, 3))
         self._steps = 0
@@ -232,8 +274,9 @@ class FlexProbeLanding(gym.Env):
     def _draw_start(self) -> tuple[InitialConfig, np.ndarray]:
         """Draw the material, site and initial state from ``config.reset`` (see the docstring)."""
         r, rng = self.config.reset, self.np_random
-        self.sim = self._simulator(r.materials[int(rng.integers(len(r.materials)))])
-        site = self.sim.asteroid.site.copy()
+        self._material = r.materials[int(rng.integers(len(r.materials)))]
+        self._sim = self._simulator(self._material)
+        site = self._sim.asteroid.site.copy()
         if r.site_angle > 0:
             axis = site / np.linalg.norm(site)
             e1 = np.cross(axis, [1.0, 0.0, 0.0] if abs(axis[0]) < 0.9 else [0.0, 1.0, 0.0])
@@ -243,8 +286,8 @@ class FlexProbeLanding(gym.Env):
             azimuth = rng.uniform(0.0, 2.0 * math.pi)
             sin_angle = math.sqrt(max(0.0, 1.0 - cos_angle * cos_angle))
             direction = cos_angle * axis + sin_angle * (math.cos(azimuth) * e1 + math.sin(azimuth) * e2)
-            site = self.sim.asteroid.surface.query(direction * np.linalg.norm(site)).foot[0]
-        q = self.sim.asteroid.surface.query(site)
+            site = self._sim.asteroid.surface.query(direction * np.linalg.norm(site)).foot[0]
+        q = self._sim.asteroid.surface.query(site)
         t1, t2, n = q.tangent1[0], q.tangent2[0], q.normal[0]
 
         def in_disk(radius):  # uniform over a disk of ``radius`` in the tangent plane
@@ -266,6 +309,28 @@ class FlexProbeLanding(gym.Env):
         return initial, site
 
     def step(self, action):
+        impulse = self._before_physics(action)
+        if self.rigid:
+            events = self._landers.advance(self._until(), active=self._only_me())[self._slot]
+            failure = self._landers.failure(self._slot)
+            return self._after_physics(impulse, events, None if failure is None else failure.reason)
+        try:
+            self._sim.advance(self._until())
+        except SimulationError as error:
+            return self._after_physics(impulse, [], error.reason)
+        return self._after_physics(impulse, [], None)
+
+    def _only_me(self) -> np.ndarray:
+        active = np.zeros(self._landers.n, dtype=np.bool_)
+        active[self._slot] = True
+        return active
+
+    def _until(self) -> float:
+        """The simulated time [s] the current step ends at."""
+        return self._steps * self.config.control_interval
+
+    def _before_physics(self, action) -> float:
+        """Check ``action``, set the jets for the coming step and count it; returns its impulse [N s]."""
         if not self._episode_started:
             raise RuntimeError("call reset() before step()")
         action = np.asarray(action)
@@ -284,17 +349,23 @@ class FlexProbeLanding(gym.Env):
             impulse = self.impulse_left
         self.impulse_left -= impulse
         self._jets_local = force
-        self.sim.set_jets(force @ self.frame)
-        before = self._quantities
+        if self.rigid:
+            self._landers.jet_force[self._slot] = force @ self.frame
+        else:
+            self._sim.set_jets(force @ self.frame)
         self._steps += 1
-        failure = None
-        try:
-            self.sim.advance(self._steps * dt)
+        return impulse
+
+    def _after_physics(self, impulse: float, events: list, failure: str | None):
+        """Observation, reward, ends and info of the step just simulated (``failure``: why it failed)."""
+        cfg = self.config
+        dt = cfg.control_interval
+        before = self._quantities
+        self._events += events
+        if failure is None:
             observation, quantities = self._observe()
             if observation is None:
                 failure = f"non-finite observation: {quantities}"
-        except SimulationError as error:
-            failure = error.reason
         if failure is not None:
             terms = reward_terms(cfg.reward, settled=False, failed=False, drift_before=0.0, drift_after=0.0,
                                  speed=0.0, interval=dt, impulse=impulse)
@@ -309,49 +380,85 @@ class FlexProbeLanding(gym.Env):
                              drift_before=before["drift"], drift_after=quantities["drift"],
                              speed=quantities["speed"], interval=dt, impulse=impulse)
         terminated = outcome in ("settled", "overturned", "escaped")
-        truncated = not terminated and self.sim.state.time >= cfg.time_limit - 1e-9
+        truncated = not terminated and self._time() >= cfg.time_limit - 1e-9
         if truncated:
             outcome = "time_limit"
         if terminated or truncated:
             self._episode_started = False
         return observation, float(sum(terms.values())), terminated, truncated, self._info(outcome, terms, impulse)
 
+    def _time(self) -> float:
+        return float(self._landers.time[self._slot]) if self.rigid else self._sim.state.time
+
     def _outcome(self, q: dict) -> str | None:
         """'settled', 'overturned' or 'escaped' when the episode ends here, else None."""
-        sim = self.sim
-        resting = q["contact_fraction"] > 0 and q["speed"] < sim.scene.simulation.rest_speed
+        simulation = self.scene.simulation
+        now = self._time()
+        resting = q["contact_fraction"] > 0 and q["speed"] < simulation.rest_speed
         if not resting:
             self._rest_since = None
         elif self._rest_since is None:
-            self._rest_since = sim.state.time
-        elif sim.state.time - self._rest_since >= sim.scene.simulation.rest_duration - 1e-9:
-            return "overturned" if sim.metrics().overturned else "settled"
+            self._rest_since = now
+        elif now - self._rest_since >= simulation.rest_duration - 1e-9:
+            return "overturned" if self._metrics().overturned else "settled"
         leaving = q["contact_fraction"] == 0 and q["velocity"][2] > 0
         if (leaving and q["kinetic_energy"] > self.escape_energy) or q["height"] > self.config.escape_altitude:
             return "escaped"
         return None
 
+    def _metrics(self):
+        """The landing metrics of the episode so far (:mod:`flexland_env.dynamics.metrics`)."""
+        if not self.rigid:
+            return self._sim.metrics()
+        samples = {k: np.array([s[k] for s in self._samples]) for k in self._samples[0]}
+        simulation = self.scene.simulation
+        return landing_metrics(self._events, samples, self._landers.mass, self._sim.effective_potential,
+                               simulation.rest_speed, simulation.rest_duration)
+
     # ------------------------------------------------------------------ reading
-    def _observe(self) -> tuple[np.ndarray | None, dict]:
-        """The observation (None when not finite) and the quantities it and the reward come from."""
-        sim, frame = self.sim, self.frame
+    def _kinematics(self) -> dict:
+        """Centre of mass, its velocity, up direction, relative rate (body frame), energies, contacts."""
+        if self.rigid:
+            landers, i = self._landers, self._slot
+            rotation = landers.rotation(i)
+            point = landers.contact_point(i)
+            return {"com": landers.centre_of_mass(i), "velocity": landers.velocity[i].copy(),
+                    "up": rotation @ landers.up_shape, "rate": landers.relative_rate(i, rotation),
+                    "kinetic": landers.kinetic_energy(i, rotation), "elastic": 0.0,
+                    "contacts": int(landers.contacts[i]), "contact_fraction": landers.contacts[i] / landers.n_contact_points,
+                    "contact_point": point}
+        sim = self._sim
         com, velocity = sim.centre_of_mass()
         spin = np.array([0.0, 0.0, sim.asteroid.spin_rate])
         rate = np.mean([rotation_matrix(q) @ w for q, w in zip(sim.state.block_attitude, sim.state.block_rate)],
                        axis=0) - spin
-        below = sim.asteroid.surface.query(com)
         ledger = sim.ledger()
+        return {"com": com, "velocity": velocity, "up": sim.up_direction(), "rate": rate, "kinetic": ledger.kinetic,
+                "elastic": ledger.membrane + ledger.bending, "contacts": int(sim.work.in_contact.sum()),
+                "contact_fraction": float(np.mean(sim.work.in_contact > 0)), "contact_point": None}
+
+    def _observe(self) -> tuple[np.ndarray | None, dict]:
+        """The observation (None when not finite) and the quantities it and the reward come from."""
+        frame = self.frame
+        k = self._kinematics()
+        com, velocity = k["com"], k["velocity"]
+        below = self._sim.asteroid.surface.query(com)
         relative = frame @ (com - self.site)
         q = {
-            "position": relative, "velocity": frame @ velocity, "up": frame @ sim.up_direction(),
-            "rate": frame @ rate, "height": float(-below.depth[0]),
-            "contact_fraction": float(np.mean(sim.work.in_contact > 0)),
-            "elastic_energy": ledger.membrane + ledger.bending, "kinetic_energy": ledger.kinetic,
+            "position": relative, "velocity": frame @ velocity, "up": frame @ k["up"],
+            "rate": frame @ k["rate"], "height": float(-below.depth[0]),
+            "contact_fraction": float(k["contact_fraction"]),
+            "elastic_energy": k["elastic"], "kinetic_energy": k["kinetic"],
             "speed": float(np.linalg.norm(velocity)), "drift": float(np.hypot(relative[0], relative[1])),
         }
+        if self.rigid:  # the samples the landing metrics read (the simulator keeps its own)
+            point = k["contact_point"]
+            self._samples.append({"time": self._time(), "com": com, "com_speed": q["speed"],
+                                  "contacts": k["contacts"], "contact_point": com if point is None else point,
+                                  "up_dot_normal": float(k["up"] @ below.normal[0])})
         cfg = self.config
         propellant = self.impulse_left / cfg.thrusters.total_impulse if cfg.thrusters.total_impulse > 0 else 0.0
-        time_left = max(0.0, 1.0 - sim.state.time / cfg.time_limit)
+        time_left = max(0.0, 1.0 - self._time() / cfg.time_limit)
         values = np.concatenate([q["position"], q["velocity"], q["up"], q["rate"],
                                  [q["height"], q["contact_fraction"], q["elastic_energy"], propellant, time_left]])
         if not np.all(np.isfinite(values)):
@@ -362,15 +469,15 @@ class FlexProbeLanding(gym.Env):
     def _info(self, outcome: str | None, terms: dict | None = None, impulse: float = 0.0) -> dict:
         q = self._quantities
         info = {
-            "time": self.sim.state.time, "outcome": outcome,
+            "time": self._time(), "outcome": outcome,
             "reward_terms": terms if terms is not None else {},
             "impulse_spent": impulse, "propellant_left": self.impulse_left,
             "drift_from_site": q["drift"], "speed": q["speed"], "height": q["height"],
             "kinetic_energy": q["kinetic_energy"], "escape_energy": self.escape_energy,
-            "contact_fraction": q["contact_fraction"], "material": self.sim.scene.probe.material,
+            "contact_fraction": q["contact_fraction"], "material": str(self._material),
         }
         if outcome is not None:
-            info["landing"] = self.sim.metrics().as_dict()
+            info["landing"] = self._metrics().as_dict()
         return info
 
     def render(self):
@@ -379,7 +486,7 @@ class FlexProbeLanding(gym.Env):
         from .render import draw_side_view
 
         return draw_side_view(self.sim, self.site, self.frame, self._jets_local,
-                              caption=f"t = {self.sim.state.time:.1f} s   height {self._quantities['height']:.2f} m   "
+                              caption=f"t = {self._time():.1f} s   height {self._quantities['height']:.2f} m   "
                                       f"speed {100 * self._quantities['speed']:.1f} cm/s   "
                                       f"contact {100 * self._quantities['contact_fraction']:.0f}%   "
                                       f"propellant {self.impulse_left:.0f} N s")

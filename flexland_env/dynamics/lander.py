@@ -1,0 +1,329 @@
+"""Many rigid probes stepped together in compiled code: the environment's fast rung.
+
+:class:`Landers` holds N copies of the rigid rung (:mod:`flexland_env.dynamics.rigid_probe`:
+the probe as one rigid body, Hertz spring-dashpot contact with stick-slip friction at its
+contact points) in flat arrays and advances all of them to a common time in one compiled call,
+the environments spread over threads (the kernel releases the GIL). It models no more than a
+landing under jets needs when the chassis' deformation does not matter to the outcome, and
+it differs from the rigid rung in two ways, both measured in ``tests/test_lander.py``:
+
+* **Contact points**: only the points that can touch a smooth surface first, those within
+  ``CANDIDATE_MARGIN`` of the probe's lowest point in some direction (its hull: the chassis
+  rim and the block footprints). A point deeper inside the hull can touch only a surface that
+  bends by more than the margin across the probe (the radius of curvature of the spherical
+  harmonic surface at the probe scale is hundreds of metres; the 2 m probe sags 2 mm into it).
+* **Steps**: the contact step ``dt`` while any point may reach the surface within a step,
+  otherwise flight steps up to ``dt_flight`` so long that no point can cross its broad-phase
+  clearance (kept by :func:`flexland_env.dynamics.forces.query_contacts`) in one step. A
+  hop of minutes costs a few hundred steps instead of a hundred thousand.
+
+Units SI; positions relative to each probe's ``origin`` in the asteroid's body frame.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+from numba import njit
+
+from .integrators import CLEARANCE_SAFETY, EVENTS_FULL, OK, SimulationError
+from .rigid_probe import RigidProbe, record_contact_change, rigid_kinetic_energy, rigid_scratch, rigid_step
+from .rigid import quaternion_to_matrix
+from .stability import rigid_time_step
+
+#: a point is a contact point when it lies within this distance [m] of the probe's lowest point
+#: in some direction (see the module docstring).
+CANDIDATE_MARGIN = 0.01
+#: directions sampled for the hull test (a Fibonacci sphere).
+CANDIDATE_DIRECTIONS = 4096
+#: the longest flight step [s] (the fast path's, :data:`flexland_env.dynamics.flight.FLIGHT_STEP`).
+FLIGHT_STEP = 0.02
+#: events one probe may record in one call before the call returns to be drained.
+EVENT_CAPACITY = 64
+
+
+def contact_candidates(shape: np.ndarray, contact_offset: np.ndarray, margin: float = CANDIDATE_MARGIN,
+                       n_directions: int = CANDIDATE_DIRECTIONS) -> np.ndarray:
+    """Indices of the points that can touch first: within ``margin`` [m] of the lowest in some direction.
+
+    ``shape`` (n,3) [m] point positions; ``contact_offset`` (n,) their contact radii [m]
+    (negative: not a contact point). The support of point i in direction u is
+    ``shape[i] . u + contact_offset[i]``.
+    """
+    k = np.arange(n_directions) + 0.5
+    polar = np.arccos(1.0 - 2.0 * k / n_directions)
+    azimuth = math.pi * (1.0 + 5.0 ** 0.5) * k
+    directions = np.column_stack([np.sin(polar) * np.cos(azimuth), np.sin(polar) * np.sin(azimuth), np.cos(polar)])
+    touching = contact_offset >= 0.0
+    support = shape[touching] @ directions.T + contact_offset[touching, None]
+    near = (support >= support.max(axis=0) - margin).any(axis=1)
+    return np.flatnonzero(touching)[near]
+
+
+@njit(cache=True)
+def flight_reach(clearance, velocity, omega_rel_norm, radius):
+    """The longest time [s] in which no point can use up its clearance (0 when one has none)."""
+    speed = math.sqrt(velocity[0] ** 2 + velocity[1] ** 2 + velocity[2] ** 2) + omega_rel_norm * radius
+    least = np.inf
+    for i in range(clearance.shape[0]):
+        if clearance[i] < least:
+            least = clearance[i]
+    if least <= 0.0:
+        return 0.0
+    return least / (CLEARANCE_SAFETY * speed + 1e-300)
+
+
+@njit(cache=True)
+def advance_lander(until, dt, dt_flight, time, origin, centre, velocity, attitude, omega, shape, inertia,
+                   inverse_inertia, mass, radius, jet_force, jet_arms, springs, clearance, integrals, spin, points,
+                   surface, contact, gravity, work, events, contacts, rotation, scratch, point):
+    """Advance one rigid probe from ``time`` to ``until`` [s] (arguments of :func:`rigid_step`).
+
+    Steps ``dt`` in contact or near it, up to ``dt_flight`` in flight (see the module
+    docstring; ``dt_flight <= dt``: every step ``dt``); ``radius`` [m] bounds the points' distance from the centre of mass. Returns
+    ``(status, time, n_events, contacts, where)``; the status is not OK on a failure or when
+    ``events`` is full (call again to go on).
+    """
+    n_events = 0
+    rel = scratch[7]
+    while time < until - 1e-12:
+        h = dt
+        if contacts == 0 and dt_flight > dt:
+            quaternion_to_matrix(attitude, rotation)
+            for k in range(3):
+                rel[k] = omega[k] - rotation[2, k] * spin
+            reach = flight_reach(clearance, velocity, math.sqrt(rel[0] ** 2 + rel[1] ** 2 + rel[2] ** 2), radius)
+            if reach > dt:
+                h = min(dt_flight, reach)
+        h = min(h, until - time)
+        status, now, where = rigid_step(h, origin, centre, velocity, attitude, omega, shape, inertia,
+                                        inverse_inertia, mass, jet_force, jet_arms, springs, clearance, integrals,
+                                        spin, points, surface, contact, gravity, work, rotation, scratch)
+        time += h
+        if status != OK:
+            return status, time, n_events, contacts, where
+        if (now > 0) != (contacts > 0):
+            kinetic = rigid_kinetic_energy(mass, velocity, inertia, rel)
+            n_events = record_contact_change(events, n_events, now, time, origin, centre, work[0], work[5],
+                                             kinetic, point)
+        contacts = now
+        if n_events >= events.shape[0] - 1:
+            return EVENTS_FULL, time, n_events, contacts, -1
+    return OK, time, n_events, contacts, -1
+
+
+@njit(cache=True, nogil=True)
+def advance_landers(first, last, until, active, dt, dt_flight, time, origin, centre, velocity, attitude, omega, shape, inertia,
+                    inverse_inertia, mass, radius, jet_force, jet_arms, springs, clearance, integrals, spin,
+                    mass_c, block_c, offset_c, contact_offset_c, contact_mass, e_star_c, surface, contact, g_code, poly,
+                    fields, pos, vel, force, spring_out, spring_rate, in_contact, penetration, depth, normals, radii, events,
+                    n_events, contacts, status, where):
+    """Advance every ``active`` probe i in ``first <= i < last`` to ``until[i]`` [s] (:func:`advance_lander`).
+
+    Releases the GIL, so threads can advance disjoint ranges at once. Per-probe arrays have a
+    leading axis N (``contact_mass`` (N, nc) is each probe's share of
+    the mass, ``fields`` (N, 17) each probe's gravity field and anchor, :func:`flexland_env.dynamics.fields.gravity_bundle`); the model
+    (``shape``, ``inertia``, contact arrays ``*_c``, the polyhedron ``poly``) is shared. Writes
+    ``time``, ``n_events``, ``contacts``, ``status`` and ``where`` of each probe.
+    """
+    for i in range(first, last):
+        if not active[i]:
+            continue
+        rotation = np.empty((3, 3))
+        scratch = np.empty((11, 3))
+        point = np.empty(3)
+        points = (mass_c, block_c, offset_c, contact_offset_c, contact_mass[i], e_star_c)
+        gravity = (g_code, poly, fields[i])
+        work = (pos[i], vel[i], force[i], spring_out[i], spring_rate[i], in_contact[i], penetration[i], depth[i],
+                normals[i], radii[i])
+        s, t, n, c, w = advance_lander(until[i], dt, dt_flight, time[i], origin[i], centre[i], velocity[i],
+                                       attitude[i], omega[i], shape, inertia, inverse_inertia, mass, radius,
+                                       jet_force[i], jet_arms, springs[i], clearance[i], integrals[i], spin, points,
+                                       surface, contact, gravity, work, events[i], contacts[i], rotation,
+                                       scratch, point)
+        time[i], n_events[i], contacts[i], status[i], where[i] = t, n, c, s, w
+
+
+class Landers:
+    """N rigid probes of one simulator's probe and scene, advanced together in compiled code.
+
+    Built from a :class:`flexland_env.dynamics.Simulator` (its probe, asteroid rungs, contact
+    parameters and rigid contact step ``sim.dt``; the scene must have ``probe.model: rigid``).
+    The probe's rest shape is frozen once; each probe i has its own pose, rates, friction springs
+    and broad-phase clearances. ``reset(i, initial)`` places probe i; ``advance(until)`` moves
+    every active probe; the read-outs (``centre_of_mass(i)``, ``rotation(i)`` ...) are per probe.
+    ``dt_flight`` [s] is the longest flight step, ``threads`` how many threads share the probes
+    (default: the CPU count, at most N), ``margin`` [m] that of :func:`contact_candidates`
+    (``inf``: every contact point).
+    """
+
+    def __init__(self, sim, n: int, dt_flight: float = FLIGHT_STEP, threads: int | None = None,
+                 margin: float = CANDIDATE_MARGIN):
+        if sim.scene.probe.model != "rigid":
+            raise ValueError(f"Landers needs a scene with probe.model: rigid, got {sim.scene.probe.model!r}")
+        if n < 1:
+            raise ValueError(f"n = {n!r}: need at least one probe")
+        self.sim, self.n, self.dt_flight = sim, int(n), float(dt_flight)
+        threads = min(self.n, os.cpu_count() or 1) if threads is None else int(threads)
+        if threads < 1:
+            raise ValueError(f"threads = {threads!r}: need at least one")
+        bounds = np.linspace(0, self.n, threads + 1).round().astype(int)
+        self._ranges = [(int(a), int(b)) for a, b in zip(bounds[:-1], bounds[1:]) if b > a]
+        self._pool = ThreadPoolExecutor(len(self._ranges)) if len(self._ranges) > 1 else None
+        core = sim.core
+        initial = sim.scene.initial
+        # the rest shape at the body's centre, unrotated: the same arrays whatever the scene's start
+        identity = dataclasses.replace(initial, position=(0.0, 0.0, 0.0), velocity=(0.0, 0.0, 0.0),
+                                       attitude=(1.0, 0.0, 0.0, 0.0), angular_velocity=(0.0, 0.0, 0.0))
+        sim.reset_state(identity)
+        body = RigidProbe(sim)  # rest shape in the probe frame, about the centre of mass
+        self._body = body  # its hand_back writes a probe's pose into the simulator (write_pose)
+        mass, block, offset, contact_offset, contact_mass, e_star = core.points
+        keep = contact_candidates(body.points, contact_offset, margin)
+        self.candidates = keep
+        # the contact limit of these points alone (the scene's integrator.dt / safety / unsafe apply)
+        sim.stability = rigid_time_step(sim.probe, sim.scene.contact, keep)
+        self.dt = float(sim._fixed_step("the rigid probe's stable contact step on its hull points"))
+        self.stability = sim.stability
+        self.shape = np.ascontiguousarray(body.points[keep])
+        self.contact_arrays = tuple(np.ascontiguousarray(a[keep]) for a in (mass, block, offset, contact_offset,
+                                                                             e_star))
+        self.mass, self.inertia, self.inverse_inertia = body.mass, body.inertia, body.inverse_inertia
+        self.radius = float(np.max(np.linalg.norm(self.shape, axis=1)) + contact_offset[keep].max())
+        self.jet_arms = body.jet_arms()
+        self.up_shape = sim.up_direction()  # the chassis normal in the probe frame
+        sim.reset_state(initial)  # the scene's own start again
+        self.spin = float(core.spin)
+        nc = keep.size
+        self.time = np.zeros(n)
+        self.origin, self.centre, self.velocity = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3))
+        self.attitude, self.omega = np.zeros((n, 4)), np.zeros((n, 3))
+        self.attitude[:, 0] = 1.0
+        self.springs, self.clearance = np.zeros((n, nc, 3)), np.zeros((n, nc))
+        self.integrals = np.zeros((n, 3))
+        self.fields = np.tile(core.gravity[2], (n, 1))  # each probe anchors its own gravity field
+        self.jet_force = np.zeros((n, sim.probe.n_blocks, 3))
+        self.contact_mass = np.zeros((n, nc))
+        self.work = rigid_scratch(nc, (n,))
+        self.events = np.zeros((n, EVENT_CAPACITY, 6))
+        self.n_events = np.zeros(n, dtype=np.int64)
+        self.contacts = np.zeros(n, dtype=np.int64)
+        self.status = np.zeros(n, dtype=np.int64)
+        self.where = np.zeros(n, dtype=np.int64)
+
+    @property
+    def n_contact_points(self) -> int:
+        return int(self.candidates.size)
+
+    def reset(self, i: int, initial) -> None:
+        """Place probe ``i`` at ``initial`` (an :class:`flexland_env.config.InitialConfig`), springs unloaded."""
+        sim = self.sim
+        sim.reset_state(initial)
+        body = RigidProbe(sim)
+        q = np.asarray(initial.attitude, dtype=float)
+        q = q / np.linalg.norm(q)
+        to_body = np.empty((3, 3))
+        quaternion_to_matrix(q, to_body)
+        self.time[i] = sim.state.time
+        self.origin[i] = sim.state.origin
+        self.centre[i] = body.centre
+        self.velocity[i] = body.velocity
+        self.attitude[i] = q
+        self.omega[i] = to_body.T @ body.omega  # body.omega is in the body frame at the reset
+        self.springs[i] = 0.0
+        self.clearance[i] = 0.0
+        self.integrals[i] = 0.0
+        self.fields[i] = sim.core.gravity[2]  # the simulator's field, anchored at this start by reset_state
+        self.jet_force[i] = 0.0
+        self.contacts[i] = 0
+        self.work[5][i] = 0
+
+    def advance(self, until, active: np.ndarray | None = None) -> list[list]:
+        """Advance the ``active`` probes (default all) to ``until`` [s] (a number or one per probe).
+
+        Returns each probe's new events (kind, time, point, kinetic energy) as lists.
+        Raises nothing: a failed probe gets a non-OK ``status`` and ``failure(i)`` says why; the
+        others go on.
+        """
+        active = np.ones(self.n, dtype=np.bool_) if active is None else np.asarray(active, dtype=np.bool_).copy()
+        until = np.broadcast_to(np.asarray(until, dtype=float), (self.n,)).copy()
+        new_events: list[list] = [[] for _ in range(self.n)]
+        self.status[:] = OK
+        mass_c, block_c, offset_c, contact_offset_c, e_star_c = self.contact_arrays
+        core = self.sim.core
+        while active.any():
+            arguments = (until, active, self.dt, self.dt_flight, self.time, self.origin, self.centre,
+                         self.velocity, self.attitude, self.omega, self.shape, self.inertia, self.inverse_inertia,
+                         self.mass, self.radius, self.jet_force, self.jet_arms, self.springs, self.clearance,
+                         self.integrals, self.spin, mass_c, block_c, offset_c, contact_offset_c, self.contact_mass,
+                         e_star_c, core.surface, core.contact, core.gravity[0], core.gravity[1], self.fields,
+                         *self.work, self.events,
+                         self.n_events, self.contacts, self.status, self.where)
+            if self._pool is None:
+                advance_landers(0, self.n, *arguments)
+            else:
+                list(self._pool.map(lambda r: advance_landers(r[0], r[1], *arguments), self._ranges))
+            for i in np.flatnonzero(active):
+                for e in self.events[i, :self.n_events[i]]:
+                    new_events[i].append((float(e[0]), float(e[1]), e[2:5].copy(), float(e[5])))
+            active &= self.status == EVENTS_FULL
+        return new_events
+
+    def failure(self, i: int) -> SimulationError | None:
+        """The error of probe ``i``'s last advance (None when it went well)."""
+        from .integrators import NON_FINITE, PENETRATION_LIMIT, TOO_DEEP
+
+        code = int(self.status[i])
+        if code == NON_FINITE:
+            return SimulationError(float(self.time[i]), "non-finite rigid-probe state (a force blew up)")
+        if code == TOO_DEEP:
+            depth = float(self.work[6][i, self.where[i]])
+            return SimulationError(float(self.time[i]), f"contact point {int(self.where[i])} is {depth:.3g} m inside "
+                                   f"the surface (limit {PENETRATION_LIMIT} m): the contact model has failed")
+        return None
+
+    # ------------------------------------------------------------------ read-outs of probe i
+    def rotation(self, i: int) -> np.ndarray:
+        """(3,3) probe ``i``'s probe frame -> body frame."""
+        out = np.empty((3, 3))
+        quaternion_to_matrix(self.attitude[i], out)
+        return out
+
+    def centre_of_mass(self, i: int) -> np.ndarray:
+        """(3,) [m] probe ``i``'s centre of mass in the body frame."""
+        return self.origin[i] + self.centre[i]
+
+    def relative_rate(self, i: int, rotation: np.ndarray) -> np.ndarray:
+        """(3,) [rad/s] probe ``i``'s angular velocity relative to the asteroid, body frame."""
+        rate = rotation @ self.omega[i]
+        rate[2] -= self.spin
+        return rate
+
+    def kinetic_energy(self, i: int, rotation: np.ndarray) -> float:
+        """[J] probe ``i``'s kinetic energy relative to the asteroid."""
+        rate = rotation.T @ self.relative_rate(i, rotation)  # probe frame
+        return float(0.5 * self.mass * self.velocity[i] @ self.velocity[i] + 0.5 * rate @ self.inertia @ rate)
+
+    def write_pose(self, i: int) -> None:
+        """Put probe ``i``'s pose, time, jets and work integrals into the simulator (its ledger and
+        contact flags follow), so that code reading a :class:`Simulator` (pictures, recordings) sees it."""
+        body, sim = self._body, self.sim
+        body.centre, body.velocity = self.centre[i].copy(), self.velocity[i].copy()
+        body.attitude, body.omega = self.attitude[i].copy(), self.omega[i].copy()
+        sim.state.origin[:] = self.origin[i]
+        sim.state.time = float(self.time[i])
+        sim.state.integrals[:] = self.integrals[i]
+        sim.core.jet_force[:] = self.jet_force[i]
+        body.hand_back()
+        sim._refresh()  # energies and contact flags of the written state, as the simulator keeps them
+
+    def contact_point(self, i: int) -> np.ndarray | None:
+        """Mean body-frame position [m] of probe ``i``'s points in contact (None when none)."""
+        touching = self.work[5][i] > 0
+        if not touching.any():
+            return None
+        return self.origin[i] + self.work[0][i][touching].mean(axis=0)

@@ -1,0 +1,120 @@
+"""``FlexProbeLanding-v0`` as a native vector environment: N probes stepped in one compiled call.
+
+``gym.make_vec("FlexProbeLanding-v0", num_envs=N, vectorization_mode="vector_entry_point", **kwargs)``
+returns :class:`FlexProbeLandingVector`. Each sub-environment is a :class:`FlexProbeLanding`
+(same keyword arguments, same reset draws, rewards and ends), but their probes live in one
+:class:`flexland_env.dynamics.lander.Landers`, which advances all N in compiled code spread over
+threads (the kernel releases the GIL) instead of one Python ``step`` after another. Episode i
+of a vector env reset with ``seed`` equals a single env reset with ``seed + i`` (as
+``SyncVectorEnv`` seeds them), bit for bit.
+
+Needs the rigid rung (``scene.probe.model: rigid``, the env default); for the flexible chassis
+use ``vectorization_mode="sync"``. Autoreset: ``AutoresetMode.NEXT_STEP`` (Gymnasium's default):
+the step after an episode ends resets that sub-environment and returns its first observation
+with reward 0 and neither flag set; ``reset(options={"reset_mask": mask})`` resets only the
+masked ones (what an SB3 adapter does right after an episode ends). Infos are Gymnasium's dict
+of arrays with ``_key`` masks.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from ..config import ConfigError
+from ..dynamics.lander import Landers
+from .landing import FlexProbeLanding
+
+
+class FlexProbeLandingVector(VectorEnv):
+    """N ``FlexProbeLanding`` environments whose rigid probes step together (see the module docstring).
+
+    Arguments: ``num_envs`` and the keyword arguments of :class:`FlexProbeLanding` (``config``,
+    ``overrides``, ``paper_case``, ``render_mode``); ``threads`` (default: the CPU count, at
+    most ``num_envs``) sets how many threads advance the probes.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(self, num_envs: int = 1, threads: int | None = None, **kwargs):
+        if not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+            raise ValueError(f"num_envs={num_envs!r}: must be a positive integer")
+        self.num_envs = int(num_envs)
+        self.envs = [FlexProbeLanding(**kwargs) for _ in range(self.num_envs)]
+        first = self.envs[0]
+        if not first.rigid:
+            raise ConfigError(f"scene.probe.model={first.scene.probe.model!r}: the native vector env steps the rigid "
+                              "rung only; use gym.make_vec(..., vectorization_mode='sync') for the flexible chassis")
+        self.landers = Landers(first._sim, self.num_envs, threads=threads)
+        for i, env in enumerate(self.envs):
+            env._attach(self.landers, i)
+        self.render_mode = first.render_mode
+        self.single_action_space = first.action_space
+        self.single_observation_space = first.observation_space
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.spec = None
+        self._needs_reset = np.zeros(self.num_envs, dtype=np.bool_)
+        self._observations = np.zeros((self.num_envs, *self.single_observation_space.shape), dtype=np.float32)
+
+    def reset(self, *, seed: int | list[int | None] | None = None, options: dict | None = None):
+        """Reset every sub-environment, or those of ``options["reset_mask"]`` (a bool per env).
+
+        ``seed``: an int s seeds sub-environment i with s + i; a list gives one seed (or None)
+        each; None draws fresh seeds.
+        """
+        if seed is None or isinstance(seed, (int, np.integer)):
+            super().reset(seed=seed)
+            seeds = [None if seed is None else int(seed) + i for i in range(self.num_envs)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != self.num_envs:
+                raise ValueError(f"seed: got {len(seeds)} seeds for {self.num_envs} environments")
+        options = dict(options or {})
+        mask = np.asarray(options.pop("reset_mask", np.ones(self.num_envs, dtype=np.bool_)))
+        if mask.shape != (self.num_envs,) or mask.dtype != np.bool_:
+            raise ValueError(f"options['reset_mask'] must be a bool array of shape ({self.num_envs},), got {mask!r}")
+        infos: dict = {}
+        for i in np.flatnonzero(mask):
+            self._observations[i], info = self.envs[i].reset(seed=seeds[i], options=options or None)
+            infos = self._add_info(infos, info, i)
+        self._needs_reset[mask] = False
+        return self._observations.copy(), infos
+
+    def step(self, actions):
+        actions = np.asarray(actions)
+        if actions.shape != self.action_space.shape:
+            raise ValueError(f"actions must have shape {self.action_space.shape} (num_envs x 9 throttles), "
+                             f"got shape {actions.shape}")
+        rewards = np.zeros(self.num_envs)
+        terminated = np.zeros(self.num_envs, dtype=np.bool_)
+        truncated = np.zeros(self.num_envs, dtype=np.bool_)
+        infos: dict = {}
+        stepping = ~self._needs_reset
+        impulses = {}
+        for i in np.flatnonzero(stepping):
+            impulses[i] = self.envs[i]._before_physics(actions[i])
+        until = np.array([env._until() for env in self.envs])
+        events = self.landers.advance(until, active=stepping)
+        for i, env in enumerate(self.envs):
+            if self._needs_reset[i]:
+                self._observations[i], info = env.reset()
+            else:
+                failure = self.landers.failure(i)
+                self._observations[i], rewards[i], terminated[i], truncated[i], info = env._after_physics(
+                    impulses[i], events[i], None if failure is None else failure.reason)
+            infos = self._add_info(infos, info, i)
+        self._needs_reset = terminated | truncated
+        return self._observations.copy(), rewards, terminated, truncated, infos
+
+    def render(self):
+        """A tuple of every sub-environment's picture (``render_mode="rgb_array"``), else None."""
+        if self.render_mode != "rgb_array":
+            return None
+        return tuple(env.render() for env in self.envs)
+
+    def close_extras(self, **kwargs):
+        for env in self.envs:
+            env.close()

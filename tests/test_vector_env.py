@@ -1,0 +1,111 @@
+"""FlexProbeLanding-v0's native vector form (flexland_env.envs.vector) and Stable-Baselines3's env checker."""
+
+from __future__ import annotations
+
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.vector import AutoresetMode
+
+import flexland_env  # noqa: F401  (registers FlexProbeLanding-v0)
+from flexland_env.config import ConfigError
+from flexland_env.envs import FlexProbeLanding
+from flexland_env.envs.vector import FlexProbeLandingVector
+
+#: short episodes that end in every way within a few dozen steps
+SHORT = {"time_limit": 20.0, "reset.height": [0.1, 0.3], "scene.simulation.rest_duration": 2.0}
+
+
+def actions(seed: int, n: int, steps: int) -> np.ndarray:
+    """Random throttles, small enough that some episodes settle and some run out of time."""
+    return (np.random.default_rng(seed).uniform(-1.0, 1.0, (steps, n, 9)) * 0.3).astype(np.float32)
+
+
+def test_make_vec_gives_the_native_env_with_its_autoreset_mode():
+    envs = gym.make_vec("FlexProbeLanding-v0", num_envs=3, vectorization_mode="vector_entry_point", overrides=SHORT)
+    assert isinstance(envs.unwrapped, FlexProbeLandingVector)
+    assert envs.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
+    obs, info = envs.reset(seed=1)
+    assert obs.shape == (3, 17) and obs.dtype == np.float32 and envs.observation_space.contains(obs)
+    assert envs.action_space.shape == (3, 9)
+    envs.close()
+
+
+def test_episode_i_of_the_vector_env_is_a_single_env_seeded_seed_plus_i():
+    n, steps = 3, 60
+    acts = actions(0, n, steps)
+    vector = FlexProbeLandingVector(num_envs=n, overrides=SHORT, threads=2)
+    obs, _ = vector.reset(seed=5)
+    vec_obs, vec_rewards, vec_done = [obs], [], []
+    for k in range(steps):
+        obs, reward, terminated, truncated, _ = vector.step(acts[k])
+        vec_obs.append(obs)
+        vec_rewards.append(reward)
+        vec_done.append(terminated | truncated)
+    assert np.any(vec_done), "some episode ended (and the next step reset it)"
+    for i in range(n):
+        single = FlexProbeLanding(overrides=SHORT)
+        obs, _ = single.reset(seed=5 + i)
+        assert np.array_equal(obs, vec_obs[0][i])
+        done = False
+        for k in range(steps):
+            if done:  # NEXT_STEP: the vector env's step k is the reset of the next episode
+                obs, _ = single.reset()
+                reward, done = 0.0, False
+            else:
+                obs, reward, terminated, truncated, _ = single.step(acts[k][i])
+                done = terminated or truncated
+            assert np.array_equal(obs, vec_obs[k + 1][i]), (i, k)
+            assert reward == vec_rewards[k][i] and done == vec_done[k][i]
+
+
+def test_reset_mask_resets_only_the_masked_envs():
+    vector = FlexProbeLandingVector(num_envs=2, overrides=SHORT)
+    first, _ = vector.reset(seed=0)
+    moved, *_ = vector.step(np.zeros((2, 9), np.float32))
+    again, info = vector.reset(options={"reset_mask": np.array([False, True])})
+    assert np.array_equal(again[0], moved[0]) and not np.array_equal(again[1], moved[1])
+    assert list(info["_time"]) == [False, True]
+    with pytest.raises(ValueError, match="reset_mask"):
+        vector.reset(options={"reset_mask": np.array([True])})
+
+
+def test_bad_input_is_named():
+    vector = FlexProbeLandingVector(num_envs=2, overrides=SHORT)
+    vector.reset(seed=0)
+    with pytest.raises(ValueError, match="shape"):
+        vector.step(np.zeros(9, np.float32))
+    with pytest.raises(ValueError, match="finite"):
+        vector.step(np.full((2, 9), np.nan, np.float32))
+    with pytest.raises(ValueError, match="num_envs"):
+        FlexProbeLandingVector(num_envs=0)
+    with pytest.raises(ConfigError, match="vectorization_mode='sync'"):
+        FlexProbeLandingVector(num_envs=2, overrides={"scene.probe.model": "flexible"})
+
+
+def test_stable_baselines3_check_env_passes_without_warnings():
+    sb3_env_checker = pytest.importorskip("stable_baselines3.common.env_checker")
+    env = FlexProbeLanding(overrides=SHORT)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        sb3_env_checker.check_env(env, warn=True)
+
+
+def test_the_sb3_adapter_trains_on_the_native_env():
+    pytest.importorskip("stable_baselines3")
+    from agents.sb3_vec import GymnasiumVecEnv
+
+    venv = GymnasiumVecEnv(FlexProbeLandingVector(num_envs=2, overrides=SHORT))
+    venv.seed(3)
+    obs = venv.reset()
+    ends = 0
+    for a in actions(1, 2, 80):
+        obs, reward, done, infos = venv.step(a)
+        assert obs.shape == (2, 17) and np.all(np.isfinite(obs))
+        for d, info in zip(done, infos):
+            if d:
+                ends += 1
+                assert "terminal_observation" in info
+    assert ends >= 1

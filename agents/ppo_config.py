@@ -10,7 +10,6 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
-import sys
 from pathlib import Path
 
 import gymnasium as gym
@@ -213,37 +212,10 @@ def load_run_config(path: str | Path | None, overrides: dict | None = None) -> R
         raise ConfigError(f"{where}: {exc}") from None
 
 
-class MaterialAsText(gym.Wrapper):
-    """``info["material"]`` always as text: the env gives a preset's name or a Young's modulus [Pa] as a
-    number, and Gymnasium's Sync/Async vector envs batch an info key into one array of the first env's type."""
-
-    def reset(self, **kwargs):
-        obs, info = self.env.reset(**kwargs)
-        return obs, _material_as_text(info)
-
-    def step(self, action):
-        *out, info = self.env.step(action)
-        return (*out, _material_as_text(info))
-
-
-def _material_as_text(info: dict) -> dict:
-    if "material" in info:
-        info["material"] = str(info["material"])
-    return info
-
-
 def make_vector_env(cfg: RunConfig, num_envs: int) -> GymnasiumVecEnv:
-    """``num_envs`` FlexProbeLanding envs as an SB3 VecEnv, built the way ``cfg.vectorization_mode`` says.
-
-    "vector_entry_point" (the env's native batched form) falls back to "sync" with a message on
-    stderr while the env registers no vector entry point.
-    """
+    """``num_envs`` FlexProbeLanding envs as an SB3 VecEnv, built the way ``cfg.vectorization_mode`` says
+    ("vector_entry_point": the env's native batched form; "sync"/"async": Gymnasium's, same-step autoreset)."""
     mode = cfg.vectorization_mode
-    if mode == "vector_entry_point" and gym.spec(ENV_ID).vector_entry_point is None:
-        print(f"vectorization_mode='vector_entry_point': {ENV_ID} registers no vector entry point yet; "
-              f"falling back to vectorization_mode='sync' (gymnasium SyncVectorEnv)", file=sys.stderr)
-        mode = "sync"
-    per_env = {} if mode == "vector_entry_point" else {
-        "vector_kwargs": {"autoreset_mode": AutoresetMode.SAME_STEP}, "wrappers": [MaterialAsText]}
+    per_env = {} if mode == "vector_entry_point" else {"vector_kwargs": {"autoreset_mode": AutoresetMode.SAME_STEP}}
     venv = gym.make_vec(ENV_ID, num_envs=num_envs, vectorization_mode=mode, **per_env, **cfg.env.kwargs())
     return GymnasiumVecEnv(venv)

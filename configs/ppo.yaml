@@ -5,8 +5,7 @@ seed: 0                     # policy, optimiser and envs (training env i starts 
 total_timesteps: 3000000    # env steps over all envs; the wall-time limit below usually stops first
 max_wall_seconds: 3600      # s of training wall time (summed over resumes), then a checkpoint and stop; null: none
 n_envs: 16                  # 16 x 256 = 4096 steps per update: about 7 episodes' worth (600 steps each)
-vectorization_mode: vector_entry_point   # the env's native batched form; falls back to "sync" (with a message)
-                                         # while FlexProbeLanding-v0 registers no vector entry point
+vectorization_mode: vector_entry_point   # the env's native batched form (flexland_env.envs.vector); or sync, async
 torch_threads: 1            # the 64x64 MLP gains nothing from a second thread; leave the core to the env
 device: cpu
 

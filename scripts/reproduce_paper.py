@@ -7,7 +7,7 @@
   modulus (1 MPa .. 300 GPa), with the escape energy at the first contact site.
 * Fig. 13: silicone (1 MPa), vulcanised rubber (10 MPa), polyurethane (100 MPa) and steel
   (201 GPa): displacement of the probe's centre of mass (total, x, y, z) and material and
-  collision dissipation against time, from release until the rebound is clear.
+  collision dissipation against time, from 0.1 m above the surface until the rebound is clear.
 * Figs. 14-16: the silicone probe's 360 s landing: trajectory, distance of the centre of
   mass above the surface, displacement against time, and the probe at 0, 6.5, 150, 360 s.
 * a table and ``paper_summary.json`` side by side with the paper's numbers (DESIGN.md section 2).
@@ -16,10 +16,12 @@ How each run is made: the scene files ``configs/paper_<material>.yaml`` (the swe
 moduli override ``probe.material`` of ``paper_silicone.yaml``). Chassis up to
 ``FLEXIBLE_MAX`` are the flexible shell on the explicit step (Kelvin-Voigt-limited, 58 us at
 1 MPa, proportional to 1/E); stiffer chassis use the rigid rung ``probe.model: rigid``, the
-stiff limit (no chassis deformation). Each sweep run starts at release (the flight to the
-surface is on the rigid fast path, ``integrator.fast_flight``) and ends once the first contact
-spell is over, i.e. the probe has been clear of the surface for ``SPELL_GAP`` s
-(flexland_env/dynamics/metrics.py), or ``REBOUND_WAIT`` s after the first contact.
+stiff limit (no chassis deformation; the implicit integrator is not used, docs/PAPER.md says
+why). Each sweep run flies the probe from release as one rigid body until it is
+``APPROACH_GAP`` above the surface (:func:`approach`), runs the scene's model from there and
+ends once the first contact spell is over, i.e. the probe has been clear of the surface for
+``SPELL_GAP`` s (flexland_env/dynamics/metrics.py), or ``REBOUND_WAIT`` s after the first
+contact. The landing runs the silicone scene from release for 360 s.
 
 Every run is cached (one summary row in ``<cache>/runs.csv`` and its time series in
 ``<cache>/<run id>.csv``); a rerun computes only what is missing. ``--quick`` uses the coarse
@@ -70,6 +72,7 @@ REBOUND_WAIT = 20.0
 APPROACH_GAP = 0.1
 #: the Fig. 15 snapshot times [s] of the paper.
 SNAPSHOT_TIMES = (0.0, 6.5, 150.0, 360.0)
+#: the quick path's chassis edge [m] (the default is 0.1 m).
 QUICK_EDGE = 0.15
 #: the paper's Sec. IV.B numbers (DESIGN.md section 2).
 PAPER = {"first_contact_s": 6.0, "later_contacts_s": [185.0, 235.0, 270.0, 310.0], "rest_s": 325.0,

@@ -4,8 +4,8 @@
 
 Runs ``--episodes`` episodes of FlexProbeLanding-v0 with every jet off, seeded ``seed, seed+1, ...``,
 then the paper's deterministic case on its own (``paper_case=True``), and prints (and with ``--json``
-writes) the outcome rates, the drift of the settled episodes (first contact point to rest point,
-:mod:`flexland_env.dynamics.metrics`) as mean, median and 90th percentile, the time to rest, and the
+writes) the outcome rates, the drift of the settled episodes (the centre of mass's ground distance
+from first contact to rest, :mod:`flexland_env.dynamics.metrics`) as mean, median and 90th percentile, the time to rest, and the
 horizontal distance of the centre of mass from the site at the end of every episode. ``--rerun``
 records every step of every episode (runs ``/episode_<k>``, the paper's case ``/paper_case_0``) to
 one rerun file (:mod:`flexland_env.recording`; open it with ``rerun FILE.rrd``).

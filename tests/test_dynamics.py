@@ -117,6 +117,23 @@ def test_contact_spells_merge_flicker_and_rest_needs_a_quiet_spell():
     assert rest_start(times, speeds, contacts, 1e-3, 20.0) is None
 
 
+def test_drift_is_the_ground_distance_of_the_centre_of_mass_not_of_the_contact_points():
+    """Touchdown on the rim 1 m off centre at t = 2.5 s (between samples), then 0.3 m of sliding in x and
+    rest: the drift is the centre of mass's 0.3 m, whatever the contact points do."""
+    from flexland_env.dynamics.metrics import landing_metrics
+
+    times = np.arange(0.0, 20.0, 1.0)
+    x = np.minimum(0.3, 0.1 * (times - 2.5))  # 10 cm/s in x before and after touchdown, then rest
+    com = np.column_stack([x, np.zeros_like(times), np.full_like(times, 250.0)])
+    moving = (times < 6.0)
+    samples = {"time": times, "com": com, "com_speed": np.where(moving, 0.1, 0.0), "contacts": (times > 2.5) * 5,
+               "contact_point": com + [0.0, 0.0, -0.02], "up_dot_normal": np.ones_like(times)}
+    events = [(1.0, 2.5, np.array([-1.0, 0.0, 249.9]), 1.0)]
+    metrics = landing_metrics(events, samples, 100.0, lambda r: -1.0, 1e-3, 5.0)
+    assert metrics.rest_time == 6.0
+    assert metrics.drift == pytest.approx(0.3, abs=1e-6)  # across the radial: 0.3 - 2e-7
+
+
 def test_overturn_is_judged_at_rest_or_in_contact_never_mid_flight():
     from flexland_env.dynamics.metrics import _overturned
 

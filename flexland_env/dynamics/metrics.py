@@ -10,7 +10,11 @@
 * at rest: from the rest time on, the centre of mass moves slower than ``rest_speed``
   relative to the surface with some point in contact, for at least ``rest_duration`` s; the
   rest point is the contact centroid then.
-* drift: distance between the first contact point and the rest point [m].
+* drift: how far the probe moved over the ground from its first contact to its rest: the
+  horizontal distance (across the radial direction at rest) between the centre of mass at the
+  first contact time (interpolated between samples) and at the rest time [m]. Not the distance
+  between the contact points: a probe touching down on its rim and falling flat moves its contact
+  centroid by up to its radius (1 m) without going anywhere.
 * overturned: the chassis' up direction points into the surface (negative dot product with
   the outward normal under the centre of mass) once at rest; without rest, at the end of the
   run if some point is in contact then; None while the probe is still in flight at the end
@@ -100,6 +104,13 @@ def _overturned(samples: dict, i_rest: int | None) -> bool | None:
     return None
 
 
+def ground_distance(a: np.ndarray, b: np.ndarray) -> float:
+    """Distance [m] from ``a`` to ``b`` (3,) across the radial direction at ``b`` (body frame)."""
+    up = b / np.linalg.norm(b)
+    step = b - a
+    return float(np.linalg.norm(step - (step @ up) * up))
+
+
 def landing_metrics(events, samples, probe_mass, effective_potential, rest_speed, rest_duration) -> LandingMetrics:
     """Compute :class:`LandingMetrics` from events and a dict of sample arrays.
 
@@ -122,8 +133,9 @@ def landing_metrics(events, samples, probe_mass, effective_potential, rest_speed
     if i_rest is not None:
         rest_time = float(times[i_rest])
         rest_point = samples["contact_point"][i_rest]
-        if first_point is not None:
-            drift = float(np.linalg.norm(rest_point - first_point))
+        if first_time is not None:
+            drift = ground_distance(np.array([np.interp(first_time, times, samples["com"][:, k]) for k in range(3)]),
+                                    samples["com"][i_rest])
     escaped = bool(rebound is not None and rebound > escape_energy)
     if first_point is not None:
         escaped |= bool(np.linalg.norm(samples["com"][-1]) - np.linalg.norm(first_point) > ESCAPE_ALTITUDE)

@@ -16,7 +16,7 @@ from ..config import ConfigError, apply_overrides, build, read_yaml, require, re
 from ..dynamics.metrics import ESCAPE_ALTITUDE
 
 #: the env's default scene fields: the rigid rung (the probe as one rigid body, stepped by
-#: flexland_env.dynamics.lander; the chassis' deformation barely changes a landing, docs/ENV.md) on
+#: flexland_env.dynamics.lander; a hundred times faster than the flexible chassis, and a different task: docs/ENV.md) on
 #: the coarse chassis (its 60 hull points touch the ground), and a rest test an episode can reach
 #: (3 mm/s for 5 s). The flexible chassis: overrides={"scene.probe.model": "flexible"}.
 _DEFAULT_SCENE = {"probe": {"edge_length": 0.15, "model": "rigid"}, "simulation": {"rest_speed": 0.003, "rest_duration": 5.0}}

@@ -49,9 +49,9 @@ class FlexProbeLanding(gym.Env):
 
     Fidelity: by default the probe is the *rigid rung* (`scene.probe.model: rigid`): one rigid
     body touching the ground at the chassis rim and block footprints, stepped in compiled code
-    (:class:`flexland_env.dynamics.lander.Landers`, flight steps up to 20 ms) — the chassis'
-    deformation barely changes a landing here (docs/ENV.md measures it) and the rung runs some
-    hundred times faster. `overrides={"scene.probe.model": "flexible"}` steps the full shell
+    (:class:`flexland_env.dynamics.lander.Landers`, flight steps up to 20 ms), some hundred
+    times faster than the flexible chassis. It is a different task: from the same seeds the
+    passive outcome agrees with the flexible chassis' in 3 of 6 episodes (docs/ENV.md). `overrides={"scene.probe.model": "flexible"}` steps the full shell
     model instead (a few steps per second); the elastic-energy observation is 0 on the rigid rung.
     The native vector form is :class:`flexland_env.envs.vector.FlexProbeLandingVector`.
 

@@ -30,7 +30,8 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 from numba import njit
 
-from .integrators import CLEARANCE_SAFETY, EVENTS_FULL, OK, SimulationError
+from .integrators import (CLEARANCE_SAFETY, EVENTS_FULL, NON_FINITE, OK, PENETRATION_LIMIT, TOO_DEEP,
+                          SimulationError)
 from .rigid_probe import RigidProbe, record_contact_change, rigid_kinetic_energy, rigid_scratch, rigid_step
 from .rigid import quaternion_to_matrix
 from .stability import rigid_time_step
@@ -275,8 +276,6 @@ class Landers:
 
     def failure(self, i: int) -> SimulationError | None:
         """The error of probe ``i``'s last advance (None when it went well)."""
-        from .integrators import NON_FINITE, PENETRATION_LIMIT, TOO_DEEP
-
         code = int(self.status[i])
         if code == NON_FINITE:
             return SimulationError(float(self.time[i]), "non-finite rigid-probe state (a force blew up)")

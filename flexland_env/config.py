@@ -215,7 +215,10 @@ class ProbeConfig:
     blocks: "rigid" (rigid bodies bound to the chassis, the default) or "shell" (steel shell
     regions, as the paper); curvature: the bending function of Eq. 10 ("tan", "sin", "angle");
     model: "flexible" (the discrete shell, the default) or "rigid" (the whole probe one rigid
-    body, for chassis too stiff to deform, e.g. steel: the step is then set by contact alone).
+    body, for chassis too stiff to deform, e.g. steel: the step is then set by contact alone);
+    shape: "disk" (the paper's flat chassis, the default) or "dome" (a spherical cap over the
+    same 1 m rim, apex up, the paper's Fig. 11 "straw hat"), with dome_height [m] the apex's
+    rise over the rim, in (0, 1] (1: a hemisphere), given with "dome" only.
     """
 
     material: str | float = "silicone_rubber"
@@ -227,10 +230,13 @@ class ProbeConfig:
     blocks: str = "rigid"
     curvature: str = "tan"
     model: str = "flexible"
+    shape: str = "disk"
+    dome_height: float | None = None
 
     BLOCK_MODES = ("rigid", "shell")
     MODELS = ("flexible", "rigid")
     CURVATURES = ("tan", "sin", "angle")
+    SHAPES = ("disk", "dome")
 
     def __post_init__(self) -> None:
         require(isinstance(self.material, (str, int, float)) and not isinstance(self.material, bool),
@@ -257,6 +263,14 @@ class ProbeConfig:
         require_choice("probe.blocks", self.blocks, self.BLOCK_MODES)
         require_choice("probe.curvature", self.curvature, self.CURVATURES)
         require_choice("probe.model", self.model, self.MODELS)
+        require_choice("probe.shape", self.shape, self.SHAPES)
+        if self.shape == "dome":
+            require(isinstance(self.dome_height, (int, float)) and not isinstance(self.dome_height, bool)
+                    and 0.0 < self.dome_height <= 1.0, "probe.dome_height", self.dome_height,
+                    "a number in (0, 1] m with probe.shape: dome (the apex's rise over the 1 m rim)")
+        else:
+            require(self.dome_height is None, "probe.dome_height", self.dome_height,
+                    "left out unless probe.shape is dome")
 
 
 @dataclasses.dataclass(frozen=True)

@@ -1,4 +1,4 @@
-"""The paper's Figs. 12-16 drawn from the rows that ``reproduce_paper.py`` writes as CSV (SI units)."""
+"""The paper's Figs. 11-16 drawn from the rows that ``reproduce_paper.py`` writes as CSV (SI units)."""
 
 from __future__ import annotations
 
@@ -13,16 +13,20 @@ from flexland_env.probe.chassis import make_chassis
 def plot_fig12(rows: list[dict], body: str, path: Path) -> None:
     """Rebound kinetic energy [J] against the chassis Young's modulus [Pa], escape energy across."""
     plt = pyplot()
-    fig, ax = plt.subplots(figsize=(7.5, 5))
-    for model, marker in (("flexible", "o"), ("rigid", "s")):
+    fig, ax = plt.subplots(figsize=(7.5, 5.5))
+    kinds = (("flexible", "explicit", "sweep", "flexible shell, explicit step", "o", "-", "tab:blue"),
+             ("flexible", "implicit", "sweep", "flexible shell, implicit scheme", "^", "-", "tab:green"),
+             ("rigid", None, "sweep", "rigid rung (stiff limit)", "s", ":", "tab:orange"),
+             ("flexible", "implicit", "check", "implicit cross-check", "D", "none", "tab:red"))
+    for model, scheme, role, how, marker, line, colour in kinds:
+        chosen = [r for r in rows if r["model"] == model and r["role"] == role
+                  and (scheme is None or (r["integrator"] == "implicit") == (scheme == "implicit"))]
         for key, fill, what in (("rebound_kinetic_energy_j", "full", "total kinetic energy (the paper's)"),
                                 ("centre_of_mass_rebound_energy_j", "none", "of it the centre of mass's")):
-            pts = [(r["young_modulus_pa"], r[key]) for r in rows if r["model"] == model and r[key] is not None]
+            pts = [(r["young_modulus_pa"], r[key]) for r in chosen if r[key] is not None]
             if pts:
                 e, k = zip(*pts)
-                how = "flexible shell, explicit step" if model == "flexible" else "rigid rung (stiff limit)"
-                ax.plot(e, k, marker=marker, fillstyle=fill, ls="-" if model == "flexible" else ":",
-                        color="tab:blue" if model == "flexible" else "tab:orange", label=f"{how}: {what}")
+                ax.plot(e, k, marker=marker, fillstyle=fill, ls=line, color=colour, label=f"{how}: {what}")
     escape = [r["escape_energy_j"] for r in rows if r["escape_energy_j"] is not None]
     if escape:
         ax.axhline(float(np.median(escape)), color="r", ls="--", label=f"escape energy {np.median(escape):.2f} J")
@@ -31,7 +35,7 @@ def plot_fig12(rows: list[dict], body: str, path: Path) -> None:
     ax.set_ylabel("kinetic energy after the first contact [J]")
     ax.set_ylim(bottom=0)
     ax.set_title(f"Fig. 12: rebound energy against modulus\n{body}", fontsize=9)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -116,4 +120,49 @@ def plot_landing_figures(landed: dict, body: str, out: Path, prefix: str) -> Non
     fig.suptitle(f"Fig. 16: silicone landing (grey: contact starts)\n{body}", fontsize=9)
     fig.tight_layout()
     fig.savefig(out / f"{prefix}fig16_distance_displacement.png", dpi=120)
+    plt.close(fig)
+
+
+def plot_fig11(dome: dict, body: str, path: Path) -> None:
+    """The dome at its snapshot times (side view, relative to its centroid) and its deformation [m] and
+    energies [J] against time."""
+    plt = pyplot()
+    col, snap, summary = dome["series"], dome["snapshots"], dome["summary"]
+    triangles = make_chassis(edge_length=summary["edge_length_m"], dome_height=summary["dome_height_m"]).triangles
+    times = np.unique(snap["time_s"])
+    fig = plt.figure(figsize=(12, 7.5))
+    grid = fig.add_gridspec(2, len(times))
+    for k, (when, name) in enumerate(zip(times, summary["snapshot_names"])):
+        sel = snap["time_s"] == when
+        x = np.column_stack([snap["x_m"][sel], snap["y_m"][sel], snap["z_m"][sel]])
+        x = x - x.mean(axis=0)
+        ax = fig.add_subplot(grid[0, k], projection="3d")
+        ax.plot_trisurf(x[:, 0], x[:, 1], x[:, 2], triangles=triangles, color="tab:olive", alpha=0.85, lw=0.1)
+        ax.view_init(elev=6, azim=-60)
+        ax.set_xlim(-1.1, 1.1)
+        ax.set_ylim(-1.1, 1.1)
+        ax.set_zlim(-0.55, 0.55)
+        ax.set_box_aspect((1.0, 1.0, 0.5))  # metres equal on the three axes
+        ax.set_title(f"{when:.2f} s: {name}", fontsize=8)
+    t = col["time_s"]
+    ax = fig.add_subplot(grid[1, : len(times) // 2])
+    ax.plot(t, col["deformation_max_m"], label="largest vertex distance from the rigidly moved rest shape")
+    ax.plot(t, col["deformation_rms_m"], label="its RMS over the vertices")
+    ax.plot(t, col["rise_m"], label="apex over the rim centroid")
+    ax.axhline(summary["dome_height_m"], color="0.6", ls=":", label=f"rest rise {summary['dome_height_m']:g} m")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("[m]")
+    ax.legend(fontsize=7)
+    ax = fig.add_subplot(grid[1, len(times) // 2:])
+    for key, label in (("kinetic_j", "kinetic"), ("elastic_j", "elastic (membrane + bending)"),
+                       ("material_dissipation_j", "material dissipation"),
+                       ("collision_dissipation_j", "collision dissipation")):
+        ax.plot(t, col[key], label=label)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("energy [J]")
+    ax.legend(fontsize=7)
+    fig.suptitle(f"Fig. 11: the flexible dome (\"straw hat\", {summary['dome_height_m']:g} m high, "
+                 f"{summary['material']}), from 0.1 m above the surface\n{body}", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
     plt.close(fig)

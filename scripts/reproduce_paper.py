@@ -10,15 +10,21 @@
   collision dissipation against time, from 0.1 m above the surface until the rebound is clear.
 * Figs. 14-16: the silicone probe's 360 s landing: trajectory, distance of the centre of
   mass above the surface, displacement against time, and the probe at 0, 6.5, 150, 360 s.
+* Fig. 11: the flexible dome ("straw hat", ``configs/paper_dome.yaml``: the silicone probe with a
+  spherical-cap chassis) from 0.1 m above the surface until its rebound is clear: snapshots,
+  its deformation and energies against time, and a rerun recording (``paper_fig11_dome.rrd``).
 * a table and ``paper_summary.json`` side by side with the paper's numbers (DESIGN.md section 2).
 
 How each run is made: the scene files ``configs/paper_<material>.yaml`` (the sweep's other
-moduli override ``probe.material`` of ``paper_silicone.yaml``). Chassis up to
-``FLEXIBLE_MAX`` are the flexible shell on the explicit step (Kelvin-Voigt-limited, 58 us at
-1 MPa, proportional to 1/E); stiffer chassis use the rigid rung ``probe.model: rigid``, the
-stiff limit (no chassis deformation; the implicit integrator is not used, docs/PAPER.md says
-why). Each sweep run flies the probe from release as one rigid body until it is
-``APPROACH_GAP`` above the surface (:func:`approach`), runs the scene's model from there and
+moduli override ``probe.material`` of ``paper_silicone.yaml``). Chassis below
+``IMPLICIT_FROM`` are the flexible shell on the explicit step (Kelvin-Voigt-limited, 58 us at
+1 MPa, proportional to 1/E); from ``IMPLICIT_FROM`` up to ``FLEXIBLE_MAX`` (the 100 MPa
+polyurethane chassis) the flexible shell on the implicit scheme, with the integrator section of
+``paper_polyurethane.yaml``; stiffer chassis use the rigid rung ``probe.model: rigid``, the
+stiff limit (no chassis deformation). The full path adds cross-checks of the implicit scheme
+(``IMPLICIT_CHECKS``): the 20 and 50 MPa chassis on it, against their explicit runs, and the
+100 MPa chassis at half its contact step. Each sweep run flies the probe from release as one
+rigid body until it is ``APPROACH_GAP`` above the surface (:func:`approach`), runs the scene's model from there and
 ends once the first contact spell is over, i.e. the probe has been clear of the surface for
 ``SPELL_GAP`` s (flexland_env/dynamics/metrics.py), or ``REBOUND_WAIT`` s after the first
 contact. The landing runs the silicone scene from release for 360 s.
@@ -34,6 +40,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import dataclasses
 import hashlib
 import json
 import sys
@@ -45,12 +52,13 @@ from scipy.spatial.transform import Rotation
 from tqdm import tqdm
 
 from _figures import print_table, write_csv
-from _paper_figures import plot_fig12, plot_fig13, plot_landing_figures
+from _paper_figures import plot_fig11, plot_fig12, plot_fig13, plot_landing_figures
 from flexland_env.config import load_scene
 from flexland_env.dynamics import Simulator
 from flexland_env.dynamics.metrics import SPELL_GAP, contact_spells
 from flexland_env.dynamics.rigid_probe import RigidProbe
 from flexland_env.probe.chassis import BLOCKS_MASS, CHASSIS_MASS
+from flexland_env.recording.geometry import fit_rotation
 
 ROOT = Path(__file__).resolve().parents[1]
 RADAR_MODEL = ROOT.parent / "shared" / "data" / "bennu" / "bennu_radar_nolan2013.obj"
@@ -64,12 +72,19 @@ MATERIALS = {
 #: Fig. 12's moduli [Pa]: 1-2-5 per decade on the flexible model, decades on the rigid rung.
 SWEEP_FULL = (1e6, 2e6, 5e6, 1e7, 2e7, 5e7, 1e8, 1e9, 1e10, 1e11, 2.01e11, 3e11)
 SWEEP_QUICK = (1e6, 3e6, 2.01e11)
-#: the stiffest chassis [Pa] run on the flexible explicit model (step 0.58 us at 100 MPa).
+#: the stiffest chassis [Pa] run on the flexible model (stiffer: the rigid rung).
 FLEXIBLE_MAX = 1.0e8
+#: flexible chassis this stiff [Pa] or stiffer run on the implicit scheme (the explicit step would be 0.58 us).
+IMPLICIT_FROM = 1.0e8
+#: the full path's cross-checks of the implicit scheme: (modulus [Pa], integrator.safety); the
+#: implicit contact step is ``safety`` times the per-point contact limit (paper_polyurethane.yaml: 0.5).
+IMPLICIT_CHECKS = ((2e7, 0.5), (5e7, 0.5), (1e8, 0.25))
 #: a sweep run stops this long [s] after its first contact when the probe has not left by then.
 REBOUND_WAIT = 20.0
 #: a sweep run starts when the probe's lowest contact point is this far [m] above the surface (0.2 s at 0.5 m/s).
 APPROACH_GAP = 0.1
+#: the Fig. 11 scene (the flexible dome).
+DOME_SCENE = "configs/paper_dome.yaml"
 #: the Fig. 15 snapshot times [s] of the paper.
 SNAPSHOT_TIMES = (0.0, 6.5, 150.0, 360.0)
 #: the quick path's chassis edge [m] (the default is 0.1 m).
@@ -107,8 +122,9 @@ class RunCache:
 
     @staticmethod
     def run_id(label: str, scene: str, overrides: dict) -> str:
-        """``label`` plus a digest of the scene file name and the overrides."""
-        digest = hashlib.sha1(json.dumps([scene, overrides], sort_keys=True).encode()).hexdigest()[:10]
+        """``label`` plus a digest of the scene file (name and text) and the overrides."""
+        text = (ROOT / scene).read_text()
+        digest = hashlib.sha1(json.dumps([scene, text, overrides], sort_keys=True).encode()).hexdigest()[:10]
         return f"{label}_{digest}"
 
     def _path(self, run_id: str, table: str) -> Path:
@@ -230,14 +246,19 @@ def first_rebound(scene_file: str, overrides: dict, cap: float) -> tuple[dict, d
     return shift_times(summary, series, t0)
 
 
-def shift_times(summary: dict, series: dict, t0: float) -> tuple[dict, dict]:
-    """Times of a run started at ``t0`` [s] after release, counted from release."""
+def shift_summary(summary: dict, t0: float) -> dict:
+    """The summary's times of a run started at ``t0`` [s] after release, counted from release."""
     summary = {**summary, "start_s": t0, "duration": summary["duration"] + t0,
                "later_contact_times": [t + t0 for t in summary["later_contact_times"]]}
     for key in ("first_contact_time", "rest_time"):
         if summary[key] is not None:
             summary[key] += t0
-    return summary, {**series, "time_s": series["time_s"] + t0}
+    return summary
+
+
+def shift_times(summary: dict, series: dict, t0: float) -> tuple[dict, dict]:
+    """Times of a run started at ``t0`` [s] after release, counted from release."""
+    return shift_summary(summary, t0), {**series, "time_s": series["time_s"] + t0}
 
 
 def landing(scene_file: str, overrides: dict) -> tuple[dict, dict, dict]:
@@ -260,19 +281,138 @@ def landing(scene_file: str, overrides: dict) -> tuple[dict, dict, dict]:
     return summary_of(sim, time.perf_counter() - start, "duration"), series_of(sim), snapshot_table
 
 
-def sweep_plan(quick: bool, body: dict) -> list[tuple[str, str, dict]]:
-    """Fig. 12's runs as (label, scene file, overrides): the material scenes at their moduli, else silicone's."""
+def implicit_integrator() -> dict:
+    """The implicit scheme's settings of ``paper_polyurethane.yaml`` as ``integrator.*`` overrides."""
+    section = load_scene(ROOT / MATERIALS["polyurethane"][0]).integrator
+    assert section.method == "implicit", "paper_polyurethane.yaml: the 100 MPa chassis runs on the implicit scheme"
+    return {f"integrator.{f.name}": getattr(section, f.name) for f in dataclasses.fields(section)}
+
+
+def dome_deformation(sim: Simulator) -> tuple[float, float, float]:
+    """How far the chassis is from its rest shape moved rigidly: (largest and RMS vertex distance [m]
+    from the best-fitting rigid motion of the rest mesh (Kabsch), and the rise [m] of the apex over
+    the rim centroid along the fitted axis; at rest: 0, 0 and the dome height)."""
+    n = sim.probe.n_vertices
+    rest, now = sim.probe.rest_position[:n], sim.state.position[:n]
+    rotation = fit_rotation(rest, now)
+    residual = (now - now.mean(axis=0)) - (rest - rest.mean(axis=0)) @ rotation.T
+    distance = np.linalg.norm(residual, axis=1)
+    apex = int(np.argmax(rest[:, 2]))
+    rim = rest[:, 2] == 0.0
+    rise = float((now[apex] - now[rim].mean(axis=0)) @ rotation[:, 2])
+    return float(distance.max()), float(np.sqrt(np.mean(distance**2))), rise
+
+
+def dome_run(scene_file: str, overrides: dict, recording: Path | None) -> tuple[dict, dict, dict]:
+    """Fig. 11: the dome from the approach (:func:`approach`) until its rebound is clear (or the scene's duration).
+
+    A frame of the rerun ``recording`` (None: none) and a sample per ``simulation.sample_interval``.
+    Returns the summary (times from release), the series (time, deformation, energies) and the
+    chassis vertices [m, body frame] at the first contact, the largest elastic energy, the end of
+    the first contact spell and the last sample.
+    """
+    t0, start_state = approach(scene_file, overrides)
+    sim = Simulator(load_scene(ROOT / scene_file, {**overrides, **start_state}))
+    until = sim.scene.simulation.duration
+    rows, shapes = [], []
+    context = None
+    if recording is not None:
+        from flexland_env.recording import Recording
+
+        context = Recording(recording, sim, run="dome")
+    start = time.perf_counter()
+    stop = "duration"
+    with tqdm(total=until, unit="s sim", leave=False, desc="Fig. 11 dome",
+              bar_format="{desc}: {n:.2f}/{total:.0f} s [{elapsed}]") as bar:
+        while True:
+            ledger = sim.ledger()
+            largest, rms, rise = dome_deformation(sim)
+            rows.append({"time_s": sim.state.time + t0, "deformation_max_m": largest, "deformation_rms_m": rms,
+                         "rise_m": rise, "kinetic_j": ledger.kinetic, "elastic_j": ledger.membrane + ledger.bending,
+                         "material_dissipation_j": ledger.material_dissipation,
+                         "collision_dissipation_j": ledger.collision_dissipation, "balance_j": ledger.balance,
+                         "contacts": int(np.sum(sim.work.in_contact))})
+            shapes.append(sim.state.origin + sim.state.position[: sim.probe.n_vertices])
+            if context is not None:
+                context.frame()
+            if rebound_is_clear(sim):
+                stop = "rebound clear"
+                break
+            if sim.state.time >= until - 1e-9:
+                break
+            before = sim.state.time
+            sim.advance(min(until, before + sim.scene.simulation.sample_interval))
+            bar.update(sim.state.time - before)
+    if context is not None:
+        context.close()
+    series = {k: np.array([r[k] for r in rows], dtype=float) for k in rows[0]}
+    spells = contact_spells(sim.events)
+    picks = [("first contact", spells[0][0] + t0 if spells else series["time_s"][0]),
+             ("largest elastic energy", series["time_s"][int(np.argmax(series["elastic_j"]))]),
+             ("end of the first contact", spells[0][1] + t0 if spells and spells[0][1] is not None
+              else series["time_s"][-1]),
+             ("last sample", series["time_s"][-1])]
+    snapshots = []
+    for name, when in picks:
+        k = int(np.argmin(np.abs(series["time_s"] - when)))
+        x = shapes[k]
+        snapshots.append({"time_s": np.full(len(x), series["time_s"][k]), "vertex": np.arange(len(x)),
+                          "x_m": x[:, 0], "y_m": x[:, 1], "z_m": x[:, 2]})
+    summary = shift_summary(summary_of(sim, time.perf_counter() - start, stop), t0)
+    summary.update(dome_height_m=sim.scene.probe.dome_height, snapshot_names=[name for name, _ in picks],
+                   largest_deformation_m=float(series["deformation_max_m"].max()),
+                   smallest_rise_m=float(series["rise_m"].min()), largest_elastic_j=float(series["elastic_j"].max()))
+    return summary, series, {k: np.concatenate([snap[k] for snap in snapshots]) for k in snapshots[0]}
+
+
+def run_dome(quick: bool, body: dict, cache: RunCache, recording: Path | None, only_cached: bool = False) -> dict:
+    """Run (or load) Fig. 11's dome: {"summary", "series", "snapshots"}, or {} when not cached and ``only_cached``.
+
+    A run is computed again when ``recording`` [.rrd] is asked for and absent (it is not cached).
+    """
+    overrides = {**body, **({"probe.edge_length": QUICK_EDGE} if quick else {}), "start": "approach"}
+    run_id = cache.run_id("dome", DOME_SCENE, overrides)
+    cached = cache.get(run_id, ("series", "snapshots"))
+    if cached is None or (recording is not None and not recording.is_file()):
+        if only_cached:
+            print("missing (not in the cache, not run): dome", file=sys.stderr)
+            return {}
+        overrides.pop("start")
+        summary, series, snapshots = dome_run(DOME_SCENE, overrides, recording)
+        cache.put(run_id, summary, {"series": series, "snapshots": snapshots})
+        cached = cache.get(run_id, ("series", "snapshots"))
+    summary, loaded = cached
+    return {"summary": {"label": "dome", "run_id": run_id, **summary}, **loaded}
+
+
+def write_fig11(dome: dict, body_label: str, out: Path, prefix: str) -> None:
+    """Fig. 11's CSV (the series; the snapshots in ``..._snapshots.csv``) and PNG."""
+    col, snap = dome["series"], dome["snapshots"]
+    write_csv([dict(zip(col, values)) for values in zip(*col.values())], out / f"{prefix}fig11_dome.csv")
+    write_csv([dict(zip(snap, values)) for values in zip(*snap.values())], out / f"{prefix}fig11_dome_snapshots.csv")
+    plot_fig11(dome, body_label, out / f"{prefix}fig11_dome.png")
+
+
+def sweep_plan(quick: bool, body: dict) -> list[tuple[str, str, dict, str]]:
+    """Fig. 12's runs as (label, scene file, overrides, role): the material scenes at their moduli, else
+    silicone's; role "sweep", or "check" for the full path's cross-checks of the implicit scheme."""
     common = {**body, **({"probe.edge_length": QUICK_EDGE} if quick else {})}
     plan = []
     for modulus in SWEEP_QUICK if quick else SWEEP_FULL:
         named = [name for name, (_, e) in MATERIALS.items() if e == modulus]
         if named:
-            plan.append((named[0], MATERIALS[named[0]][0], dict(common)))
+            plan.append((named[0], MATERIALS[named[0]][0], dict(common), "sweep"))
             continue
         overrides = {**common, "probe.material": modulus}
         if modulus > FLEXIBLE_MAX:
             overrides["probe.model"] = "rigid"
-        plan.append((f"E{modulus:.3g}", MATERIALS["silicone_rubber"][0], overrides))
+        elif modulus >= IMPLICIT_FROM:
+            overrides.update(implicit_integrator())
+        plan.append((f"E{modulus:.3g}", MATERIALS["silicone_rubber"][0], overrides, "sweep"))
+    for modulus, safety in () if quick else IMPLICIT_CHECKS:
+        overrides = {**common, "probe.material": modulus, **implicit_integrator(), "integrator.safety": safety}
+        plan.append((f"E{modulus:.3g}_implicit_safety{safety:g}", MATERIALS["silicone_rubber"][0], overrides,
+                     "check"))
     return plan
 
 
@@ -283,13 +423,13 @@ def expected_cost(job: tuple) -> tuple:
     keeps the full model on for about 120 s of its hop (the chassis vibrates too much for the fast
     path), as much work as a 1 MPa rebound run fifteen times over.
     """
-    label, scene, overrides, kind = job
+    label, scene, overrides, kind, role = job
     if kind == "landing":
         return (1, 15.0)
     if overrides.get("probe.model") == "rigid" or "steel" in scene:
         return (0, 0.0)
     modulus = overrides.get("probe.material", MATERIALS.get(label, (None, 1e6))[1])
-    return (1 if label in MATERIALS else 2, modulus / 1e6)
+    return (1 if label in MATERIALS else 2 if role == "sweep" else 3, modulus / 1e6)
 
 
 def run_all(quick: bool, body: dict, cache: RunCache, only_cached: bool = False) -> tuple[list[dict], dict, dict, list]:
@@ -300,12 +440,12 @@ def run_all(quick: bool, body: dict, cache: RunCache, only_cached: bool = False)
     ``only_cached``: compute nothing, use what the cache holds.
     """
     plan = sweep_plan(quick, body)
-    silicone = [(scene, o) for label, scene, o in plan if label == "silicone_rubber"][0]
-    jobs = [(label, scene, overrides, "rebound") for label, scene, overrides in plan]
-    jobs.append(("landing_360s", *silicone, "landing"))
+    silicone = [(scene, o) for label, scene, o, _ in plan if label == "silicone_rubber"][0]
+    jobs = [(label, scene, overrides, "rebound", role) for label, scene, overrides, role in plan]
+    jobs.append(("landing_360s", *silicone, "landing", "landing"))
     jobs.sort(key=expected_cost)  # cheap runs first: an interrupted run leaves the most figures
     sweep, series, landed, missing = [], {}, {}, []
-    for label, scene, overrides, kind in tqdm(jobs, unit="run", desc="paper runs"):
+    for label, scene, overrides, kind, role in tqdm(jobs, unit="run", desc="paper runs"):
         run_id = cache.run_id(label, scene, overrides if kind == "landing" else {**overrides, "start": "approach"})
         tables = ("series", "snapshots") if kind == "landing" else ("series",)
         cached = cache.get(run_id, tables)
@@ -321,7 +461,7 @@ def run_all(quick: bool, body: dict, cache: RunCache, only_cached: bool = False)
                 cache.put(run_id, summary, {"series": samples})
             cached = cache.get(run_id, tables)
         summary, loaded = cached
-        summary = {"label": label, "run_id": run_id, **summary}
+        summary = {"label": label, "run_id": run_id, "role": role, **summary}
         if kind == "landing":
             landed = {"summary": summary, **loaded}
         else:
@@ -337,11 +477,12 @@ def claims(sweep: list[dict], landed: dict) -> dict:
     """The paper's qualitative claims: True or False as measured here, None when the runs are missing.
 
     * rebound_falls_with_modulus: the rebound kinetic energy rises strictly from each modulus to
-      the next stiffer one, over the sweep's runs.
+      the next stiffer one, over the sweep's runs (the cross-checks left out).
     * rubbers_captured: every chassis up to 100 MPa rebounds below the escape energy.
     * steel_escapes: the 201 GPa chassis rebounds above the escape energy.
     * silicone_rests_upright: the silicone probe is at rest within 360 s and not overturned.
     """
+    sweep = [s for s in sweep if s["role"] == "sweep"]
     rebounds = [s["rebound_kinetic_energy"] for s in sweep]
     steel = [s for s in sweep if s["label"] == "steel"]
     rubbers = [s for s in sweep if s["young_modulus_pa"] <= FLEXIBLE_MAX]
@@ -407,8 +548,8 @@ def centre_of_mass_rebound_energy(series: dict) -> float:
 
 def write_fig12(sweep: list[dict], series: dict, body_label: str, out: Path, prefix: str) -> list[dict]:
     """Fig. 12's CSV, PNG and printed table; returns its rows."""
-    rows = [{"label": s["label"], "young_modulus_pa": s["young_modulus_pa"], "model": s["model"],
-             "dt_s": s["dt_s"], "rebound_kinetic_energy_j": s["rebound_kinetic_energy"],
+    rows = [{"label": s["label"], "role": s["role"], "young_modulus_pa": s["young_modulus_pa"], "model": s["model"],
+             "integrator": s["integrator"], "dt_s": s["dt_s"], "rebound_kinetic_energy_j": s["rebound_kinetic_energy"],
              "centre_of_mass_rebound_energy_j": centre_of_mass_rebound_energy(series[s["label"]])
              if s["stop"] == "rebound clear" else None,
              "escape_energy_j": s["escape_energy"], "escaped": s["escaped"],
@@ -418,7 +559,7 @@ def write_fig12(sweep: list[dict], series: dict, body_label: str, out: Path, pre
     write_csv(rows, out / f"{prefix}fig12_rebound_vs_modulus.csv")
     plot_fig12(rows, body_label, out / f"{prefix}fig12_rebound_vs_modulus.png")
     print_table(rows, [("run", "label", "s"), ("E [Pa]", "young_modulus_pa", ".3g"), ("model", "model", "s"),
-                       ("step [s]", "dt_s", ".3g"), ("rebound KE [J]", "rebound_kinetic_energy_j", ".4f"),
+                       ("integrator", "integrator", "s"), ("step [s]", "dt_s", ".3g"), ("rebound KE [J]", "rebound_kinetic_energy_j", ".4f"),
                        ("of it centre of mass [J]", "centre_of_mass_rebound_energy_j", ".4f"),
                        ("escape energy [J]", "escape_energy_j", ".3f"), ("escaped", "escaped", ""),
                        ("material dissipation [J]", "material_dissipation_j", ".3f"),
@@ -462,10 +603,12 @@ def write_landing(landed: dict, body_label: str, out: Path, prefix: str) -> None
 
 
 def report(sweep: list[dict], series: dict, landed: dict, body_label: str, quick: bool, out: Path,
-           missing: list | None = None) -> dict:
+           missing: list | None = None, dome: dict | None = None) -> dict:
     """Write the figures, their CSVs and ``paper[_quick]_summary.json``; print the tables; return the summary."""
     prefix = "paper_quick_" if quick else "paper_"
     out.mkdir(parents=True, exist_ok=True)
+    if dome:
+        write_fig11(dome, body_label, out, prefix)
     rows12 = write_fig12(sweep, series, body_label, out, prefix) if sweep else []
     write_fig13(sweep, series, body_label, out, prefix)
     if landed:
@@ -475,7 +618,7 @@ def report(sweep: list[dict], series: dict, landed: dict, body_label: str, quick
     print_table(table, [("quantity", "quantity", "s"), ("paper", "paper", "s"), ("here", "here", "s")])
     summary = {"asteroid": body_label, "quick": quick, "edge_length_m": QUICK_EDGE if quick else 0.1,
                "missing_runs": missing or [], "paper": PAPER, "claims": claims(sweep, landed), "table": table,
-               "fig12": rows12, "landing": landed.get("summary"),
+               "fig12": rows12, "landing": landed.get("summary"), "dome": dome.get("summary") if dome else None,
                "wall_s_total": float(sum(s["wall_s"] for s in sweep) + (landed["summary"]["wall_s"] if landed else 0))}
     with open(out / f"{prefix}summary.json", "w") as handle:
         json.dump(summary, handle, indent=2)
@@ -497,6 +640,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--fresh", action="store_true", help="ignore the cache and run everything again")
     parser.add_argument("--only-cached", action="store_true", help="run nothing: draw what the cache holds and "
                         "name the missing runs")
+    parser.add_argument("--recording", type=Path, help="the Fig. 11 dome's rerun recording (default: "
+                        "paper[_quick]_fig11_dome.rrd in the cache folder; open it with: rerun FILE.rrd)")
     args = parser.parse_args(argv)
 
     body, body_label = resolve_body(args.shape)
@@ -504,8 +649,11 @@ def main(argv: list[str] | None = None) -> int:
     cache = RunCache(args.cache, fresh=args.fresh)
     if not args.only_cached:
         Simulator(load_scene(ROOT / MATERIALS["silicone_rubber"][0], body)).advance(1e-3)  # compile outside timing
+    recording = args.recording or args.cache / f"paper{'_quick' if args.quick else ''}_fig11_dome.rrd"
+    args.cache.mkdir(parents=True, exist_ok=True)
+    dome = run_dome(args.quick, body, cache, None if args.only_cached else recording, args.only_cached)
     sweep, series, landed, missing = run_all(args.quick, body, cache, args.only_cached)
-    report(sweep, series, landed, body_label, args.quick, args.out, missing)
+    report(sweep, series, landed, body_label, args.quick, args.out, missing + ([] if dome else ["dome"]), dome)
     return 0
 
 

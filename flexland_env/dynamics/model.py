@@ -130,7 +130,7 @@ def _steel_footprint_materials(chassis: Chassis, chassis_mat: Material) -> list[
 
 def build_probe_model(config: ProbeConfig, contact: ContactParameters) -> ProbeModel:
     """Build the probe's arrays from its scene section and the contact constants."""
-    chassis = make_chassis(edge_length=config.edge_length)
+    chassis = make_chassis(edge_length=config.edge_length, dome_height=config.dome_height or 0.0)
     chassis_mat = chassis_material(config)
     steel = PRESETS["steel"]
     rigid = config.blocks == "rigid"
@@ -140,9 +140,9 @@ def build_probe_model(config: ProbeConfig, contact: ContactParameters) -> ProbeM
     nv, n_blocks = len(chassis.vertices), len(chassis.block_masses)
     h = config.thickness
     protrusion = max(chassis.block_height - h, 0.0)  # the block's bottom lies below the chassis
-    # the cylinder's top is flush with the chassis top: its centre of mass at z = h/2 - H/2
+    # the cylinder's top is flush with the chassis top (of thickness h, not the chassis' default)
     cylinder_centres = chassis.block_centres.copy()
-    cylinder_centres[:, 2] = 0.5 * h - 0.5 * chassis.block_height
+    cylinder_centres[:, 2] += 0.5 * (h - chassis.thickness)
 
     contact_offset = np.full(nv, 0.5 * h)
     e_chassis = effective_modulus(contact.regolith_young_modulus, contact.regolith_poisson_ratio,

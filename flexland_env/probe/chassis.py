@@ -5,6 +5,15 @@ mid-surface (the plane z = 0 of the probe frame, normal +z) with concentric ring
 nodes (ring spacing and in-ring spacing both close to the target edge length, alternate
 rings turned by half a spacing), Delaunay-triangulated with ``scipy.spatial.Delaunay``.
 
+Dome (the paper's Fig. 11 "straw hat", ``dome_height > 0``): the mid-surface is a spherical
+cap over the same 1 m rim circle (rim in the plane z = 0, apex at z = ``dome_height`` on +z,
+normal outward), :func:`dome_mesh`: the disk mesh of radius equal to the cap's meridian
+length, each ring mapped to the cap at its arc length from the apex, so meridian edges keep
+their length. Its 44 kg are lumped by the triangles' true (curved-mesh) areas. The three
+blocks stay, at the same horizontal places, their tops flush with the cap's top surface at
+their centres (the cylinder axes stay along +z; the cap there slopes by
+``asin(0.6 / R_sphere)``, 19 degrees for a 0.3 m dome).
+
 Mass blocks (the paper gives only their distance from the centre, 0.6 m, and "embedded
 in the chassis through the bottom", Fig. 5; the rest is chosen here):
 
@@ -34,7 +43,7 @@ from scipy.spatial import Delaunay
 
 from .materials import PRESETS
 
-__all__ = ["Chassis", "MeshQuality", "make_chassis", "mesh_quality", "disk_mesh"]
+__all__ = ["Chassis", "MeshQuality", "make_chassis", "mesh_quality", "disk_mesh", "dome_mesh", "cap_sphere_radius"]
 
 CHASSIS_RADIUS = 1.0  # m
 CHASSIS_THICKNESS = 0.02  # m
@@ -94,6 +103,40 @@ def disk_mesh(radius: float, edge_length: float):
     return np.column_stack((xy, np.zeros(len(xy)))), tri
 
 
+def cap_sphere_radius(radius: float, height: float) -> float:
+    """Radius [m] of the sphere whose cap over a rim circle of ``radius`` [m] rises ``height`` [m]."""
+    return (radius**2 + height**2) / (2.0 * height)
+
+
+def dome_mesh(radius: float, height: float, edge_length: float):
+    """Triangulated spherical cap: rim circle of ``radius`` [m] in the plane z = 0, apex at
+    z = ``height`` [m] (``0 < height <= radius``: at most a hemisphere); ``vertices (n, 3)`` [m]
+    and ``triangles (nt, 3)`` counter-clockwise seen from outside (normal away from the sphere's
+    centre, +z at the apex).
+
+    The disk mesh of radius ``R phi0`` (the cap's meridian length: sphere radius ``R``, half
+    angle ``phi0``) with ``edge_length`` is mapped point by point: a point at distance ``s`` from
+    the centre at azimuth ``a`` goes to polar angle ``s / R`` on the sphere at the same azimuth
+    (rings stay rings, the rim ring lands on the rim circle; azimuthal edges shrink by
+    ``sin(s/R) / (s/R)``, to 0.64 at a hemisphere's rim).
+    """
+    if not (radius > 0):
+        raise ValueError(f"radius = {radius!r} is outside the allowed range (0, inf)")
+    if not (0 < height <= radius):
+        raise ValueError(f"height = {height!r} is outside the allowed range (0, radius = {radius}] (at most a hemisphere)")
+    sphere = cap_sphere_radius(radius, height)
+    half_angle = math.atan2(radius, sphere - height)
+    flat, triangles = disk_mesh(sphere * half_angle, edge_length)
+    s = np.hypot(flat[:, 0], flat[:, 1])
+    polar = s / sphere
+    azimuth = np.arctan2(flat[:, 1], flat[:, 0])
+    vertices = np.column_stack((sphere * np.sin(polar) * np.cos(azimuth), sphere * np.sin(polar) * np.sin(azimuth),
+                                sphere * np.cos(polar) - (sphere - height)))
+    rim = np.isclose(s, s.max(), rtol=0.0, atol=1e-12 * sphere)
+    vertices[rim, 2] = 0.0  # the rim exactly in z = 0 (cos(phi0) R - (R - h) is zero up to round-off)
+    return vertices, triangles
+
+
 def _exact_sum(masses: np.ndarray, total: float) -> np.ndarray:
     """Scale ``masses`` to sum to ``total`` and fix the last bits so ``math.fsum`` is exact."""
     m = masses * (total / masses.sum())
@@ -111,8 +154,8 @@ class Chassis:
     """The probe's chassis mesh, masses and mass blocks (probe frame, SI units).
 
     Attributes:
-        vertices (n, 3) [m], triangles (nt, 3): mid-surface mesh, normal +z.
-        thickness [m], radius [m].
+        vertices (n, 3) [m], triangles (nt, 3): mid-surface mesh, normal +z (outward on a dome).
+        thickness [m], radius [m] (of the rim circle), dome_height [m] (0: the flat disk).
         chassis_masses (n,) [kg]: lumped chassis mass, fsum exactly 44 kg.
         block_centres (3, 3) [m]: block centres of mass.
         block_masses (3,) [kg]: fsum exactly 74 kg.
@@ -130,6 +173,7 @@ class Chassis:
     triangles: np.ndarray
     thickness: float
     radius: float
+    dome_height: float
     chassis_masses: np.ndarray
     block_centres: np.ndarray
     block_masses: np.ndarray
@@ -146,24 +190,33 @@ class Chassis:
         return math.fsum(self.chassis_masses) + math.fsum(self.block_masses)
 
 
-def make_chassis(edge_length: float = 0.1, block_radius: float = BLOCK_RADIUS) -> Chassis:
+def make_chassis(edge_length: float = 0.1, block_radius: float = BLOCK_RADIUS, dome_height: float = 0.0) -> Chassis:
     """Build the chassis mesh with target ``edge_length`` [m] and the three mass blocks.
 
-    Raises ``ValueError`` when a footprint of ``block_radius`` [m] holds fewer than three
-    vertices (the mesh is too coarse to carry a block).
+    ``dome_height`` [m]: 0 for the flat disk, in (0, 1] for a spherical cap rising that much
+    over its rim (:func:`dome_mesh`). Raises ``ValueError`` when a footprint of ``block_radius``
+    [m] holds fewer than three vertices (the mesh is too coarse to carry a block).
     """
     if not (0 < block_radius < CHASSIS_RADIUS - BLOCK_OFFSET):
         raise ValueError(f"block_radius = {block_radius!r} is outside the allowed range (0, {CHASSIS_RADIUS - BLOCK_OFFSET})")
-    vertices, triangles = disk_mesh(CHASSIS_RADIUS, edge_length)
+    if not (0.0 <= dome_height <= CHASSIS_RADIUS):
+        raise ValueError(f"dome_height = {dome_height!r} is outside the allowed range [0, {CHASSIS_RADIUS}] m")
+    if dome_height > 0.0:
+        vertices, triangles = dome_mesh(CHASSIS_RADIUS, dome_height, edge_length)
+        sphere = cap_sphere_radius(CHASSIS_RADIUS, dome_height)
+        block_top = math.sqrt(sphere**2 - BLOCK_OFFSET**2) - (sphere - dome_height)  # the cap above a block centre
+    else:
+        vertices, triangles = disk_mesh(CHASSIS_RADIUS, edge_length)
+        block_top = 0.0
     p = vertices[triangles]
-    area = 0.5 * np.abs(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])[:, 2])
+    area = 0.5 * np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1)
     vertex_area = np.bincount(triangles.ravel(), np.repeat(area / 3.0, 3), minlength=len(vertices))
     chassis_masses = _exact_sum(vertex_area, CHASSIS_MASS)
 
     steel = PRESETS["steel"]
     block_mass = BLOCKS_MASS / 3.0
     height = block_mass / (steel.density * math.pi * block_radius**2)
-    z_c = 0.5 * CHASSIS_THICKNESS - 0.5 * height
+    z_c = block_top + 0.5 * CHASSIS_THICKNESS - 0.5 * height
     centres = np.column_stack(
         (BLOCK_OFFSET * np.cos(BLOCK_AZIMUTHS), BLOCK_OFFSET * np.sin(BLOCK_AZIMUTHS), np.full(3, z_c))
     )
@@ -190,6 +243,7 @@ def make_chassis(edge_length: float = 0.1, block_radius: float = BLOCK_RADIUS) -
         triangles=triangles,
         thickness=CHASSIS_THICKNESS,
         radius=CHASSIS_RADIUS,
+        dome_height=float(dome_height),
         chassis_masses=chassis_masses,
         block_centres=centres,
         block_masses=_exact_sum(np.full(3, block_mass), BLOCKS_MASS),

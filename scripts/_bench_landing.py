@@ -1,18 +1,27 @@
 """The landing benchmarks of the integration issue, ratios measured in one run.
 
-* ``landing``: the paper's silicone landing at the default fidelity (fast path on), wall time
-  for ``--duration`` simulated seconds, and the real-time factor;
-* ``rebound``: release through the first rebound (``--window`` s) with the default integrator
-  and with the paper's method (scipy RK45 at ``--rtol``, same model, fast path off for both), their
-  wall times and the difference of their rebound kinetic energies and final positions;
-* ``steel``: the steel-chassis probe (rigid rung) over the same window, its real-time factor.
-Each run is preceded by a short warm-up so compilation is not timed.
+* ``landing``: the paper's silicone landing at the default fidelity (fast path on), CPU time
+  for ``--duration`` simulated seconds, the real-time factor, and where the full model's
+  time went (the simulated spans off the fast path);
+* ``rebound``: release through the first rebound (``--window`` s) with the default
+  configuration (kick-drift, fast path on), with kick-drift with the fast path off, and with
+  the paper's method (scipy RK45 at ``--rtol``, same model, fast path off, as the paper has
+  none); their CPU times, speed ratios, and their errors against the work-precision chart's
+  reference (``--reference``: the silicone row of ``scripts/work_precision.py``'s CSV): the
+  relative error of the rebound kinetic energy and the centre of mass' distance at the
+  reference's end time;
+* ``steel``: the steel-chassis probe over the same window, on the rigid rung and on the
+  flexible chassis with the implicit scheme at ``--steel-step``, their real-time factors.
+Each run is preceded by a short warm-up so compilation is not timed; times are CPU seconds
+(``time.process_time``) with the wall seconds beside them.
 """
 
 from __future__ import annotations
 
 import argparse
+import csv
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -20,49 +29,111 @@ from flexland_env.config import load_scene
 from flexland_env.dynamics import Simulator
 
 SCENE = "configs/paper_silicone.yaml"
+REFERENCE = Path(__file__).resolve().parents[1] / "docs" / "figures" / "work_precision.csv"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--config", default=SCENE, help="scene YAML (default %(default)s)")
     parser.add_argument("--duration", type=float, default=360.0, help="landing length [s] (default %(default)s)")
     parser.add_argument("--window", type=float, default=12.0, help="release through first rebound [s]")
-    parser.add_argument("--rtol", type=float, default=1e-6, help="RK45 relative tolerance (default %(default)s)")
+    parser.add_argument("--rtol", type=float, default=1e-3, help="RK45 relative tolerance (default %(default)s; "
+                        "atol = rtol * 1e-3 m)")
+    parser.add_argument("--reference", type=Path, default=REFERENCE,
+                        help="work-precision CSV whose 1 MPa reference row the rebound runs are checked against")
+    parser.add_argument("--steel-step", type=float, default=1e-3, help="implicit step of the flexible steel run [s]")
     parser.add_argument("--skip", nargs="*", default=[], choices=["landing", "rebound", "steel"],
                         help="parts to leave out")
 
 
-def _timed_run(config: str, overrides: dict, until: float) -> tuple[Simulator, float]:
+def _warm(config: str, overrides: dict) -> Simulator:
+    """A new simulator after a short compiling run of another one."""
     warm = Simulator(load_scene(config, overrides))
-    warm.advance(min(until, 2 * (warm.dt or 1e-4)))  # compile outside the timing
-    sim = Simulator(load_scene(config, overrides))
-    start = time.perf_counter()
+    warm.advance(2 * (warm.dt or 1e-4))
+    return Simulator(load_scene(config, overrides))
+
+
+def _timed(sim: Simulator, until: float) -> tuple[float, float]:
+    """Run ``sim`` to ``until`` [s]; (CPU, wall) seconds."""
+    cpu, wall = time.process_time(), time.perf_counter()
     sim.run(until)
-    return sim, time.perf_counter() - start
+    return time.process_time() - cpu, time.perf_counter() - wall
+
+
+def _reference(path: Path) -> dict:
+    """The 1 MPa reference of the work-precision CSV: rebound energy [J], end time [s], centre of mass [m]."""
+    if not path.exists():
+        raise FileNotFoundError(f"--reference {path} does not exist: run scripts/work_precision.py first")
+    with open(path) as handle:
+        rows = [r for r in csv.DictReader(handle) if r["method"] == "reference" and float(r["young_modulus_pa"]) == 1e6]
+    if not rows:
+        raise ValueError(f"--reference {path} has no reference row for a 1e6 Pa chassis")
+    r = rows[0]
+    return {"setting": r["setting"], "rebound": float(r["rebound_kinetic_energy_j"]), "end": float(r["end_time_s"]),
+            "com": np.array([float(r["com_x_m"]), float(r["com_y_m"]), float(r["com_z_m"])])}
+
+
+def _rebound_run(config: str, overrides: dict, window: float, reference: dict) -> dict:
+    """Release through the first rebound; cost, rebound energy and errors against ``reference``."""
+    sim = _warm(config, overrides)
+    cpu, wall = _timed(sim, reference["end"])
+    com = sim.centre_of_mass()[0]
+    more_cpu, more_wall = _timed(sim, window)
+    rebound = sim.metrics().rebound_kinetic_energy
+    return {"cpu_s": cpu + more_cpu, "wall_s": wall + more_wall, "steps": sim.integrator.steps,
+            "fast_path_s": sim.flight_time, "rebound_kinetic_energy": rebound,
+            "rebound_error": abs(rebound - reference["rebound"]) / reference["rebound"],
+            "position_error_m": float(np.linalg.norm(com - reference["com"]))}
 
 
 def run(args: argparse.Namespace) -> dict:
-    out: dict = {"scene": args.config}
+    out: dict = {"scene": args.config, "times": "CPU seconds (time.process_time), wall beside"}
     if "landing" not in args.skip:
-        sim, wall = _timed_run(args.config, {}, args.duration)
+        sim = _warm(args.config, {})
+        interval = sim.scene.simulation.sample_interval
+        spans, start, cpu, wall = [], None, time.process_time(), time.perf_counter()
+        while sim.state.time < args.duration - 1e-9:
+            before, flown = sim.state.time, sim.flight_time
+            sim.advance(min(args.duration, before + interval))
+            full = sim.state.time - before - (sim.flight_time - flown) > 1e-9
+            if full and start is None:
+                start = before
+            elif not full and start is not None:
+                spans.append([round(start, 2), round(before, 2)])
+                start = None
+        cpu, wall = time.process_time() - cpu, time.perf_counter() - wall
+        if start is not None:
+            spans.append([round(start, 2), round(sim.state.time, 2)])
         metrics = sim.metrics()
-        out["landing"] = {"simulated_s": args.duration, "wall_s": wall, "real_time_factor": args.duration / wall,
-                          "fast_path_s": sim.flight_time, "steps": sim.integrator.steps,
+        out["landing"] = {"simulated_s": args.duration, "cpu_s": cpu, "wall_s": wall,
+                          "real_time_factor": args.duration / cpu, "fast_path_s": sim.flight_time,
+                          "full_model_spans_s": spans, "steps": sim.integrator.steps, "dt": sim.dt,
                           "rest_time": metrics.rest_time, "drift": metrics.drift,
                           "rebound_kinetic_energy": metrics.rebound_kinetic_energy}
     if "rebound" not in args.skip:
-        full = {"integrator.fast_flight": False}
-        ours, wall_ours = _timed_run(args.config, full, args.window)
-        paper, wall_paper = _timed_run(args.config, {**full, "integrator.method": "rk45", "integrator.rtol": args.rtol,
-                                                     "integrator.atol": args.rtol * 1e-3}, args.window)
-        a, b = ours.metrics(), paper.metrics()
+        reference = _reference(args.reference)
+        off = {"integrator.fast_flight": False}
+        runs = {"default": _rebound_run(args.config, {}, args.window, reference),
+                "kick_drift_fast_path_off": _rebound_run(args.config, off, args.window, reference),
+                "rk45": _rebound_run(args.config, {**off, "integrator.method": "rk45", "integrator.rtol": args.rtol,
+                                                   "integrator.atol": args.rtol * 1e-3}, args.window, reference)}
+        rk45 = runs["rk45"]
         out["rebound"] = {
-            "window_s": args.window, "ours_wall_s": wall_ours, "rk45_wall_s": wall_paper,
-            "speed_ratio": wall_paper / wall_ours, "rk45_rtol": args.rtol,
-            "ours_rebound_kinetic_energy": a.rebound_kinetic_energy, "rk45_rebound_kinetic_energy": b.rebound_kinetic_energy,
-            "centre_of_mass_difference_m": float(np.linalg.norm(ours.centre_of_mass()[0] - paper.centre_of_mass()[0])),
+            "window_s": args.window, "rk45_rtol": args.rtol, "reference": reference["setting"],
+            "reference_rebound_kinetic_energy": reference["rebound"], "reference_end_s": reference["end"], **runs,
+            "speed_ratio_default": rk45["cpu_s"] / runs["default"]["cpu_s"],
+            "speed_ratio_fast_path_off": rk45["cpu_s"] / runs["kick_drift_fast_path_off"]["cpu_s"],
+            "rk45_at_least_as_accurate_as_default": bool(
+                rk45["rebound_error"] <= runs["default"]["rebound_error"]
+                and rk45["position_error_m"] <= runs["default"]["position_error_m"]),
         }
     if "steel" not in args.skip:
-        sim, wall = _timed_run(args.config, {"probe.material": "steel", "probe.model": "rigid"}, args.window)
-        out["steel"] = {"window_s": args.window, "wall_s": wall, "real_time_factor": args.window / wall,
-                        "model": "rigid", "dt": sim.dt, "rebound_kinetic_energy": sim.metrics().rebound_kinetic_energy}
+        out["steel"] = {}
+        for name, overrides in (("rigid", {"probe.model": "rigid"}),
+                                ("implicit", {"integrator.method": "implicit", "integrator.contact_dt": args.steel_step,
+                                              "integrator.unsafe": True})):
+            sim = _warm(args.config, {"probe.material": "steel", **overrides})
+            cpu, wall = _timed(sim, args.window)
+            out["steel"][name] = {"window_s": args.window, "cpu_s": cpu, "wall_s": wall,
+                                  "real_time_factor": args.window / cpu, "dt": sim.dt, "steps": sim.integrator.steps,
+                                  "rebound_kinetic_energy": sim.metrics().rebound_kinetic_energy}
     return out

@@ -6,7 +6,7 @@
     python scripts/bench.py shell
     python scripts/bench.py step [--config SCENE]
     python scripts/bench.py env [--episodes N] [--max-steps K] [--num-envs N] [--set FIELD=VALUE]
-    python scripts/bench.py landing [--skip landing rebound steel]
+    python scripts/bench.py landing [--rtol R] [--reference CSV] [--skip landing rebound steel]
     python scripts/bench.py implicit [--edge H] [--window S] [--silicone-steps ...] [--steel-steps ...]
 
 Each subcommand warms up (compiles) first, times repeats inside the same run and reports

@@ -1,0 +1,46 @@
+"""scripts/work_precision.py: the common pre-contact state and the run specifications."""
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
+
+import work_precision as wp  # noqa: E402
+from flexland_env.config import load_scene  # noqa: E402
+from flexland_env.dynamics import Simulator  # noqa: E402
+
+
+def test_run_specifications_are_parsed_and_bad_ones_named():
+    assert wp.parse_run("rk45:1e-10") == ("rk45", 1e-10)
+    with pytest.raises(argparse.ArgumentTypeError, match="METHOD one of"):
+        wp.parse_run("euler:0.5")
+    with pytest.raises(argparse.ArgumentTypeError, match="'x' is not a number"):
+        wp.parse_run("implicit:x")
+
+
+def test_the_pre_contact_state_puts_the_flexible_chassis_where_the_rigid_rung_flew_it():
+    base = {"probe.material": 1e6, "probe.edge_length": 0.15}
+    start = 2.0
+    initial = wp.pre_contact_state(base, start)
+    rung = Simulator(load_scene(wp.SCENE, {**base, "probe.model": "rigid"}))
+    rung.run(start)
+    flexible = Simulator(load_scene(wp.SCENE, {**base, **wp.initial_overrides(initial)}))
+    x_rung = rung.state.origin + rung.state.position
+    x_flex = flexible.state.origin + flexible.state.position
+    assert np.abs(x_flex - x_rung).max() < 1e-9
+    assert np.abs(flexible.state.velocity - rung.state.velocity).max() < 1e-9
+    assert np.abs(flexible.state.block_centre + flexible.state.origin
+                  - rung.state.block_centre - rung.state.origin).max() < 1e-9
+    # it has flown: about 1 m down at 0.5 m/s, not the release state
+    assert np.linalg.norm(flexible.centre_of_mass()[0] - Simulator(load_scene(wp.SCENE, base)).centre_of_mass()[0]) > 0.9
+    ledger = flexible.ledger()
+    assert ledger.membrane + ledger.bending < 1e-12
+
+
+def test_a_start_after_the_first_contact_is_refused():
+    with pytest.raises(ValueError, match="after the first contact"):
+        wp.pre_contact_state({"probe.material": 1e6, "probe.edge_length": 0.15}, 10.5)

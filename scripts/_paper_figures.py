@@ -8,6 +8,7 @@ import numpy as np
 
 from _figures import plot_height_and_displacement, pyplot
 from flexland_env.probe.chassis import make_chassis
+from flexland_env.recording.geometry import fit_rotation
 
 
 def plot_fig12(rows: list[dict], body: str, path: Path) -> None:
@@ -124,26 +125,30 @@ def plot_landing_figures(landed: dict, body: str, out: Path, prefix: str) -> Non
 
 
 def plot_fig11(dome: dict, body: str, path: Path) -> None:
-    """The dome at its snapshot times (side view, relative to its centroid) and its deformation [m] and
-    energies [J] against time."""
+    """The dome at its snapshot times (side view, its rigid motion taken out: centroid and the best-fitting
+    rotation of the rest shape) and its deformation [m] and energies [J] against time."""
     plt = pyplot()
     col, snap, summary = dome["series"], dome["snapshots"], dome["summary"]
-    triangles = make_chassis(edge_length=summary["edge_length_m"], dome_height=summary["dome_height_m"]).triangles
+    chassis = make_chassis(edge_length=summary["edge_length_m"], dome_height=summary["dome_height_m"])
+    rest = chassis.vertices - chassis.vertices.mean(axis=0)
     times = np.unique(snap["time_s"])
     fig = plt.figure(figsize=(12, 7.5))
     grid = fig.add_gridspec(2, len(times))
     for k, (when, name) in enumerate(zip(times, summary["snapshot_names"])):
         sel = snap["time_s"] == when
-        x = np.column_stack([snap["x_m"][sel], snap["y_m"][sel], snap["z_m"][sel]])
-        x = x - x.mean(axis=0)
+        now = np.column_stack([snap["x_m"][sel], snap["y_m"][sel], snap["z_m"][sel]])
+        x = (now - now.mean(axis=0)) @ fit_rotation(rest, now)  # in the rest shape's best-fitting frame
         ax = fig.add_subplot(grid[0, k], projection="3d")
-        ax.plot_trisurf(x[:, 0], x[:, 1], x[:, 2], triangles=triangles, color="tab:olive", alpha=0.85, lw=0.1)
-        ax.view_init(elev=6, azim=-60)
+        ax.plot_trisurf(x[:, 0], x[:, 1], x[:, 2], triangles=chassis.triangles, color="tab:olive", alpha=0.85,
+                        lw=0.1)
+        ax.plot_trisurf(rest[:, 0], rest[:, 1], rest[:, 2], triangles=chassis.triangles, color=(0, 0, 0, 0),
+                        edgecolor="0.5", lw=0.15)
+        ax.view_init(elev=10, azim=-60)
         ax.set_xlim(-1.1, 1.1)
         ax.set_ylim(-1.1, 1.1)
         ax.set_zlim(-0.55, 0.55)
         ax.set_box_aspect((1.0, 1.0, 0.5))  # metres equal on the three axes
-        ax.set_title(f"{when:.2f} s: {name}", fontsize=8)
+        ax.set_title(f"{when:.2f} s: {name}\n(grey: the rest shape)", fontsize=8)
     t = col["time_s"]
     ax = fig.add_subplot(grid[1, : len(times) // 2])
     ax.plot(t, col["deformation_max_m"], label="largest vertex distance from the rigidly moved rest shape")

@@ -327,7 +327,9 @@ def dome_run(scene_file: str, overrides: dict, recording: Path | None) -> tuple[
         while True:
             ledger = sim.ledger()
             largest, rms, rise = dome_deformation(sim)
-            rows.append({"time_s": sim.state.time + t0, "deformation_max_m": largest, "deformation_rms_m": rms,
+            com = sim.centre_of_mass()[0]
+            rows.append({"time_s": sim.state.time + t0, "com_x_m": com[0], "com_y_m": com[1], "com_z_m": com[2],
+                         "deformation_max_m": largest, "deformation_rms_m": rms,
                          "rise_m": rise, "kinetic_j": ledger.kinetic, "elastic_j": ledger.membrane + ledger.bending,
                          "material_dissipation_j": ledger.material_dissipation,
                          "collision_dissipation_j": ledger.collision_dissipation, "balance_j": ledger.balance,
@@ -361,7 +363,9 @@ def dome_run(scene_file: str, overrides: dict, recording: Path | None) -> tuple[
     summary = shift_summary(summary_of(sim, time.perf_counter() - start, stop), t0)
     summary.update(dome_height_m=sim.scene.probe.dome_height, snapshot_names=[name for name, _ in picks],
                    largest_deformation_m=float(series["deformation_max_m"].max()),
-                   smallest_rise_m=float(series["rise_m"].min()), largest_elastic_j=float(series["elastic_j"].max()))
+                   smallest_rise_m=float(series["rise_m"].min()), largest_elastic_j=float(series["elastic_j"].max()),
+                   centre_of_mass_rebound_energy_j=centre_of_mass_rebound_energy(series) if stop == "rebound clear"
+                   else None)
     return summary, series, {k: np.concatenate([snap[k] for snap in snapshots]) for k in snapshots[0]}
 
 

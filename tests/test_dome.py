@@ -184,6 +184,7 @@ def test_fig11_on_the_quick_path(tmp_path):
     assert dissipated > 1.0 and abs(summary["ledger_balance_j"]) < 1e-3 * dissipated
     assert series["deformation_max_m"][0] < 1e-9 and series["rise_m"][0] == pytest.approx(0.3, abs=1e-9)
     assert summary["largest_deformation_m"] > 0.02 and summary["smallest_rise_m"] < 0.3 - 0.02
+    assert 0.0 < summary["centre_of_mass_rebound_energy_j"] <= summary["rebound_kinetic_energy"]
     frames = summarise(recording)["/dome/probe/chassis"]["frames"]
     assert frames == len(series["time_s"])
     paper.write_fig11(dome, label, tmp_path, "paper_quick_")

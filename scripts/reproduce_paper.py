@@ -22,7 +22,7 @@ moduli override ``probe.material`` of ``paper_silicone.yaml``). Chassis below
 polyurethane chassis) the flexible shell on the implicit scheme, with the integrator section of
 ``paper_polyurethane.yaml``; stiffer chassis use the rigid rung ``probe.model: rigid``, the
 stiff limit (no chassis deformation). The full path adds cross-checks of the implicit scheme
-(``IMPLICIT_CHECKS``): the 20 and 50 MPa chassis on it, against their explicit runs, and the
+(``IMPLICIT_CHECKS``): the 1, 20 and 50 MPa chassis on it, against their explicit runs, and the
 100 MPa chassis at half its contact step. Each sweep run flies the probe from release as one
 rigid body until it is ``APPROACH_GAP`` above the surface (:func:`approach`), runs the scene's model from there and
 ends once the first contact spell is over, i.e. the probe has been clear of the surface for
@@ -77,8 +77,9 @@ FLEXIBLE_MAX = 1.0e8
 #: flexible chassis this stiff [Pa] or stiffer run on the implicit scheme (the explicit step would be 0.58 us).
 IMPLICIT_FROM = 1.0e8
 #: the full path's cross-checks of the implicit scheme: (modulus [Pa], integrator.safety); the
-#: implicit contact step is ``safety`` times the per-point contact limit (paper_polyurethane.yaml: 0.5).
-IMPLICIT_CHECKS = ((2e7, 0.5), (5e7, 0.5), (1e8, 0.25))
+#: implicit contact step is ``safety`` times the per-point contact limit (paper_polyurethane.yaml: 0.5,
+#: 0.23 ms at 100 MPa; the limit grows as the chassis softens: 0.083 gives 1 MPa the same 0.23 ms).
+IMPLICIT_CHECKS = ((1e6, 0.083), (2e7, 0.5), (5e7, 0.5), (1e8, 0.25))
 #: a sweep run stops this long [s] after its first contact when the probe has not left by then.
 REBOUND_WAIT = 20.0
 #: a sweep run starts when the probe's lowest contact point is this far [m] above the surface (0.2 s at 0.5 m/s).

@@ -19,6 +19,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
 import reproduce_paper as paper  # noqa: E402
 from flexland_env.config import load_scene  # noqa: E402
 from flexland_env.dynamics import Simulator  # noqa: E402
+from flexland_env.dynamics.model import chassis_material  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -148,3 +149,35 @@ def test_the_centre_of_mass_takes_no_more_than_the_rebound_energy(quick):
     for run in quick["sweep"]:
         part = paper.centre_of_mass_rebound_energy(quick["series"][run["label"]])
         assert 0.0 < part <= run["rebound_kinetic_energy"], run["label"]
+
+
+def test_the_full_plan_runs_12_moduli_and_the_100_mpa_chassis_on_the_implicit_scheme():
+    """Explicit below IMPLICIT_FROM, implicit from there to FLEXIBLE_MAX, the rigid rung above; the checks implicit."""
+    plan = paper.sweep_plan(False, {})
+    moduli = []
+    for label, scene_file, overrides, role in plan:
+        scene = load_scene(paper.ROOT / scene_file, overrides)
+        modulus = chassis_material(scene.probe).young_modulus
+        if role == "check":
+            assert scene.integrator.method == "implicit" and scene.probe.model == "flexible", label
+            continue
+        moduli.append(modulus)
+        if modulus > paper.FLEXIBLE_MAX:
+            assert scene.probe.model == "rigid", label
+        else:
+            assert scene.probe.model == "flexible", label
+            assert (scene.integrator.method == "implicit") == (modulus >= paper.IMPLICIT_FROM), label
+    assert len(moduli) >= 12 and 1e8 in moduli
+    assert len([role for *_, role in plan if role == "check"]) == len(paper.IMPLICIT_CHECKS)
+    assert all(role == "sweep" for *_, role in paper.sweep_plan(True, {}))
+
+
+def test_the_claims_leave_the_cross_checks_out():
+    def run(label, modulus, rebound, role="sweep"):
+        return {"label": label, "young_modulus_pa": modulus, "rebound_kinetic_energy": rebound, "escaped": False,
+                "role": role}
+
+    sweep = [run("a", 1e6, 0.1), run("b", 2e6, 0.2), run("check", 2e6, 0.05, "check"), run("steel", 2.01e11, 0.3)]
+    assert paper.claims(sweep, {})["rebound_falls_with_modulus"] is True
+    sweep[2]["role"] = "sweep"
+    assert paper.claims(sweep, {})["rebound_falls_with_modulus"] is False

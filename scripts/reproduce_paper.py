@@ -375,14 +375,13 @@ def run_dome(quick: bool, body: dict, cache: RunCache, recording: Path | None, o
 
     A run is computed again when ``recording`` [.rrd] is asked for and absent (it is not cached).
     """
-    overrides = {**body, **({"probe.edge_length": QUICK_EDGE} if quick else {}), "start": "approach"}
-    run_id = cache.run_id("dome", DOME_SCENE, overrides)
+    overrides = {**body, **({"probe.edge_length": QUICK_EDGE} if quick else {})}
+    run_id = cache.run_id("dome", DOME_SCENE, {**overrides, "start": "approach"})
     cached = cache.get(run_id, ("series", "snapshots"))
     if cached is None or (recording is not None and not recording.is_file()):
         if only_cached:
             print("missing (not in the cache, not run): dome", file=sys.stderr)
             return {}
-        overrides.pop("start")
         summary, series, snapshots = dome_run(DOME_SCENE, overrides, recording)
         cache.put(run_id, summary, {"series": series, "snapshots": snapshots})
         cached = cache.get(run_id, ("series", "snapshots"))

@@ -19,7 +19,13 @@ import pytest
 
 from flexland_env.config import ConfigError, load_scene
 from flexland_env.dynamics import Simulator
-from flexland_env.probe.chassis import CHASSIS_RADIUS, cap_sphere_radius, dome_mesh, make_chassis, mesh_quality
+from flexland_env.probe.chassis import (
+    CHASSIS_RADIUS,
+    cap_sphere_radius,
+    dome_mesh,
+    make_chassis,
+    mesh_quality,
+)
 from flexland_env.probe.materials import material
 from flexland_env.probe.shell import DiscreteShell
 from flexland_env.probe.structure import ShellStructure
@@ -173,6 +179,7 @@ def test_fig11_on_the_quick_path(tmp_path):
     the rerun recording holds the deforming chassis; the figure has its CSVs."""
     sys.path.insert(0, str(ROOT / "scripts"))
     import reproduce_paper as paper
+
     from flexland_env.recording.readback import summarise
 
     body, label = paper.resolve_body(None)

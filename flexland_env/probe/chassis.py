@@ -43,7 +43,7 @@ from scipy.spatial import Delaunay
 
 from .materials import PRESETS
 
-__all__ = ["Chassis", "MeshQuality", "make_chassis", "mesh_quality", "disk_mesh", "dome_mesh", "cap_sphere_radius"]
+__all__ = ["Chassis", "MeshQuality", "cap_sphere_radius", "disk_mesh", "dome_mesh", "make_chassis", "mesh_quality"]
 
 CHASSIS_RADIUS = 1.0  # m
 CHASSIS_THICKNESS = 0.02  # m

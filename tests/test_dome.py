@@ -177,6 +177,7 @@ def test_the_domes_point_load_stiffness_approaches_reissners(edges):
 def test_fig11_on_the_quick_path(tmp_path):
     """The dome falls on the radar model (when present), deforms and leaves; the ledger balances;
     the rerun recording holds the deforming chassis; the figure has its CSVs."""
+    pytest.importorskip("rerun", reason="rerun recordings need the viz extra: pip install -e .[viz]")
     sys.path.insert(0, str(ROOT / "scripts"))
     import reproduce_paper as paper
 

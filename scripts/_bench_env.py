@@ -99,7 +99,7 @@ def vector_comparison(args, overrides: dict) -> dict:
             "native_steps_per_second": native_rates, "sync_steps_per_second": sync_rates,
             "native_median": statistics.median(native_rates), "sync_median": statistics.median(sync_rates),
             "native_over_sync": statistics.median(native_rates) / statistics.median(sync_rates),
-            "threads": len(native.unwrapped.landers._ranges)}
+            "threads": native.unwrapped.landers.threads}
 
 
 def run(args: argparse.Namespace) -> dict:

@@ -174,3 +174,21 @@ def test_render_rgb_array():
     frame = env.render()
     assert frame.shape == (400, 600, 3) and frame.dtype == np.uint8
     assert frame.std() > 10  # a picture, not a blank
+
+
+def test_the_rigid_readings_agree_with_the_simulator_state_they_describe():
+    """The compiled read-out of the rigid probe (lander.read_landers) against the same quantities
+    computed from the full point state it writes into the simulator (points, blocks, ledger)."""
+    env = FlexProbeLanding()
+    env.reset(seed=5)
+    zero = np.zeros(9, dtype=np.float32)
+    for _ in range(60):  # into contact, rocking and sliding
+        env.step(zero)
+        if env._quantities["contact_fraction"] > 0 and np.linalg.norm(env._quantities["rate"]) > 1e-3:
+            break
+    assert env._quantities["contact_fraction"] > 0
+    rigid = env._rigid_quantities(read=True)
+    env.sim  # writes the rigid pose into the simulator's points and blocks
+    flexible = env._flexible_quantities()
+    for name in ("position", "velocity", "up", "rate", "height", "kinetic_energy", "speed", "drift"):
+        np.testing.assert_allclose(rigid[name], flexible[name], rtol=1e-9, atol=1e-12, err_msg=name)

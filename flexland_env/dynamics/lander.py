@@ -33,6 +33,7 @@ from numba import njit
 from .integrators import (CLEARANCE_SAFETY, EVENTS_FULL, NON_FINITE, OK, PENETRATION_LIMIT, TOO_DEEP,
                           SimulationError)
 from .rigid_probe import RigidProbe, record_contact_change, rigid_kinetic_energy, rigid_scratch, rigid_step
+from .fields import surface_at
 from .rigid import quaternion_to_matrix
 from .stability import rigid_time_step
 
@@ -86,10 +87,11 @@ def advance_lander(until, dt, dt_flight, time, origin, centre, velocity, attitud
 
     Steps ``dt`` in contact or near it, up to ``dt_flight`` in flight (see the module
     docstring; ``dt_flight <= dt``: every step ``dt``); ``radius`` [m] bounds the points' distance from the centre of mass. Returns
-    ``(status, time, n_events, contacts, where)``; the status is not OK on a failure or when
+    ``(status, time, n_events, contacts, where, steps)``; the status is not OK on a failure or when
     ``events`` is full (call again to go on).
     """
     n_events = 0
+    steps = 0
     rel = scratch[7]
     while time < until - 1e-12:
         h = dt
@@ -105,33 +107,36 @@ def advance_lander(until, dt, dt_flight, time, origin, centre, velocity, attitud
                                         inverse_inertia, mass, jet_force, jet_arms, springs, clearance, integrals,
                                         spin, points, surface, contact, gravity, work, rotation, scratch)
         time += h
+        steps += 1
         if status != OK:
-            return status, time, n_events, contacts, where
+            return status, time, n_events, contacts, where, steps
         if (now > 0) != (contacts > 0):
             kinetic = rigid_kinetic_energy(mass, velocity, inertia, rel)
             n_events = record_contact_change(events, n_events, now, time, origin, centre, work[0], work[5],
                                              kinetic, point)
         contacts = now
         if n_events >= events.shape[0] - 1:
-            return EVENTS_FULL, time, n_events, contacts, -1
-    return OK, time, n_events, contacts, -1
+            return EVENTS_FULL, time, n_events, contacts, -1, steps
+    return OK, time, n_events, contacts, -1, steps
 
 
 @njit(cache=True, nogil=True)
-def advance_landers(first, last, until, active, dt, dt_flight, time, origin, centre, velocity, attitude, omega, shape, inertia,
+def advance_landers(order, until, active, dt, dt_flight, time, origin, centre, velocity, attitude, omega, shape, inertia,
                     inverse_inertia, mass, radius, jet_force, jet_arms, springs, clearance, integrals, spin,
                     mass_c, block_c, offset_c, contact_offset_c, contact_mass, e_star_c, surface, contact, g_code, poly,
-                    fields, pos, vel, force, spring_out, spring_rate, in_contact, penetration, depth, normals, radii, events,
-                    n_events, contacts, status, where):
-    """Advance every ``active`` probe i in ``first <= i < last`` to ``until[i]`` [s] (:func:`advance_lander`).
+                    fields, pos, vel, force, spring_out, spring_rate, in_contact, penetration, depth, normals, radii, placed,
+                    events,
+                    n_events, contacts, status, where, steps):
+    """Advance every ``active`` probe i of ``order`` (indices) to ``until[i]`` [s] (:func:`advance_lander`).
 
-    Releases the GIL, so threads can advance disjoint ranges at once. Per-probe arrays have a
+    Releases the GIL, so threads can advance disjoint sets of probes at once. Per-probe arrays have a
     leading axis N (``contact_mass`` (N, nc) is each probe's share of
     the mass, ``fields`` (N, 17) each probe's gravity field and anchor, :func:`flexland_env.dynamics.fields.gravity_bundle`); the model
     (``shape``, ``inertia``, contact arrays ``*_c``, the polyhedron ``poly``) is shared. Writes
-    ``time``, ``n_events``, ``contacts``, ``status`` and ``where`` of each probe.
+    ``time``, ``n_events``, ``contacts``, ``status`` and ``where`` of each probe and adds its steps to ``steps``.
     """
-    for i in range(first, last):
+    for j in range(order.shape[0]):
+        i = order[j]
         if not active[i]:
             continue
         rotation = np.empty((3, 3))
@@ -140,13 +145,80 @@ def advance_landers(first, last, until, active, dt, dt_flight, time, origin, cen
         points = (mass_c, block_c, offset_c, contact_offset_c, contact_mass[i], e_star_c)
         gravity = (g_code, poly, fields[i])
         work = (pos[i], vel[i], force[i], spring_out[i], spring_rate[i], in_contact[i], penetration[i], depth[i],
-                normals[i], radii[i])
-        s, t, n, c, w = advance_lander(until[i], dt, dt_flight, time[i], origin[i], centre[i], velocity[i],
+                normals[i], radii[i], placed[i])
+        s, t, n, c, w, k = advance_lander(until[i], dt, dt_flight, time[i], origin[i], centre[i], velocity[i],
                                        attitude[i], omega[i], shape, inertia, inverse_inertia, mass, radius,
                                        jet_force[i], jet_arms, springs[i], clearance[i], integrals[i], spin, points,
                                        surface, contact, gravity, work, events[i], contacts[i], rotation,
                                        scratch, point)
         time[i], n_events[i], contacts[i], status[i], where[i] = t, n, c, s, w
+        steps[i] += k
+
+
+#: the columns of :attr:`Landers.readings` (each probe's row, written by :meth:`Landers.read`).
+READINGS = {"position": slice(0, 3), "velocity": slice(3, 6), "up": slice(6, 9), "rate": slice(9, 12),
+            "height": 12, "contact_fraction": 13, "kinetic_energy": 14, "speed": 15, "drift": 16,
+            "up_dot_normal": 17, "com": slice(18, 21), "contact_point": slice(21, 24), "contacts": 24}
+N_READINGS = 25
+
+
+@njit(cache=True)
+def read_landers(order, origin, centre, velocity, attitude, omega, up_shape, inertia, mass, spin, in_contact, pos,
+                 frames, sites, surface, readings):
+    """What an observer reads off each probe i of ``order`` into ``readings[i]`` (columns :data:`READINGS`).
+
+    In probe i's local frame ``frames[i]`` (rows: its axes in the body frame) about ``sites[i]`` [m]:
+    the centre of mass [m], its velocity [m/s], the chassis normal ``up_shape`` (probe frame) turned
+    with the probe, the angular velocity relative to the asteroid [rad/s]; then the height of the
+    centre of mass above the surface below it [m], the fraction of the contact points touching, the
+    kinetic energy relative to the asteroid [J], the speed [m/s], the drift (horizontal distance from
+    the site in the local frame) [m], the up direction's cosine with the surface normal below, the
+    centre of mass and the mean of the touching points (the centre of mass when none) in the body
+    frame [m], and the number of points touching.
+    """
+    rotation, rate, rate_probe, x, d, up = np.empty((3, 3)), np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.empty(3)
+    normal, t1, t2, foot = np.empty(3), np.empty(3), np.empty(3), np.empty(3)
+    n_points = in_contact.shape[1]
+    for j in range(order.shape[0]):
+        i = order[j]
+        row, frame = readings[i], frames[i]
+        quaternion_to_matrix(attitude[i], rotation)
+        for k in range(3):
+            rate[k] = rotation[k, 0] * omega[i, 0] + rotation[k, 1] * omega[i, 1] + rotation[k, 2] * omega[i, 2]
+        rate[2] -= spin
+        for k in range(3):
+            rate_probe[k] = rotation[0, k] * rate[0] + rotation[1, k] * rate[1] + rotation[2, k] * rate[2]
+            x[k] = origin[i, k] + centre[i, k]
+            d[k] = x[k] - sites[i, k]
+        kinetic = 0.0
+        for k in range(3):
+            kinetic += 0.5 * mass * velocity[i, k] ** 2 + 0.5 * rate_probe[k] * (
+                inertia[k, 0] * rate_probe[0] + inertia[k, 1] * rate_probe[1] + inertia[k, 2] * rate_probe[2])
+            up[k] = rotation[k, 0] * up_shape[0] + rotation[k, 1] * up_shape[1] + rotation[k, 2] * up_shape[2]
+            row[18 + k] = x[k]
+        for r in range(3):
+            row[r] = frame[r, 0] * d[0] + frame[r, 1] * d[1] + frame[r, 2] * d[2]
+            row[3 + r] = frame[r, 0] * velocity[i, 0] + frame[r, 1] * velocity[i, 1] + frame[r, 2] * velocity[i, 2]
+            row[6 + r] = frame[r, 0] * up[0] + frame[r, 1] * up[1] + frame[r, 2] * up[2]
+            row[9 + r] = frame[r, 0] * rate[0] + frame[r, 1] * rate[1] + frame[r, 2] * rate[2]
+        depth, _ = surface_at(surface[0], x, surface[1], surface[2], surface[3], surface[4], normal, t1, t2, foot)
+        row[12] = -depth
+        row[14] = kinetic
+        row[15] = math.sqrt(velocity[i, 0] ** 2 + velocity[i, 1] ** 2 + velocity[i, 2] ** 2)
+        row[16] = math.hypot(row[0], row[1])
+        row[17] = up[0] * normal[0] + up[1] * normal[1] + up[2] * normal[2]
+        touching = 0
+        for k in range(3):
+            row[21 + k] = 0.0
+        for p in range(n_points):
+            if in_contact[i, p]:
+                touching += 1
+                for k in range(3):
+                    row[21 + k] += pos[i, p, k]
+        for k in range(3):
+            row[21 + k] = origin[i, k] + row[21 + k] / touching if touching > 0 else x[k]
+        row[13] = touching / n_points
+        row[24] = touching
 
 
 class Landers:
@@ -158,7 +230,7 @@ class Landers:
     and broad-phase clearances. ``reset(i, initial)`` places probe i; ``advance(until)`` moves
     every active probe; the read-outs (``centre_of_mass(i)``, ``rotation(i)`` ...) are per probe.
     ``dt_flight`` [s] is the longest flight step, ``threads`` how many threads share the probes
-    (default: the CPU count, at most N), ``margin`` [m] that of :func:`contact_candidates`
+    (default: the CPU count, at most N; each advance deals the probes out to them, those in contact evenly), ``margin`` [m] that of :func:`contact_candidates`
     (``inf``: every contact point).
     """
 
@@ -172,9 +244,8 @@ class Landers:
         threads = min(self.n, os.cpu_count() or 1) if threads is None else int(threads)
         if threads < 1:
             raise ValueError(f"threads = {threads!r}: need at least one")
-        bounds = np.linspace(0, self.n, threads + 1).round().astype(int)
-        self._ranges = [(int(a), int(b)) for a, b in zip(bounds[:-1], bounds[1:]) if b > a]
-        self._pool = ThreadPoolExecutor(len(self._ranges)) if len(self._ranges) > 1 else None
+        self.threads = min(threads, self.n)
+        self._pool = ThreadPoolExecutor(self.threads) if self.threads > 1 else None
         core = sim.core
         initial = sim.scene.initial
         # the rest shape at the body's centre, unrotated: the same arrays whatever the scene's start
@@ -215,6 +286,26 @@ class Landers:
         self.contacts = np.zeros(n, dtype=np.int64)
         self.status = np.zeros(n, dtype=np.int64)
         self.where = np.zeros(n, dtype=np.int64)
+        self.steps = np.zeros(n, dtype=np.int64)  # steps each probe took in the last advance (its cost)
+        #: each probe's local frame (rows: axes in the body frame) and origin [m] for :meth:`read`
+        self.frames, self.sites = np.tile(np.eye(3), (n, 1, 1)), np.zeros((n, 3))
+        self.readings = np.zeros((n, N_READINGS))
+        self._costs = np.zeros(n, dtype=np.int64)
+
+    def _shares(self, active: np.ndarray) -> list[np.ndarray]:
+        """The ``active`` probes dealt out to the threads so that each gets about as many steps to take:
+        the costliest first, each to the least loaded thread, a probe's cost its steps in the last
+        advance (contact steps are ten times shorter than flight steps, and a probe's state changes
+        slowly from one env step to the next)."""
+        order = np.flatnonzero(active)
+        order = order[np.argsort(-self._costs[order], kind="stable")]
+        load = [0] * self.threads
+        shares: list[list[int]] = [[] for _ in range(self.threads)]
+        for i in order:
+            t = load.index(min(load))
+            shares[t].append(i)
+            load[t] += int(self._costs[i]) + 1
+        return [np.array(s, dtype=np.int64) for s in shares]
 
     @property
     def n_contact_points(self) -> int:
@@ -254,6 +345,8 @@ class Landers:
         until = np.broadcast_to(np.asarray(until, dtype=float), (self.n,)).copy()
         new_events: list[list] = [[] for _ in range(self.n)]
         self.status[:] = OK
+        self._costs = self.steps.copy()  # the last advance's steps: what each probe will cost now
+        self.steps[:] = 0
         mass_c, block_c, offset_c, contact_offset_c, e_star_c = self.contact_arrays
         core = self.sim.core
         while active.any():
@@ -263,11 +356,11 @@ class Landers:
                          self.integrals, self.spin, mass_c, block_c, offset_c, contact_offset_c, self.contact_mass,
                          e_star_c, core.surface, core.contact, core.gravity[0], core.gravity[1], self.fields,
                          *self.work, self.events,
-                         self.n_events, self.contacts, self.status, self.where)
+                         self.n_events, self.contacts, self.status, self.where, self.steps)
             if self._pool is None:
-                advance_landers(0, self.n, *arguments)
+                advance_landers(np.flatnonzero(active), *arguments)
             else:
-                list(self._pool.map(lambda r: advance_landers(r[0], r[1], *arguments), self._ranges))
+                list(self._pool.map(lambda order: advance_landers(order, *arguments), self._shares(active)))
             for i in np.flatnonzero(active):
                 for e in self.events[i, :self.n_events[i]]:
                     new_events[i].append((float(e[0]), float(e[1]), e[2:5].copy(), float(e[5])))
@@ -285,27 +378,19 @@ class Landers:
                                    f"the surface (limit {PENETRATION_LIMIT} m): the contact model has failed")
         return None
 
-    # ------------------------------------------------------------------ read-outs of probe i
-    def rotation(self, i: int) -> np.ndarray:
-        """(3,3) probe ``i``'s probe frame -> body frame."""
-        out = np.empty((3, 3))
-        quaternion_to_matrix(self.attitude[i], out)
-        return out
+    # ------------------------------------------------------------------ read-outs
+    def read(self, order: np.ndarray) -> np.ndarray:
+        """Fill the ``readings`` rows of the probes in ``order`` (indices; :func:`read_landers`, in each
+        probe's ``frames[i]`` about ``sites[i]``, which the caller sets) and return ``readings``."""
+        core = self.sim.core
+        read_landers(np.asarray(order, dtype=np.int64), self.origin, self.centre, self.velocity, self.attitude,
+                     self.omega, self.up_shape, self.inertia, self.mass, self.spin, self.work[5], self.work[0],
+                     self.frames, self.sites, core.surface, self.readings)
+        return self.readings
 
     def centre_of_mass(self, i: int) -> np.ndarray:
         """(3,) [m] probe ``i``'s centre of mass in the body frame."""
         return self.origin[i] + self.centre[i]
-
-    def relative_rate(self, i: int, rotation: np.ndarray) -> np.ndarray:
-        """(3,) [rad/s] probe ``i``'s angular velocity relative to the asteroid, body frame."""
-        rate = rotation @ self.omega[i]
-        rate[2] -= self.spin
-        return rate
-
-    def kinetic_energy(self, i: int, rotation: np.ndarray) -> float:
-        """[J] probe ``i``'s kinetic energy relative to the asteroid."""
-        rate = rotation.T @ self.relative_rate(i, rotation)  # probe frame
-        return float(0.5 * self.mass * self.velocity[i] @ self.velocity[i] + 0.5 * rate @ self.inertia @ rate)
 
     def write_pose(self, i: int) -> None:
         """Put probe ``i``'s pose, time, jets and work integrals into the simulator (its ledger and
@@ -319,10 +404,3 @@ class Landers:
         sim.core.jet_force[:] = self.jet_force[i]
         body.hand_back()
         sim._refresh()  # energies and contact flags of the written state, as the simulator keeps them
-
-    def contact_point(self, i: int) -> np.ndarray | None:
-        """Mean body-frame position [m] of probe ``i``'s points in contact (None when none)."""
-        touching = self.work[5][i] > 0
-        if not touching.any():
-            return None
-        return self.origin[i] + self.work[0][i][touching].mean(axis=0)

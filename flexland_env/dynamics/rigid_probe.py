@@ -106,7 +106,7 @@ def rigid_scratch(n: int, batch: tuple = ()) -> tuple:
     """Zeroed work arrays of :func:`rigid_step` for ``n`` points (with leading axes ``batch``)."""
     vectors = [np.zeros((*batch, n, 3)) for _ in range(5)]
     return (*vectors, np.zeros((*batch, n), dtype=np.int8), np.zeros((*batch, n)), np.zeros((*batch, n)),
-            np.zeros((*batch, n, 3)), np.zeros((*batch, n)))
+            np.zeros((*batch, n, 3)), np.zeros((*batch, n)), np.zeros((*batch, n), dtype=np.bool_))
 
 
 @njit(cache=True)
@@ -136,7 +136,7 @@ def rigid_step(dt, origin, centre, velocity, attitude, omega, shape, inertia, in
     ``scratch[7]`` the relative rate omega - R^T Omega [rad/s, shape frame] used to turn the
     attitude. Returns ``(status, contacts_now, where)``.
     """
-    pos, vel, force, spring_out, spring_rate, in_contact, penetration, depth, normals, radii = work
+    pos, vel, force, spring_out, spring_rate, in_contact, penetration, depth, normals, radii, placed = work
     g_code, poly, field = gravity
     arm, f_total, torque, g, frame, x, rel = (scratch[0], scratch[1], scratch[2], scratch[3], scratch[4],
                                               scratch[5], scratch[7])
@@ -152,7 +152,14 @@ def rigid_step(dt, origin, centre, velocity, attitude, omega, shape, inertia, in
     for k in range(3):
         w_old[k] = rotation[k, 0] * omega[0] + rotation[k, 1] * omega[1] + rotation[k, 2] * omega[2]
     w_old[2] -= spin
+    # broad phase: only the points it cannot rule out are placed and queried; at the end of the step the
+    # others' clearance falls by a bound of their travel, (|v| + |w| |r|) dt, the placed ones' by their own
+    speed_centre = math.sqrt(velocity[0] ** 2 + velocity[1] ** 2 + velocity[2] ** 2)
+    rate_old = math.sqrt(w_old[0] ** 2 + w_old[1] ** 2 + w_old[2] ** 2)
     for i in range(n_points):
+        placed[i] = clearance[i] <= 0.0
+        if not placed[i]:
+            continue
         for k in range(3):
             arm[k] = rotation[k, 0] * shape[i, 0] + rotation[k, 1] * shape[i, 1] + rotation[k, 2] * shape[i, 2]
             pos[i, k] = centre[k] + arm[k]
@@ -175,6 +182,8 @@ def rigid_step(dt, origin, centre, velocity, attitude, omega, shape, inertia, in
     f_total[:] = 0.0
     torque[:] = 0.0
     for i in range(n_points):
+        if not in_contact[i]:
+            continue
         for k in range(3):
             f_total[k] += force[i, k]
             arm[k] = pos[i, k] - centre[k]
@@ -207,6 +216,8 @@ def rigid_step(dt, origin, centre, velocity, attitude, omega, shape, inertia, in
     # exact work of the contact forces and jets over the step (mean point velocities)
     contact_work = 0.0
     for i in range(n_points):
+        if not in_contact[i]:
+            continue
         for k in range(3):
             arm[k] = pos[i, k] - centre[k]
         v0 = new_velocity[0] + w_new[1] * arm[2] - w_new[2] * arm[1]
@@ -231,7 +242,10 @@ def rigid_step(dt, origin, centre, velocity, attitude, omega, shape, inertia, in
         rel[k] = omega[k] - (rotation[2, k] * spin)  # omega - R^T Omega, shape frame
     rotate_quaternion(attitude, rel, dt)
     for i in range(n_points):
-        speed = math.sqrt(vel[i, 0] ** 2 + vel[i, 1] ** 2 + vel[i, 2] ** 2)
+        if placed[i]:
+            speed = math.sqrt(vel[i, 0] ** 2 + vel[i, 1] ** 2 + vel[i, 2] ** 2)
+        else:
+            speed = speed_centre + rate_old * math.sqrt(shape[i, 0] ** 2 + shape[i, 1] ** 2 + shape[i, 2] ** 2)
         clearance[i] -= CLEARANCE_SAFETY * speed * dt
         for k in range(3):
             springs[i, k] = spring_out[i, k] + dt * spring_rate[i, k]
@@ -280,7 +294,7 @@ def rigid_contact_steps(n_steps, dt, time, origin, centre, velocity, attitude, o
     ``contact_mass`` :func:`share_mass` rewrites every step); their work
     is added to ``integrals[1]`` with the mean point velocities of each step, the jets' to
     ``integrals[2]``. ``work`` = (pos, vel, force, spring_out, spring_rate, in_contact,
-    penetration, depth, normals, radii) scratch of shape (np,...) (:func:`rigid_scratch`). Returns ``(status, steps_done, n_events,
+    penetration, depth, normals, radii, placed) scratch of shape (np,...) (:func:`rigid_scratch`). Returns ``(status, steps_done, n_events,
     contacts_after, where)`` with the codes of :mod:`flexland_env.dynamics.integrators`.
     """
     rotation = np.empty((3, 3))

@@ -13,7 +13,7 @@ from scipy.spatial.transform import Rotation
 
 from ..config import ConfigError, InitialConfig, load_scene
 from ..dynamics import SimulationError, Simulator
-from ..dynamics.lander import Landers
+from ..dynamics.lander import READINGS, Landers
 from ..dynamics.metrics import landing_metrics
 from ..dynamics.model import rotation_matrix
 from .config import EnvConfig, load_env_config
@@ -201,6 +201,7 @@ class FlexProbeLanding(gym.Env):
         #: the rigid rung's compiled probes (``scene.probe.model: rigid``) and this env's slot in them
         self._landers: Landers | None = None
         self._slot = 0
+        self._slot_order = np.array([0])
         self._episode_started = False
 
     @property
@@ -219,6 +220,7 @@ class FlexProbeLanding(gym.Env):
     def _attach(self, landers: Landers, slot: int) -> None:
         """Step this env's probe as probe ``slot`` of ``landers`` (shared by a vector env)."""
         self._landers, self._slot = landers, int(slot)
+        self._slot_order = np.array([self._slot])
 
     # ------------------------------------------------------------------ episode
     def _simulator(self, material) -> Simulator:
@@ -259,6 +261,8 @@ class FlexProbeLanding(gym.Env):
         self.site = site
         #: rows: tangent1, tangent2, normal of the site (body frame); site frame = frame @ body vector
         self.frame = np.stack([surface.tangent1[0], surface.tangent2[0], surface.normal[0]])
+        if self.rigid:
+            self._landers.frames[self._slot], self._landers.sites[self._slot] = self.frame, site
         self.escape_energy = -self._sim.probe.total_mass * self._sim.effective_potential(site)
         self.impulse_left = self.config.thrusters.total_impulse
         self._jets_local = np.zeros((self.n_blocks, 3))
@@ -356,14 +360,15 @@ class FlexProbeLanding(gym.Env):
         self._steps += 1
         return impulse
 
-    def _after_physics(self, impulse: float, events: list, failure: str | None):
-        """Observation, reward, ends and info of the step just simulated (``failure``: why it failed)."""
+    def _after_physics(self, impulse: float, events: list, failure: str | None, read: bool = True):
+        """Observation, reward, ends and info of the step just simulated (``failure``: why it failed;
+        ``read``: see :meth:`_rigid_quantities`)."""
         cfg = self.config
         dt = cfg.control_interval
         before = self._quantities
         self._events += events
         if failure is None:
-            observation, quantities = self._observe()
+            observation, quantities = self._observe(read)
             if observation is None:
                 failure = f"non-finite observation: {quantities}"
         if failure is not None:
@@ -416,46 +421,41 @@ class FlexProbeLanding(gym.Env):
                                simulation.rest_speed, simulation.rest_duration)
 
     # ------------------------------------------------------------------ reading
-    def _kinematics(self) -> dict:
-        """Centre of mass, its velocity, up direction, relative rate (body frame), energies, contacts."""
-        if self.rigid:
-            landers, i = self._landers, self._slot
-            rotation = landers.rotation(i)
-            point = landers.contact_point(i)
-            return {"com": landers.centre_of_mass(i), "velocity": landers.velocity[i].copy(),
-                    "up": rotation @ landers.up_shape, "rate": landers.relative_rate(i, rotation),
-                    "kinetic": landers.kinetic_energy(i, rotation), "elastic": 0.0,
-                    "contacts": int(landers.contacts[i]), "contact_fraction": landers.contacts[i] / landers.n_contact_points,
-                    "contact_point": point}
-        sim = self._sim
+    def _rigid_quantities(self, read: bool) -> dict:
+        """The observed quantities of the rigid probe (site frame), from its row of the landers'
+        readings (``read``: fill the row first; a vector env reads every row at once)."""
+        landers, i = self._landers, self._slot
+        row = (landers.read(self._slot_order) if read else landers.readings)[i]
+        q = {name: row[READINGS[name]].copy() for name in ("position", "velocity", "up", "rate")}
+        q.update({name: float(row[READINGS[name]]) for name in ("height", "contact_fraction", "kinetic_energy",
+                                                                "speed", "drift")})
+        q["elastic_energy"] = 0.0
+        # the samples the landing metrics read (the simulator keeps its own)
+        self._samples.append({"time": self._time(), "com": row[READINGS["com"]].copy(), "com_speed": q["speed"],
+                              "contacts": int(row[READINGS["contacts"]]),
+                              "contact_point": row[READINGS["contact_point"]].copy(),
+                              "up_dot_normal": float(row[READINGS["up_dot_normal"]])})
+        return q
+
+    def _flexible_quantities(self) -> dict:
+        """The observed quantities of the flexible probe (site frame), from the simulator."""
+        sim, frame = self._sim, self.frame
         com, velocity = sim.centre_of_mass()
         spin = np.array([0.0, 0.0, sim.asteroid.spin_rate])
         rate = np.mean([rotation_matrix(q) @ w for q, w in zip(sim.state.block_attitude, sim.state.block_rate)],
                        axis=0) - spin
         ledger = sim.ledger()
-        return {"com": com, "velocity": velocity, "up": sim.up_direction(), "rate": rate, "kinetic": ledger.kinetic,
-                "elastic": ledger.membrane + ledger.bending, "contacts": int(sim.work.in_contact.sum()),
-                "contact_fraction": float(np.mean(sim.work.in_contact > 0)), "contact_point": None}
-
-    def _observe(self) -> tuple[np.ndarray | None, dict]:
-        """The observation (None when not finite) and the quantities it and the reward come from."""
-        frame = self.frame
-        k = self._kinematics()
-        com, velocity = k["com"], k["velocity"]
-        below = self._sim.asteroid.surface.query(com)
         relative = frame @ (com - self.site)
-        q = {
-            "position": relative, "velocity": frame @ velocity, "up": frame @ k["up"],
-            "rate": frame @ k["rate"], "height": float(-below.depth[0]),
-            "contact_fraction": float(k["contact_fraction"]),
-            "elastic_energy": k["elastic"], "kinetic_energy": k["kinetic"],
-            "speed": float(np.linalg.norm(velocity)), "drift": float(np.hypot(relative[0], relative[1])),
-        }
-        if self.rigid:  # the samples the landing metrics read (the simulator keeps its own)
-            point = k["contact_point"]
-            self._samples.append({"time": self._time(), "com": com, "com_speed": q["speed"],
-                                  "contacts": k["contacts"], "contact_point": com if point is None else point,
-                                  "up_dot_normal": float(k["up"] @ below.normal[0])})
+        return {"position": relative, "velocity": frame @ velocity, "up": frame @ sim.up_direction(),
+                "rate": frame @ rate, "height": float(-sim.asteroid.surface.query(com).depth[0]),
+                "contact_fraction": float(np.mean(sim.work.in_contact > 0)),
+                "elastic_energy": ledger.membrane + ledger.bending, "kinetic_energy": ledger.kinetic,
+                "speed": float(np.linalg.norm(velocity)), "drift": float(np.hypot(relative[0], relative[1]))}
+
+    def _observe(self, read: bool = True) -> tuple[np.ndarray | None, dict]:
+        """The observation (None when not finite) and the quantities it and the reward come from
+        (``read``: see :meth:`_rigid_quantities`)."""
+        q = self._rigid_quantities(read) if self.rigid else self._flexible_quantities()
         cfg = self.config
         propellant = self.impulse_left / cfg.thrusters.total_impulse if cfg.thrusters.total_impulse > 0 else 0.0
         time_left = max(0.0, 1.0 - self._time() / cfg.time_limit)

@@ -97,13 +97,14 @@ class FlexProbeLandingVector(VectorEnv):
             impulses[i] = self.envs[i]._before_physics(actions[i])
         until = np.array([env._until() for env in self.envs])
         events = self.landers.advance(until, active=stepping)
+        self.landers.read(np.flatnonzero(stepping))  # every stepped probe's readings in one call
         for i, env in enumerate(self.envs):
             if self._needs_reset[i]:
                 self._observations[i], info = env.reset()
             else:
                 failure = self.landers.failure(i)
                 self._observations[i], rewards[i], terminated[i], truncated[i], info = env._after_physics(
-                    impulses[i], events[i], None if failure is None else failure.reason)
+                    impulses[i], events[i], None if failure is None else failure.reason, read=False)
             infos = self._add_info(infos, info, i)
         self._needs_reset = terminated | truncated
         return self._observations.copy(), rewards, terminated, truncated, infos

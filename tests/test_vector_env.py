@@ -12,7 +12,7 @@ from gymnasium.vector import AutoresetMode
 import flexland_env  # noqa: F401  (registers FlexProbeLanding-v0)
 from flexland_env.config import ConfigError
 from flexland_env.envs import FlexProbeLanding
-from flexland_env.envs.vector import FlexProbeLandingVector
+from flexland_env.envs.vector import FlexProbeLandingVector, batch_infos
 
 #: short episodes that end in every way within a few dozen steps
 SHORT = {"time_limit": 20.0, "reset.height": [0.1, 0.3], "scene.simulation.rest_duration": 2.0}
@@ -109,3 +109,33 @@ def test_the_sb3_adapter_trains_on_the_native_env():
                 ends += 1
                 assert "terminal_observation" in info
     assert ends >= 1
+
+
+def test_infos_are_batched_as_gymnasiums_add_info_batches_them():
+    """batch_infos against Gymnasium's own VectorEnv._add_info, env by env, on infos with missing keys,
+    None, strings, nested (and empty nested) dicts, numpy scalars and arrays."""
+    infos = [
+        {"time": 0.5, "outcome": None, "reward_terms": {}, "material": "silicone_rubber"},
+        {},
+        {"time": 1.0, "outcome": "settled", "reward_terms": {"drift": -0.1, "settle": 100.0}, "material": "2e6",
+         "landing": {"drift": 0.3, "overturned": False}, "count": np.int64(3), "point": np.arange(3.0)},
+        {"time": 1.5, "outcome": None, "reward_terms": {"drift": 0.2}, "failure": "non-finite", "count": np.int64(4)},
+    ]
+    reference = FlexProbeLandingVector.__new__(FlexProbeLandingVector)
+    reference.num_envs = len(infos)
+    expected: dict = {}
+    for i, info in enumerate(infos):
+        expected = reference._add_info(expected, info, i)
+    got = batch_infos(infos)
+
+    def same(a, b, path=""):
+        assert list(a) == list(b), path
+        for key in a:
+            if isinstance(a[key], dict):
+                same(a[key], b[key], f"{path}.{key}")
+            else:
+                assert a[key].dtype == b[key].dtype and a[key].shape == b[key].shape, f"{path}.{key}"
+                assert all(x == y if not isinstance(x, np.ndarray) else np.array_equal(x, y)
+                           for x, y in zip(a[key], b[key])), f"{path}.{key}"
+
+    same(got, expected)

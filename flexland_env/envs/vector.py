@@ -27,6 +27,32 @@ from ..dynamics.lander import Landers
 from .landing import FlexProbeLanding
 
 
+def batch_infos(infos: list[dict]) -> dict:
+    """One info dict per sub-environment batched the way ``VectorEnv._add_info`` batches them one at a time
+    (an array per key, typed by the first env that has it, with its ``_key`` mask; dicts batched
+    alike, recursively), built key by key instead of env by env."""
+    n = len(infos)
+    batched: dict = {}
+    for key in dict.fromkeys(k for info in infos for k in info):
+        present = [i for i, info in enumerate(infos) if key in info]
+        first = infos[present[0]][key]
+        if isinstance(first, dict):
+            array = batch_infos([info.get(key, {}) for info in infos])
+        else:
+            if type(first) in (int, float, bool) or isinstance(first, np.number):
+                array = np.zeros(n, dtype=type(first))
+            elif isinstance(first, np.ndarray):
+                array = np.zeros((n, *first.shape), dtype=first.dtype)
+            else:
+                array = np.full(n, None, dtype=object)
+            for i in present:
+                array[i] = infos[i][key]
+        mask = np.zeros(n, dtype=np.bool_)
+        mask[present] = True
+        batched[key], batched[f"_{key}"] = array, mask
+    return batched
+
+
 class FlexProbeLandingVector(VectorEnv):
     """N ``FlexProbeLanding`` environments whose rigid probes step together (see the module docstring).
 
@@ -75,12 +101,11 @@ class FlexProbeLandingVector(VectorEnv):
         mask = np.asarray(options.pop("reset_mask", np.ones(self.num_envs, dtype=np.bool_)))
         if mask.shape != (self.num_envs,) or mask.dtype != np.bool_:
             raise ValueError(f"options['reset_mask'] must be a bool array of shape ({self.num_envs},), got {mask!r}")
-        infos: dict = {}
+        infos: list[dict] = [{} for _ in range(self.num_envs)]
         for i in np.flatnonzero(mask):
-            self._observations[i], info = self.envs[i].reset(seed=seeds[i], options=options or None)
-            infos = self._add_info(infos, info, i)
+            self._observations[i], infos[i] = self.envs[i].reset(seed=seeds[i], options=options or None)
         self._needs_reset[mask] = False
-        return self._observations.copy(), infos
+        return self._observations.copy(), batch_infos(infos)
 
     def step(self, actions):
         actions = np.asarray(actions)
@@ -90,7 +115,7 @@ class FlexProbeLandingVector(VectorEnv):
         rewards = np.zeros(self.num_envs)
         terminated = np.zeros(self.num_envs, dtype=np.bool_)
         truncated = np.zeros(self.num_envs, dtype=np.bool_)
-        infos: dict = {}
+        infos: list[dict] = [{} for _ in range(self.num_envs)]
         stepping = ~self._needs_reset
         impulses = {}
         for i in np.flatnonzero(stepping):
@@ -105,9 +130,9 @@ class FlexProbeLandingVector(VectorEnv):
                 failure = self.landers.failure(i)
                 self._observations[i], rewards[i], terminated[i], truncated[i], info = env._after_physics(
                     impulses[i], events[i], None if failure is None else failure.reason, read=False)
-            infos = self._add_info(infos, info, i)
+            infos[i] = info
         self._needs_reset = terminated | truncated
-        return self._observations.copy(), rewards, terminated, truncated, infos
+        return self._observations.copy(), rewards, terminated, truncated, batch_infos(infos)
 
     def render(self):
         """A tuple of every sub-environment's picture (``render_mode="rgb_array"``), else None."""

@@ -86,7 +86,8 @@ def advance_lander(until, dt, dt_flight, time, origin, centre, velocity, attitud
     """Advance one rigid probe from ``time`` to ``until`` [s] (arguments of :func:`rigid_step`).
 
     Steps ``dt`` in contact or near it, up to ``dt_flight`` in flight (see the module
-    docstring; ``dt_flight <= dt``: every step ``dt``); ``radius`` [m] bounds the points' distance from the centre of mass. Returns
+    docstring; ``dt_flight <= dt``: every step ``dt``); ``radius`` [m] bounds the points' distance from the
+    centre of mass. Returns
     ``(status, time, n_events, contacts, where, steps)``; the status is not OK on a failure or when
     ``events`` is full (call again to go on).
     """
@@ -121,17 +122,19 @@ def advance_lander(until, dt, dt_flight, time, origin, centre, velocity, attitud
 
 
 @njit(cache=True, nogil=True)
-def advance_landers(order, until, active, dt, dt_flight, time, origin, centre, velocity, attitude, omega, shape, inertia,
+def advance_landers(order, until, active, dt, dt_flight, time, origin, centre, velocity, attitude, omega, shape,
+                    inertia,
                     inverse_inertia, mass, radius, jet_force, jet_arms, springs, clearance, integrals, spin,
                     mass_c, block_c, offset_c, contact_offset_c, contact_mass, e_star_c, surface, contact, g_code, poly,
-                    fields, pos, vel, force, spring_out, spring_rate, in_contact, penetration, depth, normals, radii, placed,
-                    events,
+                    fields, pos, vel, force, spring_out, spring_rate, in_contact, penetration, depth, normals, radii,
+                    placed, events,
                     n_events, contacts, status, where, steps):
     """Advance every ``active`` probe i of ``order`` (indices) to ``until[i]`` [s] (:func:`advance_lander`).
 
     Releases the GIL, so threads can advance disjoint sets of probes at once. Per-probe arrays have a
     leading axis N (``contact_mass`` (N, nc) is each probe's share of
-    the mass, ``fields`` (N, 17) each probe's gravity field and anchor, :func:`flexland_env.dynamics.fields.gravity_bundle`); the model
+    the mass, ``fields`` (N, 17) each probe's gravity field and anchor,
+    :func:`flexland_env.dynamics.fields.gravity_bundle`); the model
     (``shape``, ``inertia``, contact arrays ``*_c``, the polyhedron ``poly``) is shared. Writes
     ``time``, ``n_events``, ``contacts``, ``status`` and ``where`` of each probe and adds its steps to ``steps``.
     """
@@ -176,7 +179,8 @@ def read_landers(order, origin, centre, velocity, attitude, omega, up_shape, ine
     centre of mass and the mean of the touching points (the centre of mass when none) in the body
     frame [m], and the number of points touching.
     """
-    rotation, rate, rate_probe, x, d, up = np.empty((3, 3)), np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.empty(3)
+    rotation = np.empty((3, 3))
+    rate, rate_probe, x, d, up = np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.empty(3)
     normal, t1, t2, foot = np.empty(3), np.empty(3), np.empty(3), np.empty(3)
     n_points = in_contact.shape[1]
     for j in range(order.shape[0]):
@@ -230,7 +234,8 @@ class Landers:
     and broad-phase clearances. ``reset(i, initial)`` places probe i; ``advance(until)`` moves
     every active probe; the read-outs (``centre_of_mass(i)``, ``rotation(i)`` ...) are per probe.
     ``dt_flight`` [s] is the longest flight step, ``threads`` how many threads share the probes
-    (default: the CPU count, at most N; each advance deals the probes out to them, those in contact evenly), ``margin`` [m] that of :func:`contact_candidates`
+    (default: the CPU count, at most N; each advance deals the probes out to them by their cost),
+    ``margin`` [m] that of :func:`contact_candidates`
     (``inf``: every contact point).
     """
 

@@ -294,8 +294,10 @@ def rigid_contact_steps(n_steps, dt, time, origin, centre, velocity, attitude, o
     ``contact_mass`` :func:`share_mass` rewrites every step); their work
     is added to ``integrals[1]`` with the mean point velocities of each step, the jets' to
     ``integrals[2]``. ``work`` = (pos, vel, force, spring_out, spring_rate, in_contact,
-    penetration, depth, normals, radii, placed) scratch of shape (np,...) (:func:`rigid_scratch`). Returns ``(status, steps_done, n_events,
-    contacts_after, where)`` with the codes of :mod:`flexland_env.dynamics.integrators`.
+    penetration, depth, normals, radii, placed) scratch of shape (np,...) (:func:`rigid_scratch`). Returns
+    ``(status, steps_done, n_events, contacts_after, where)`` with the codes of
+    :mod:`flexland_env.dynamics.integrators`. ``placed`` flags the points placed and queried in a step:
+    those whose ``clearance`` is not positive.
     """
     rotation = np.empty((3, 3))
     scratch = np.empty((11, 3))

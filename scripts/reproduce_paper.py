@@ -1,5 +1,5 @@
 #!/usr/bin/env python
-"""Reproduce the paper's Sec. IV results (issue 7): Figs. 12-16 and the landing table.
+"""Reproduce the paper's Sec. IV results and its Fig. 11 (issue 7): Figs. 11-16 and the landing table.
 
     python scripts/reproduce_paper.py [--out docs/figures] [--quick] [--shape FILE.obj | --shape builtin]
 
@@ -12,7 +12,8 @@
   mass above the surface, displacement against time, and the probe at 0, 6.5, 150, 360 s.
 * Fig. 11: the flexible dome ("straw hat", ``configs/paper_dome.yaml``: the silicone probe with a
   spherical-cap chassis) from 0.1 m above the surface until its rebound is clear: snapshots,
-  its deformation and energies against time, and a rerun recording (``paper_fig11_dome.rrd``).
+  its deformation and energies against time, and a rerun recording (``paper_fig11_dome.rrd``,
+  in the cache folder unless ``--recording`` says otherwise: 2.3 MB, kept out of git).
 * a table and ``paper_summary.json`` side by side with the paper's numbers (DESIGN.md section 2).
 
 How each run is made: the scene files ``configs/paper_<material>.yaml`` (the sweep's other
@@ -23,15 +24,15 @@ polyurethane chassis) the flexible shell on the implicit scheme, with the integr
 ``paper_polyurethane.yaml``; stiffer chassis use the rigid rung ``probe.model: rigid``, the
 stiff limit (no chassis deformation). The full path adds cross-checks of the implicit scheme
 (``IMPLICIT_CHECKS``): the 1, 20 and 50 MPa chassis on it, against their explicit runs, and the
-100 MPa chassis at half its contact step. Each sweep run flies the probe from release as one
-rigid body until it is ``APPROACH_GAP`` above the surface (:func:`approach`), runs the scene's model from there and
-ends once the first contact spell is over, i.e. the probe has been clear of the surface for
+100 MPa chassis at half its contact step. Each sweep run (and the dome) flies the probe from
+release as one rigid body until it is ``APPROACH_GAP`` above the surface (:func:`approach`), runs
+the scene's model from there and ends once the first contact spell is over, i.e. the probe has been clear of the surface for
 ``SPELL_GAP`` s (flexland_env/dynamics/metrics.py), or ``REBOUND_WAIT`` s after the first
 contact. The landing runs the silicone scene from release for 360 s.
 
 Every run is cached (one summary row in ``<cache>/runs.csv`` and its time series in
 ``<cache>/<run id>.csv``); a rerun computes only what is missing. ``--quick`` uses the coarse
-chassis (``probe.edge_length: 0.15``) and three moduli; its outputs are named
+chassis (``probe.edge_length: 0.15``), three moduli and the dome; its outputs are named
 ``paper_quick_*``. The radar shape model is used when present; otherwise the built-in body,
 said in the output, the JSON and every figure title.
 """

@@ -145,15 +145,25 @@ def advance_landers(order, until, active, dt, dt_flight, time, origin, centre, v
         rotation = np.empty((3, 3))
         scratch = np.empty((11, 3))
         point = np.empty(3)
-        points = (mass_c, block_c, offset_c, contact_offset_c, contact_mass[i], e_star_c)
+        # the probe steps on copies of its rows, written back at the end: rows of the (N, ...) arrays
+        # share cache lines, and threads writing them at every step would slow each other down
+        state = (centre[i].copy(), velocity[i].copy(), attitude[i].copy(), omega[i].copy(), springs[i].copy(),
+                 clearance[i].copy(), integrals[i].copy(), contact_mass[i].copy())
+        work = (pos[i].copy(), vel[i].copy(), force[i].copy(), spring_out[i].copy(), spring_rate[i].copy(),
+                in_contact[i].copy(), penetration[i].copy(), depth[i].copy(), normals[i].copy(), radii[i].copy(),
+                placed[i].copy())
+        points = (mass_c, block_c, offset_c, contact_offset_c, state[7], e_star_c)
         gravity = (g_code, poly, fields[i])
-        work = (pos[i], vel[i], force[i], spring_out[i], spring_rate[i], in_contact[i], penetration[i], depth[i],
-                normals[i], radii[i], placed[i])
-        s, t, n, c, w, k = advance_lander(until[i], dt, dt_flight, time[i], origin[i], centre[i], velocity[i],
-                                       attitude[i], omega[i], shape, inertia, inverse_inertia, mass, radius,
-                                       jet_force[i], jet_arms, springs[i], clearance[i], integrals[i], spin, points,
-                                       surface, contact, gravity, work, events[i], contacts[i], rotation,
-                                       scratch, point)
+        s, t, n, c, w, k = advance_lander(until[i], dt, dt_flight, time[i], origin[i], state[0], state[1],
+                                          state[2], state[3], shape, inertia, inverse_inertia, mass, radius,
+                                          jet_force[i], jet_arms, state[4], state[5], state[6], spin, points,
+                                          surface, contact, gravity, work, events[i], contacts[i], rotation,
+                                          scratch, point)
+        centre[i], velocity[i], attitude[i], omega[i] = state[0], state[1], state[2], state[3]
+        springs[i], clearance[i], integrals[i], contact_mass[i] = state[4], state[5], state[6], state[7]
+        pos[i], vel[i], force[i], spring_out[i], spring_rate[i] = work[0], work[1], work[2], work[3], work[4]
+        in_contact[i], penetration[i], depth[i], normals[i], radii[i], placed[i] = (work[5], work[6], work[7],
+                                                                                    work[8], work[9], work[10])
         time[i], n_events[i], contacts[i], status[i], where[i] = t, n, c, s, w
         steps[i] += k
 

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from flexland_env.config import load_scene
+from flexland_env.config import ContactParameters, load_scene
 from flexland_env.dynamics import Simulator
 from flexland_env.dynamics.lander import Landers, contact_candidates
 from test_dynamics import flat_over_the_site
@@ -80,17 +80,32 @@ def test_flight_steps_reach_the_same_touchdown_as_contact_steps(simulator):
     assert first_flying[3] == pytest.approx(first_fixed[3], rel=2e-3)
 
 
-@pytest.mark.parametrize("restitution", [0.3, 0.7])
-def test_a_flat_drop_rebounds_with_the_configured_restitution(restitution):
-    """Flat onto a plane without gravity at 0.3 m/s (as the rigid rung's own test): the hull points share
-    the mass by stiffness, so the rebound speed is e times the impact speed.
+def one_point_restitution(restitution: float, step_fraction: float, phase: float) -> float:
+    """Rebound speed over impact speed of one mass on the contact law's spring-dashpot (clipped, with
+    the damping ratio that gives ``restitution`` exactly in continuous time), stepped by kick-drift
+    at ``step_fraction`` of the undamped period, first touching ``phase`` of a step after a step starts.
 
-    Measured at e = 0.3: 1.7% low at safety 0.2 (the every-point rigid rung: 1.3%), and the gap does
-    not close steadily with the step (safety 0.4: 7%, 0.1: 1.8%, 0.05: 1.0%); the probe's tipping
-    holds only 0.02% of the energy. Not understood yet, hence 2% here (docs/ENV.md)."""
+    The explicit scheme's error at the dashpot's force jump on touchdown is first order in the step
+    and depends on where in the step the touchdown falls."""
+    damping = 2.0 * ContactParameters(restitution=restitution).damping_ratio  # omega = m = 1
+    dt = step_fraction * 2.0 * math.pi
+    depth, speed = -phase * dt, 1.0  # speed into the surface
+    while depth > 0.0 or speed > 0.0:
+        force = min(0.0, -(depth + damping * speed)) if depth > 0.0 else 0.0
+        speed += dt * force
+        depth += dt * speed
+    return -speed / restitution
+
+
+@pytest.mark.parametrize("restitution, safety", [(0.3, 0.5), (0.3, 0.2), (0.3, 0.05), (0.3, 0.02), (0.7, 0.5)])
+def test_a_flat_drop_rebounds_as_kick_drift_does_on_one_spring_dashpot(restitution, safety):
+    """Flat onto a plane without gravity at 0.3 m/s: the hull points share the mass by stiffness, so the
+    probe should rebound like one mass on one spring-dashpot of the summed stiffness and damping,
+    stepped alike: within the range that model spans over the touchdown's phase in a step (at the
+    env's safety 0.5, 0.73-1.16 e at e = 0.3), and within 1% of e at the smallest step."""
     base = {"probe.material": "steel", "probe.model": "rigid", "asteroid.surface.model": "plane",
             "asteroid.gravity.model": "uniform", "asteroid.gravity.uniform_acceleration": [0.0, 0.0, 0.0],
-            "integrator.safety": 0.2, "contact.restitution": restitution}
+            "integrator.safety": safety, "contact.restitution": restitution}
     scene = load_scene(None, {**base, **flat_over_the_site(base)})
     sim = Simulator(scene)
     landers = Landers(sim, 1)
@@ -98,7 +113,12 @@ def test_a_flat_drop_rebounds_with_the_configured_restitution(restitution):
     events, _ = run(landers, 1.0, interval=0.05)
     assert [e[0] for e in events] == [1.0, -1.0], "one touchdown, one lift-off"
     normal = sim.asteroid.surface.normal
-    assert landers.velocity[0] @ normal / 0.3 == pytest.approx(restitution, rel=2e-2)
+    measured = landers.velocity[0] @ normal / 0.3 / restitution
+    fraction = landers.dt * landers.stability["omega_translation"] / (2.0 * math.pi)
+    spread = [one_point_restitution(restitution, fraction, phase) for phase in np.linspace(0.0, 1.0, 41)[:-1]]
+    assert min(spread) - 2e-3 <= measured <= max(spread) + 2e-3
+    if safety <= 0.02:
+        assert measured == pytest.approx(1.0, abs=1e-2)
 
 
 def test_probes_are_independent_of_each_other_and_of_the_threads(simulator):

@@ -17,6 +17,7 @@ each and their ratio.
 from __future__ import annotations
 
 import argparse
+import os
 import resource
 import statistics
 import sys
@@ -104,9 +105,11 @@ def vector_comparison(args, overrides: dict) -> dict:
 
 def run(args: argparse.Namespace) -> dict:
     overrides = parse_set(args.set)
-    result = {"single": single_env(args, overrides)}
+    # what else the machine was doing: a ratio needs both cores free
+    result = {"load_average_before": os.getloadavg()[0], "single": single_env(args, overrides)}
     result["peak_rss_mb_one_env"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # kB on Linux
     result["torch_loaded"] = "torch" in sys.modules
     if args.num_envs > 0:
         result["vector"] = vector_comparison(args, overrides)
+    result["load_average_after"] = os.getloadavg()[0]
     return result

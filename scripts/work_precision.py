@@ -277,6 +277,8 @@ def plot(rows: list[dict], path: Path) -> None:
     """Two rows (rebound-energy error, position error) by one column per modulus, against CPU time."""
     plt = pyplot()
     moduli = sorted({r["young_modulus_pa"] for r in rows})
+    done_kd = [r for r in rows if r["method"] == "kick-drift" and r["status"] == "ok"]
+    per_step = sum(r["cpu_s"] for r in done_kd) / sum(r["steps"] for r in done_kd) if done_kd else float("nan")
     fig, axes = plt.subplots(2, len(moduli), figsize=(5.2 * len(moduli), 8.5), squeeze=False)
     for col, modulus in enumerate(moduli):
         mine = [r for r in rows if r["young_modulus_pa"] == modulus]
@@ -284,15 +286,23 @@ def plot(rows: list[dict], path: Path) -> None:
         reference = next((r for r in mine if r["method"] == "reference"), None)
         missing = []
         for method, (marker, colour) in STYLE.items():
-            done = sorted((r for r in mine if r["method"] == method and r["status"] == "ok"), key=lambda r: r["cpu_s"])
-            missing += [f"{method} {r['setting']}: {r['status']}" for r in mine
-                        if r["method"] == method and r["status"] != "ok"]
+            done = sorted((r for r in mine if r["method"] == method and r["status"] == "ok"),
+                          key=lambda r: -float(r["setting"]))  # along the sweep, coarse to fine
+            skipped = [r for r in mine if r["method"] == method and r["status"] != "ok"]
+            not_run = [r for r in skipped if r["status"].startswith("not run")]
+            if not_run:
+                steps = min(float(r["status"].split("about ")[1].split()[0]) for r in not_run)
+                missing.append(f"{method} {', '.join(r['setting'] for r in not_run)}: not run (>= {steps:.1e} steps, "
+                               f">= {steps * per_step / 3600:.2g} h CPU)")
+            missing += [f"{method} {r['setting']}: {r['status'].replace('simulation failed ', '')[:62]}"
+                        for r in skipped if not r["status"].startswith("not run")]
             if not done:
                 continue
+            label = {"default": "default configuration (kick-drift 0.5, fast path) from release",
+                     "rigid": "rigid rung (a model rung)"}.get(method, method)
             for ax, key in zip(axes[:, col], ("kinetic_energy_error", "position_error_m")):
                 ax.loglog([r["cpu_s"] for r in done], [max(r[key], 1e-12) for r in done], marker, color=colour,
-                          markersize=14 if method == "default" else 6,
-                          label="default (kick-drift 0.5, fast path, from release)" if method == "default" else method)
+                          markersize=14 if method == "default" else 6, label=label)
                 for r in done:
                     ax.annotate(r["setting"], (r["cpu_s"], max(r[key], 1e-12)), fontsize=6, xytext=(3, 3),
                                 textcoords="offset points")
@@ -305,11 +315,13 @@ def plot(rows: list[dict], path: Path) -> None:
         axes[0, col].set_title(f"E = {modulus:.3g} Pa")
         axes[0, col].set_ylabel("relative error of the rebound kinetic energy")
         axes[1, col].set_ylabel("centre-of-mass error at the window's end [m]")
-        axes[0, col].legend(fontsize=7, loc="lower left")
+        axes[0, col].legend(fontsize=7, loc="best")
         if missing:
-            axes[1, col].text(0.02, 0.02, "\n".join(missing), transform=axes[1, col].transAxes, fontsize=6,
-                              va="bottom", wrap=True)
-    fig.suptitle("work-precision: common pre-contact state through the first rebound (paper scene)")
+            axes[1, col].text(0.98, 0.98, "\n".join(missing), transform=axes[1, col].transAxes, fontsize=6.5,
+                              va="top", ha="right", bbox={"facecolor": "white", "alpha": 0.85, "edgecolor": "0.7"})
+    end = max(r["end_time_s"] for r in rows)
+    fig.suptitle(f"work-precision on the paper's scene: a common pre-contact state through the first rebound "
+                 f"(to {end:.2f} s after release)")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
 

@@ -44,3 +44,25 @@ def test_the_pre_contact_state_puts_the_flexible_chassis_where_the_rigid_rung_fl
 def test_a_start_after_the_first_contact_is_refused():
     with pytest.raises(ValueError, match="after the first contact"):
         wp.pre_contact_state({"probe.material": 1e6, "probe.edge_length": 0.15}, 10.5)
+
+
+def test_rows_hold_the_errors_against_the_reference_and_the_plot_merges_csvs(tmp_path):
+    from _figures import write_csv
+
+    reference = {"cpu_s": 2.0, "steps": 10, "rebound_kinetic_energy_j": 0.8, "spell_start_s": 0.02,
+                 "spell_end_s": 0.15, "com": np.array([0.0, 0.0, 255.0]), "ledger_balance_j": 0.0}
+    run = {**reference, "rebound_kinetic_energy_j": 0.76, "com": np.array([3e-4, 4e-4, 255.0])}
+    rows = [wp.row(1e6, "reference", "rk45:1e-10", reference, reference, 9.8, 0.2),
+            wp.row(1e6, "kick-drift", 0.5, run, reference, 9.8, 0.2),
+            wp.row(1e6, "rk45", 1e-3, None, reference, 9.8, 0.2, "not run: about 3.0e+06 kick-drift steps")]
+    assert rows[1]["kinetic_energy_error"] == pytest.approx(0.05)
+    assert rows[1]["position_error_m"] == pytest.approx(5e-4)
+    assert rows[1]["end_time_s"] == pytest.approx(10.0) and rows[1]["spell_end_s"] == pytest.approx(9.95)
+    assert np.isnan(rows[2]["kinetic_energy_error"])
+    write_csv(rows[:2], tmp_path / "a.csv")
+    write_csv(rows[2:], tmp_path / "b.csv")
+    assert wp.main(["--plot", str(tmp_path / "a.csv"), str(tmp_path / "b.csv"), "--out", str(tmp_path / "out")]) == 0
+    merged = wp.read_csv(tmp_path / "out" / "work_precision.csv")
+    assert [r["method"] for r in merged] == ["reference", "kick-drift", "rk45"]
+    assert merged[1]["kinetic_energy_error"] == pytest.approx(0.05)
+    assert (tmp_path / "out" / "work_precision.png").stat().st_size > 10_000

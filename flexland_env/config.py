@@ -308,7 +308,8 @@ class IntegratorConfig:
     times the model's stable step (for "implicit": the step clear of the surface, null for
     the contact step); rtol, atol: RK45 tolerances; fast_flight: move the probe as a rigid
     body while it is clear of the surface and barely vibrating
-    (``flexland_env.dynamics.flight``); unsafe: allow a fixed step above the stability limit
+    (``flexland_env.dynamics.flight``); ring_down: on the fast path, let the chassis' vibration die at
+    once after a lift-off into a hop long enough for it to ring down (``flexland_env.dynamics.flight``); unsafe: allow a fixed step above the stability limit
     (for stability studies: divergence is then detected and reported).
 
     "implicit" only: contact_dt [s] the step while a point is in or near contact (null:
@@ -323,6 +324,7 @@ class IntegratorConfig:
     rtol: float = 1e-6
     atol: float = 1e-9
     fast_flight: bool = True
+    ring_down: bool = True
     unsafe: bool = False
     contact_dt: float | None = None
     theta: float = 0.5
@@ -340,6 +342,7 @@ class IntegratorConfig:
         require_positive("integrator.rtol", self.rtol)
         require_positive("integrator.atol", self.atol)
         require(isinstance(self.fast_flight, bool), "integrator.fast_flight", self.fast_flight, "true or false")
+        require(isinstance(self.ring_down, bool), "integrator.ring_down", self.ring_down, "true or false")
         require(isinstance(self.unsafe, bool), "integrator.unsafe", self.unsafe, "true or false")
         if self.contact_dt is not None:
             require_positive("integrator.contact_dt", self.contact_dt)

@@ -7,49 +7,215 @@ with steps of ``FLIGHT_STEP`` (kick-drift; the attitude by the exact exponential
 relative rate), then hands the probe back to the full model, rigidly moved, before any point
 can reach the surface.
 
-What it changes, and how the ledger shows it: the kinetic energy of the probe's motion
-relative to its rigid motion (its vibration) is removed when the fast path starts, and the
-elastic energy stays frozen; the removed energy is reported as ``flight_freeze`` [J] in the
-ledger. Gravity acts at the centre of mass (the gravity-gradient torque on a 2 m probe is
-neglected). The path starts only when the vibration energy is below ``VIBRATION_LIMIT`` of
-the probe's kinetic energy (so it never removes more than that) and the probe is clear of
-the surface by its own size plus ``CLEARANCE_MARGIN``; its error against the full model is
+When: the path starts when the vibration kinetic energy is below ``VIBRATION_LIMIT`` of the
+probe's kinetic energy (so it never removes more than that) and every contact point is clear of
+the surface by more than it can travel in ``HAND_BACK_STEPS`` flight steps (twice its speed
+bound, as the broad phase counts it, plus ``GAP_MARGIN``); it hands back as soon as a point's
+gap falls to that. The gaps are the surface model's radial gaps of the points themselves, so
+the terrain under the probe needs no margin.
+
+Ring-down (``integrator.ring_down``): after a lift-off into a long hop, the silicone chassis'
+slowest modes ring down over tens of seconds (Kelvin-Voigt damping is weak at low frequency),
+and the full model would have to follow them before the fast path may start. When the hop is
+ballistically predicted to last ``RING_DOWN_FACTOR`` times the slowest mode's ring-down time
+(:func:`ring_down_time`) and no point can swing into the surface (:func:`vibration_amplitude`),
+the vibration is let die at once: the probe is put in its rest shape, best fitted to its current
+pose, with the same centre of mass, velocity and angular momentum. Internal forces move neither
+the centre of mass nor the angular momentum, so the flight is the one the damped chassis would
+fly; what changes is when the vibration energy leaves (all at once instead of over the hop).
+
+What the fast path changes, and how the ledger shows it: the kinetic energy of the probe's
+motion relative to its rigid motion (its vibration) is removed when the path starts, the elastic
+energy stays frozen (or, on a ring-down, goes with the vibration); everything removed is
+reported as ``flight_freeze`` [J] in the ledger. Gravity acts at the centre of mass (the
+gravity-gradient torque on a 2 m probe is neglected); its error against the full model is
 measured like any other rung (``docs/DYNAMICS.md``).
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
+from .integrators import CLEARANCE_SAFETY
+from .model import quaternion_multiply, rotation_matrix
 from .rigid_probe import RigidContact, RigidProbe
 
 #: the rigid step [s] in flight.
 FLIGHT_STEP = 0.02
-#: extra distance [m] kept from the surface, beyond the probe's radius, before handing back.
-CLEARANCE_MARGIN = 0.5
+#: the full model takes over when a point could reach the surface within this many flight steps.
+HAND_BACK_STEPS = 2
+#: extra gap [m] kept from the surface by every contact point on the fast path.
+GAP_MARGIN = 0.01
 #: the fast path starts only when the vibration kinetic energy is below this fraction of the kinetic energy.
 VIBRATION_LIMIT = 1e-3
+#: a ring-down needs a hop predicted to last this many ring-down times (the vibration energy left
+#: after the hop is then below exp(-2 x 5) of what it was, had it been followed).
+RING_DOWN_FACTOR = 5.0
+#: lambda^2 of the lowest mode of a thin free circular plate (two nodal diameters, no nodal circle):
+#: omega = lambda^2 / R^2 sqrt(D / (rho h)) (A. W. Leissa, Vibration of Plates, NASA SP-160, 1969, ch. 2).
+FREE_DISK_LAMBDA2 = 5.253
+
+
+def point_gaps(sim, origin, positions) -> np.ndarray:
+    """Radial gaps [m] of the contact points at ``positions`` (np,3) relative to ``origin`` (inf for the
+    points that make no contact)."""
+    offset = sim.probe.contact_offset
+    gaps = np.full(len(positions), np.inf)
+    touching = offset >= 0.0
+    query = sim.asteroid.surface.query(origin + positions[touching])
+    gaps[touching] = -(query.depth + offset[touching])
+    return gaps
+
+
+def hand_back_gap(flight: RigidProbe, spin: float) -> float:
+    """The gap [m] below which a point may reach the surface within ``HAND_BACK_STEPS`` flight steps."""
+    rate = flight.omega - rotation_matrix(flight.attitude).T @ np.array([0.0, 0.0, spin])
+    reach = float(np.linalg.norm(flight.velocity) + np.linalg.norm(rate) * flight.radius)
+    return CLEARANCE_SAFETY * reach * FLIGHT_STEP * HAND_BACK_STEPS + GAP_MARGIN
+
+
+def lowest_frequency(sim) -> float:
+    """A low estimate [rad/s] of the chassis' lowest elastic mode: the free thin disk's, with the whole
+    probe's mass spread over it (the blocks' mass lowers it; their stiffening, left out, would raise it)."""
+    material, probe = sim.probe.material, sim.probe
+    thickness = sim.scene.probe.thickness
+    radius = float(np.max(np.hypot(probe.rest_position[:, 0], probe.rest_position[:, 1])))
+    rigidity = material.young_modulus * thickness ** 3 / (12.0 * (1.0 - material.poisson_ratio ** 2))
+    areal_mass = probe.total_mass / (math.pi * radius ** 2)
+    return FREE_DISK_LAMBDA2 / radius ** 2 * math.sqrt(rigidity / areal_mass)
+
+
+def ring_down_time(sim) -> float:
+    """The e-folding time [s] of the slowest vibration's amplitude under Kelvin-Voigt damping, 2 / (omega^2 tau)
+    (modal damping 2 zeta omega = tau omega^2, tau the chassis' loss time; inf for an elastic chassis)."""
+    loss_time = sim.probe.material.loss_time
+    if loss_time <= 0.0:
+        return math.inf
+    return 2.0 / (lowest_frequency(sim) ** 2 * loss_time)
+
+
+def vibration_amplitude(sim, energy: float) -> float:
+    """A bound [m] of how far a point swings from the rigid pose with vibration ``energy`` [J] in the lowest
+    mode: 2 sqrt(2 E / (m omega^2)), m the chassis' own mass, the 2 the rim's share of a plate mode."""
+    chassis = float(sim.probe.point_mass[sim.probe.point_block < 0].sum())
+    return 2.0 * math.sqrt(2.0 * max(energy, 0.0) / (chassis * lowest_frequency(sim) ** 2))
+
+
+def ballistic_flight_time(sim, flight: RigidProbe) -> float:
+    """Predicted time [s] to come back down: 2 v_n / g_n along the surface normal below the centre of mass
+    (0 when moving towards the surface)."""
+    centre = sim.state.origin + flight.centre
+    normal = sim.asteroid.surface.query(centre).normal[0]
+    rising = float(flight.velocity @ normal)
+    if rising <= 0.0:
+        return 0.0
+    step = 1.0  # m: the effective potential's slope along the normal, by central difference
+    pull = (sim.effective_potential(centre + step * normal) - sim.effective_potential(centre - step * normal)) / (2 * step)
+    return 2.0 * rising / pull if pull > 0.0 else math.inf
+
+
+def ring_down(sim, flight: RigidProbe) -> bool:
+    """Let the vibration die at once when the coming hop allows it (module docstring); True when done."""
+    if sim.work.in_contact.any() or np.any(sim.core.jet_force != 0.0):  # thrust holds the chassis bent
+        return False
+    ledger = sim.ledger()
+    vibration = flight.removed + ledger.membrane + ledger.bending
+    if vibration <= 0.0 or ballistic_flight_time(sim, flight) < RING_DOWN_FACTOR * ring_down_time(sim):
+        return False
+    s = sim.state
+    gaps = point_gaps(sim, s.origin, s.position)
+    if gaps.min() <= vibration_amplitude(sim, vibration) + hand_back_gap(flight, sim.asteroid.spin_rate):
+        return False
+    relax(sim, flight)
+    return True
+
+
+def relax(sim, flight: RigidProbe) -> None:
+    """Put the probe in its rest shape, best fitted (mass-weighted) to its current pose, with the same centre
+    of mass, velocity and angular momentum; the mechanical energy this removes goes to ``flight_freeze``."""
+    probe, s = sim.probe, sim.state
+    before = sim.ledger().mechanical
+    free = probe.point_block < 0
+    weights = np.concatenate([probe.point_mass[free], probe.block_mass])
+    rest = np.concatenate([probe.rest_position[free], probe.block_rest_centre])
+    now = np.concatenate([s.position[free], s.block_centre]) - flight.centre
+    rest_centre = weights @ rest / weights.sum()
+    u, _, vt = np.linalg.svd((weights[:, None] * (rest - rest_centre)).T @ now)  # Kabsch: rest -> now
+    turn = vt.T @ np.diag([1.0, 1.0, np.sign(np.linalg.det(vt.T @ u.T))]) @ u.T
+    spin = np.array([0.0, 0.0, sim.asteroid.spin_rate])
+    momentum = flight.inertia @ (flight.omega - spin)  # relative angular momentum, body frame
+    s.position[:] = flight.centre + (probe.rest_position - rest_centre) @ turn.T
+    s.block_centre[:] = flight.centre + (probe.block_rest_centre - rest_centre) @ turn.T
+    attitude = matrix_quaternion(turn)
+    for b in range(probe.n_blocks):
+        s.block_attitude[b] = quaternion_multiply(attitude, probe.block_rest_attitude[b])
+        s.block_rate[b] = rotation_matrix(s.block_attitude[b]).T @ spin
+    s.velocity[:] = flight.velocity
+    s.block_velocity[:] = flight.velocity
+    relaxed = RigidProbe(sim)  # the rest shape's inertia
+    relaxed.omega = relaxed.inverse_inertia @ momentum + spin
+    relaxed.hand_back()
+    sim._refresh()
+    sim.flight_freeze += before - sim.ledger().mechanical
+
+
+def matrix_quaternion(matrix: np.ndarray) -> np.ndarray:
+    """The unit quaternion (w, x, y, z) of a rotation matrix (Shepperd's method)."""
+    m = matrix
+    trace = m[0, 0] + m[1, 1] + m[2, 2]
+    if trace > 0.0:
+        w = math.sqrt(1.0 + trace) / 2.0
+        q = np.array([w, (m[2, 1] - m[1, 2]) / (4 * w), (m[0, 2] - m[2, 0]) / (4 * w), (m[1, 0] - m[0, 1]) / (4 * w)])
+    else:
+        k = int(np.argmax(np.diag(m)))
+        i, j = (k + 1) % 3, (k + 2) % 3
+        big = math.sqrt(1.0 + m[k, k] - m[i, i] - m[j, j]) / 2.0
+        q = np.empty(4)
+        q[0] = (m[j, i] - m[i, j]) / (4 * big)
+        q[1 + k] = big
+        q[1 + i] = (m[i, k] + m[k, i]) / (4 * big)
+        q[1 + j] = (m[j, k] + m[k, j]) / (4 * big)
+    return q / np.linalg.norm(q)
 
 
 def fly(sim, until: float) -> float:
     """Advance ``sim`` on the fast path towards ``until`` [s] while it may; returns the time reached.
 
-    Does nothing when the probe vibrates too much or is too close to the surface.
+    Does nothing when the probe vibrates too much or a point is too close to the surface.
     """
+    if sim.work.in_contact.any():
+        return sim.state.time
     flight = RigidProbe(sim)
+    if sim.scene.integrator.ring_down and ring_down(sim, flight):
+        flight = RigidProbe(sim)
     kinetic = sim.ledger().kinetic
     if kinetic > 0 and flight.removed > VIBRATION_LIMIT * kinetic:
         return sim.state.time
-    speed = float(np.linalg.norm(flight.velocity)) + 1e-9
-    if flight.clearance() <= CLEARANCE_MARGIN + 2.0 * speed * FLIGHT_STEP:
+    spin = sim.asteroid.spin_rate
+    gaps = point_gaps(sim, sim.state.origin, sim.state.position)
+    if gaps.min() <= hand_back_gap(flight, spin):
         return sim.state.time
     sim.flight_freeze += flight.removed
     stepper = RigidContact(sim, FLIGHT_STEP)  # the rigid rung's loop; no point is near the surface here
+    clearance = sim.work.clearance
+    clearance[:] = gaps  # the broad phase's bounds start from the true gaps
     while sim.state.time < until - 1e-12:
-        speed = float(np.linalg.norm(flight.velocity)) + 1e-9
-        if flight.clearance() <= CLEARANCE_MARGIN + 2.0 * speed * FLIGHT_STEP:
-            break
-        stepper.advance_body(flight, 1, min(FLIGHT_STEP, until - sim.state.time))
+        threshold = hand_back_gap(flight, spin)
+        # steps that cannot take any point's bound below the threshold (half of them, as the speed may grow)
+        per_step = (threshold - GAP_MARGIN) / HAND_BACK_STEPS
+        steps = max(1, int(0.5 * (clearance.min() - threshold) / per_step))
+        steps = min(steps, int((until - sim.state.time) / FLIGHT_STEP + 1e-9))
+        if steps > 0:
+            stepper.advance_body(flight, steps, FLIGHT_STEP)
+        else:
+            stepper.advance_body(flight, 1, until - sim.state.time)
+        threshold = hand_back_gap(flight, spin)
+        if clearance.min() <= threshold:  # a bound ran low: look again at where the points are
+            shape = flight.points @ rotation_matrix(flight.attitude).T
+            clearance[:] = point_gaps(sim, sim.state.origin + flight.centre, shape)
+            if clearance.min() <= threshold:
+                break
     flight.hand_back()
     return sim.state.time
-

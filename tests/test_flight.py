@@ -1,0 +1,110 @@
+"""The fast path's ring-down (flexland_env.dynamics.flight): relaxing the vibrating chassis before a long hop."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from flexland_env.config import load_scene
+from flexland_env.dynamics import Simulator
+from flexland_env.dynamics.flight import lowest_frequency, matrix_quaternion, relax
+from flexland_env.dynamics.model import rotation_matrix
+from flexland_env.dynamics.rigid_probe import RigidProbe
+from flexland_env.dynamics.stability import shell_modes
+
+#: far above the pole of the built-in body, rising at 0.1 m/s (a hop of about 2500 s), tumbling slowly
+HIGH = {"probe.edge_length": 0.15, "initial.position": [0.0, 0.0, 300.0], "initial.velocity": [0.02, 0.0, 0.1],
+        "initial.angular_velocity": [0.01, -0.02, 0.03]}
+
+
+def vibrating(**overrides) -> Simulator:
+    """The probe of ``HIGH`` with its free chassis points bent (a saddle) and moving relative to it."""
+    sim = Simulator(load_scene(None, {**HIGH, **overrides}))
+    s, free = sim.state, sim.probe.point_block < 0
+    x, y = s.position[free, 0], s.position[free, 1]
+    s.position[free, 2] += 0.02 * (x * x - y * y)
+    s.velocity[free, 2] += 0.01 * x * y
+    sim._refresh()
+    sim.initial_energy, sim.initial_kinetic = sim.ledger().mechanical, sim.ledger().kinetic  # the ledger's start
+    return sim
+
+
+def angular_momentum(sim) -> np.ndarray:
+    """Angular momentum [kg m^2/s] about the centre of mass relative to the rotating frame, from the points
+    and blocks themselves (independent of RigidProbe's inertia)."""
+    s, probe = sim.state, sim.probe
+    free = probe.point_block < 0
+    centre, velocity = sim.centre_of_mass()
+    r = np.concatenate([s.position[free], s.block_centre]) + s.origin - centre
+    v = np.concatenate([s.velocity[free], s.block_velocity]) - velocity
+    m = np.concatenate([probe.point_mass[free], probe.block_mass])
+    total = (m[:, None] * np.cross(r, v)).sum(axis=0)
+    spin = np.array([0.0, 0.0, sim.asteroid.spin_rate])
+    for b in range(probe.n_blocks):
+        rot = rotation_matrix(s.block_attitude[b])
+        total += rot @ np.diag(probe.block_inertia[b]) @ (s.block_rate[b] - rot.T @ spin)
+    return total
+
+
+def test_matrix_quaternion_inverts_rotation_matrix():
+    rng = np.random.default_rng(3)
+    turns = list(Rotation.random(50, random_state=rng).as_matrix()) + [np.diag([1.0, -1.0, -1.0]),
+                                                                       np.diag([-1.0, 1.0, -1.0])]
+    for turn in turns:
+        np.testing.assert_allclose(rotation_matrix(matrix_quaternion(turn)), turn, atol=1e-12)
+
+
+def test_relaxing_keeps_the_motion_and_books_the_energy():
+    sim = vibrating()
+    before = sim.ledger()
+    centre, velocity = sim.centre_of_mass()
+    momentum = angular_momentum(sim)
+    assert before.membrane + before.bending > 1e-3, "the chassis must be bent to start with"
+    relax(sim, RigidProbe(sim))
+    after = sim.ledger()
+    # the rest shape: no elastic energy, every chassis distance as at rest
+    assert after.membrane + after.bending < 1e-9 * (before.membrane + before.bending)
+    free = sim.probe.point_block < 0
+    rest, now = sim.probe.rest_position[free], sim.state.position[free]
+    np.testing.assert_allclose(np.linalg.norm(now[1:] - now[0], axis=1), np.linalg.norm(rest[1:] - rest[0], axis=1),
+                               atol=1e-12)
+    # the same centre of mass, velocity and angular momentum
+    new_centre, new_velocity = sim.centre_of_mass()
+    np.testing.assert_allclose(new_centre, centre, atol=1e-12)
+    np.testing.assert_allclose(new_velocity, velocity, atol=1e-14)
+    np.testing.assert_allclose(angular_momentum(sim), momentum, rtol=1e-10, atol=1e-14)
+    # what left is booked, so the ledger still balances
+    assert sim.flight_freeze == pytest.approx(before.mechanical - after.mechanical, rel=1e-12)
+    assert abs(after.balance - before.balance) < 1e-12 * abs(before.mechanical) + 1e-15
+
+
+def test_a_ring_down_flies_the_centre_of_mass_the_vibrating_full_model_flies():
+    """Internal forces move neither the centre of mass nor the angular momentum: 5 s after the start, the
+    relaxed fast path and the full model (vibrating all along) agree."""
+    fast = vibrating()
+    full = vibrating(**{"integrator.fast_flight": False})
+    for sim in (fast, full):
+        sim.advance(5.0)
+    assert fast.flight_time == pytest.approx(5.0) and fast.flight_freeze > 0.0, "the ring-down must have happened"
+    for a, b in zip(fast.centre_of_mass(), full.centre_of_mass()):
+        np.testing.assert_allclose(a, b, atol=1e-6)
+    np.testing.assert_allclose(angular_momentum(fast), angular_momentum(full), rtol=1e-3, atol=1e-6)
+
+
+def test_no_ring_down_on_a_short_hop():
+    """Rising at 1 cm/s the hop lasts some 250 s, shorter than 5 ring-down times of the silicone chassis."""
+    sim = vibrating(**{"initial.velocity": [0.0, 0.0, 0.01]})
+    sim.advance(0.5)
+    assert sim.flight_freeze == 0.0 and sim.flight_time == 0.0
+
+
+@pytest.mark.parametrize("material", ["silicone_rubber", "vulcanised_rubber"])
+def test_the_lowest_frequency_estimate_lies_below_the_shells_own_lowest_mode(material):
+    """The estimate that sets the ring-down time (the smaller, the longer the hop it asks for) against the
+    free shell's eigenmodes (blocks as steel shell patches, so no point is held)."""
+    sim = Simulator(load_scene(None, {"probe.edge_length": 0.15, "probe.blocks": "shell", "probe.material": material}))
+    omega, _ = shell_modes(sim.probe)
+    elastic = omega[6]  # after the six rigid-body modes
+    assert omega[5] < 1e-3 * elastic
+    assert lowest_frequency(sim) < elastic < 3.0 * lowest_frequency(sim)

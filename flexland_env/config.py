@@ -308,9 +308,10 @@ class IntegratorConfig:
     times the model's stable step (for "implicit": the step clear of the surface, null for
     the contact step); rtol, atol: RK45 tolerances; fast_flight: move the probe as a rigid
     body while it is clear of the surface and barely vibrating
-    (``flexland_env.dynamics.flight``); ring_down: on the fast path, let the chassis' vibration die at
-    once after a lift-off into a hop long enough for it to ring down (``flexland_env.dynamics.flight``); unsafe: allow a fixed step above the stability limit
-    (for stability studies: divergence is then detected and reported).
+    (``flexland_env.dynamics.flight``); ring_down: on the fast path, let the chassis' vibration die
+    at once after a lift-off into a hop long enough for it to ring down (same module); unsafe:
+    allow a fixed step above the stability limit (for stability studies: divergence is then
+    detected and reported).
 
     "implicit" only: contact_dt [s] the step while a point is in or near contact (null:
     ``safety`` times the contact limit); theta in [0.5, 1] (0.5: implicit midpoint, no

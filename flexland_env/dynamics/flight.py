@@ -112,7 +112,8 @@ def ballistic_flight_time(sim, flight: RigidProbe) -> float:
     if rising <= 0.0:
         return 0.0
     step = 1.0  # m: the effective potential's slope along the normal, by central difference
-    pull = (sim.effective_potential(centre + step * normal) - sim.effective_potential(centre - step * normal)) / (2 * step)
+    above, below = sim.effective_potential(centre + step * normal), sim.effective_potential(centre - step * normal)
+    pull = (above - below) / (2.0 * step)
     return 2.0 * rising / pull if pull > 0.0 else math.inf
 
 

@@ -108,3 +108,12 @@ def test_the_lowest_frequency_estimate_lies_below_the_shells_own_lowest_mode(mat
     elastic = omega[6]  # after the six rigid-body modes
     assert omega[5] < 1e-3 * elastic
     assert lowest_frequency(sim) < elastic < 3.0 * lowest_frequency(sim)
+
+
+def test_a_probe_at_rest_high_above_the_surface_falls_on_the_fast_path():
+    """No speed at all (the steps' bound of travel is 0): the fast path still starts and steps."""
+    sim = Simulator(load_scene(None, {**HIGH, "initial.velocity": [0.0, 0.0, 0.0],
+                                      "initial.angular_velocity": [0.0, 0.0, 0.0]}))
+    sim.advance(2.0)
+    assert sim.flight_time == pytest.approx(2.0)
+    assert sim.centre_of_mass()[1] @ sim.asteroid.surface.query(sim.centre_of_mass()[0]).normal[0] < 0.0

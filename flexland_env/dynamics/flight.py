@@ -206,7 +206,8 @@ def fly(sim, until: float) -> float:
         threshold = hand_back_gap(flight, spin)
         # steps that cannot take any point's bound below the threshold (half of them, as the speed may grow)
         per_step = (threshold - GAP_MARGIN) / HAND_BACK_STEPS
-        steps = max(1, int(0.5 * (clearance.min() - threshold) / per_step))
+        room = 0.5 * (clearance.min() - threshold)
+        steps = max(1, int(min(room / per_step, 1e9))) if per_step > 0.0 else 10 ** 9
         steps = min(steps, int((until - sim.state.time) / FLIGHT_STEP + 1e-9))
         if steps > 0:
             stepper.advance_body(flight, steps, FLIGHT_STEP)

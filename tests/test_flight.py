@@ -8,7 +8,8 @@ from scipy.spatial.transform import Rotation
 
 from flexland_env.config import load_scene
 from flexland_env.dynamics import Simulator
-from flexland_env.dynamics.flight import lowest_frequency, matrix_quaternion, relax
+from flexland_env.dynamics.flight import (lowest_frequency, matrix_quaternion, point_gaps, relax,
+                                          vibration_amplitude)
 from flexland_env.dynamics.model import rotation_matrix
 from flexland_env.dynamics.rigid_probe import RigidProbe
 from flexland_env.dynamics.stability import shell_modes
@@ -18,13 +19,14 @@ HIGH = {"probe.edge_length": 0.15, "initial.position": [0.0, 0.0, 300.0], "initi
         "initial.angular_velocity": [0.01, -0.02, 0.03]}
 
 
-def vibrating(**overrides) -> Simulator:
-    """The probe of ``HIGH`` with its free chassis points bent (a saddle) and moving relative to it."""
+def vibrating(moving: bool = True, **overrides) -> Simulator:
+    """The probe of ``HIGH`` with its free chassis points bent (a saddle) and (``moving``) moving relative to it."""
     sim = Simulator(load_scene(None, {**HIGH, **overrides}))
     s, free = sim.state, sim.probe.point_block < 0
     x, y = s.position[free, 0], s.position[free, 1]
     s.position[free, 2] += 0.02 * (x * x - y * y)
-    s.velocity[free, 2] += 0.01 * x * y
+    if moving:
+        s.velocity[free, 2] += 0.01 * x * y
     sim._refresh()
     sim.initial_energy, sim.initial_kinetic = sim.ledger().mechanical, sim.ledger().kinetic  # the ledger's start
     return sim
@@ -117,3 +119,16 @@ def test_a_probe_at_rest_high_above_the_surface_falls_on_the_fast_path():
     sim.advance(2.0)
     assert sim.flight_time == pytest.approx(2.0)
     assert sim.centre_of_mass()[1] @ sim.asteroid.surface.query(sim.centre_of_mass()[0]).normal[0] < 0.0
+
+
+def test_a_bent_chassis_near_the_surface_stays_on_the_full_model():
+    """Bent but momentarily still (no vibration kinetic energy), 0.1 m above the pole: frozen, it would
+    not swing, but the real chassis would swing by more than its gap, so the fast path must not start."""
+    low = {"initial.position": [0.0, 0.0, 255.2], "initial.velocity": [0.0, 0.0, -0.01],
+           "initial.angular_velocity": [0.0, 0.0, 0.0]}
+    sim = vibrating(moving=False, **low)
+    gap = float(np.min(point_gaps(sim, sim.state.origin, sim.state.position)))
+    ledger = sim.ledger()
+    assert 0.02 < gap < vibration_amplitude(sim, ledger.membrane + ledger.bending)
+    sim.advance(0.2)
+    assert sim.flight_time == 0.0

@@ -10,9 +10,11 @@ can reach the surface.
 When: the path starts when the vibration kinetic energy is below ``VIBRATION_LIMIT`` of the
 probe's kinetic energy (so it never removes more than that) and every contact point is clear of
 the surface by more than it can travel in ``HAND_BACK_STEPS`` flight steps (twice its speed
-bound, as the broad phase counts it, plus ``GAP_MARGIN``); it hands back as soon as a point's
-gap falls to that. The gaps are the surface model's radial gaps of the points themselves, so
-the terrain under the probe needs no margin.
+bound, as the broad phase counts it) plus ``GAP_MARGIN`` plus the swing its vibration energy
+could give it (:func:`vibration_amplitude`: the frozen chassis does not swing, the real one
+would); it hands back as soon as a point's gap falls to that (the swing then of the elastic
+energy it keeps frozen). The gaps are the surface model's radial gaps of the points themselves,
+so the terrain under the probe needs no margin.
 
 Ring-down (``integrator.ring_down``): after a lift-off into a long hop, the silicone chassis'
 slowest modes ring down over tens of seconds (Kelvin-Voigt damping is weak at low frequency),
@@ -69,11 +71,18 @@ def point_gaps(sim, origin, positions) -> np.ndarray:
     return gaps
 
 
-def hand_back_gap(flight: RigidProbe, spin: float) -> float:
-    """The gap [m] below which a point may reach the surface within ``HAND_BACK_STEPS`` flight steps."""
+def step_travel(flight: RigidProbe, spin: float) -> float:
+    """How far [m] a point may get towards the surface in one flight step, as the broad phase counts it
+    (``CLEARANCE_SAFETY`` times its speed bound |v| + |w| r)."""
     rate = flight.omega - rotation_matrix(flight.attitude).T @ np.array([0.0, 0.0, spin])
     reach = float(np.linalg.norm(flight.velocity) + np.linalg.norm(rate) * flight.radius)
-    return CLEARANCE_SAFETY * reach * FLIGHT_STEP * HAND_BACK_STEPS + GAP_MARGIN
+    return CLEARANCE_SAFETY * reach * FLIGHT_STEP
+
+
+def hand_back_gap(flight: RigidProbe, spin: float, swing: float = 0.0) -> float:
+    """The gap [m] below which a point may reach the surface within ``HAND_BACK_STEPS`` flight steps, or
+    within ``swing`` [m] of it (:func:`vibration_amplitude`)."""
+    return HAND_BACK_STEPS * step_travel(flight, spin) + GAP_MARGIN + swing
 
 
 def lowest_frequency(sim) -> float:
@@ -127,7 +136,7 @@ def ring_down(sim, flight: RigidProbe) -> bool:
         return False
     s = sim.state
     gaps = point_gaps(sim, s.origin, s.position)
-    if gaps.min() <= vibration_amplitude(sim, vibration) + hand_back_gap(flight, sim.asteroid.spin_rate):
+    if gaps.min() <= hand_back_gap(flight, sim.asteroid.spin_rate, vibration_amplitude(sim, vibration)):
         return False
     relax(sim, flight)
     return True
@@ -191,29 +200,32 @@ def fly(sim, until: float) -> float:
     flight = RigidProbe(sim)
     if sim.scene.integrator.ring_down and ring_down(sim, flight):
         flight = RigidProbe(sim)
-    kinetic = sim.ledger().kinetic
-    if kinetic > 0 and flight.removed > VIBRATION_LIMIT * kinetic:
+    ledger = sim.ledger()
+    if ledger.kinetic > 0 and flight.removed > VIBRATION_LIMIT * ledger.kinetic:
         return sim.state.time
     spin = sim.asteroid.spin_rate
+    # the frozen chassis does not swing, the real one would: no point may come within the swing of its
+    # vibration energy of the surface (on the path, of the elastic energy it keeps frozen)
+    elastic = ledger.membrane + ledger.bending
     gaps = point_gaps(sim, sim.state.origin, sim.state.position)
-    if gaps.min() <= hand_back_gap(flight, spin):
+    if gaps.min() <= hand_back_gap(flight, spin, vibration_amplitude(sim, flight.removed + elastic)):
         return sim.state.time
+    swing = vibration_amplitude(sim, elastic)
     sim.flight_freeze += flight.removed
     stepper = RigidContact(sim, FLIGHT_STEP)  # the rigid rung's loop; no point is near the surface here
     clearance = sim.work.clearance
     clearance[:] = gaps  # the broad phase's bounds start from the true gaps
     while sim.state.time < until - 1e-12:
-        threshold = hand_back_gap(flight, spin)
-        # steps that cannot take any point's bound below the threshold (half of them, as the speed may grow)
-        per_step = (threshold - GAP_MARGIN) / HAND_BACK_STEPS
-        room = 0.5 * (clearance.min() - threshold)
-        steps = max(1, int(min(room / per_step, 1e9))) if per_step > 0.0 else 10 ** 9
+        # steps that cannot take any point's bound below the hand-back gap (half of them: the speed may grow)
+        travel = step_travel(flight, spin)
+        room = 0.5 * (clearance.min() - hand_back_gap(flight, spin, swing))
+        steps = max(1, int(min(room / travel, 1e9))) if travel > 0.0 else 10 ** 9
         steps = min(steps, int((until - sim.state.time) / FLIGHT_STEP + 1e-9))
         if steps > 0:
             stepper.advance_body(flight, steps, FLIGHT_STEP)
         else:
             stepper.advance_body(flight, 1, until - sim.state.time)
-        threshold = hand_back_gap(flight, spin)
+        threshold = hand_back_gap(flight, spin, swing)
         if clearance.min() <= threshold:  # a bound ran low: look again at where the points are
             shape = flight.points @ rotation_matrix(flight.attitude).T
             clearance[:] = point_gaps(sim, sim.state.origin + flight.centre, shape)

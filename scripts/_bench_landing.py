@@ -36,7 +36,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--config", default=SCENE, help="scene YAML (default %(default)s)")
     parser.add_argument("--duration", type=float, default=360.0, help="landing length [s] (default %(default)s)")
     parser.add_argument("--window", type=float, default=12.0, help="release through first rebound [s]")
-    parser.add_argument("--rtol", type=float, default=1e-5, help="RK45 relative tolerance (default %(default)s; "
+    parser.add_argument("--rtol", type=float, default=1e-4, help="RK45 relative tolerance (default %(default)s; "
                         "atol = rtol * 1e-3 m)")
     parser.add_argument("--reference", type=Path, default=REFERENCE,
                         help="work-precision CSV whose 1 MPa reference row the rebound runs are checked against")

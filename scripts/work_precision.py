@@ -38,14 +38,13 @@ Writes ``work_precision.csv`` and ``work_precision.png`` in ``--out``.
 from __future__ import annotations
 
 import argparse
-import math
 import time
 from pathlib import Path
 
 import numpy as np
+from _figures import print_table, pyplot, write_csv
 from tqdm import tqdm
 
-from _figures import print_table, pyplot, write_csv
 from flexland_env.config import InitialConfig, load_scene
 from flexland_env.dynamics import Simulator
 from flexland_env.dynamics.integrators import SimulationError
@@ -180,7 +179,7 @@ def main(argv: list[str] | None = None) -> int:
                         help="only merge these CSVs into --out's CSV and redraw the chart")
     args = parser.parse_args(argv)
     if args.plot:
-        rows = sum((read_csv(path) for path in args.plot), [])
+        rows = [r for path in args.plot for r in read_csv(path)]
         write_csv(rows, args.out / "work_precision.csv")
         plot(rows, args.out / "work_precision.png")
         return 0

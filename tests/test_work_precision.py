@@ -9,9 +9,10 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
 
-import work_precision as wp  # noqa: E402
-from flexland_env.config import load_scene  # noqa: E402
-from flexland_env.dynamics import Simulator  # noqa: E402
+import work_precision as wp
+
+from flexland_env.config import load_scene
+from flexland_env.dynamics import Simulator
 
 
 def test_run_specifications_are_parsed_and_bad_ones_named():

@@ -131,8 +131,10 @@ def ring_down(sim, flight: RigidProbe) -> bool:
     if sim.work.in_contact.any() or np.any(sim.core.jet_force != 0.0):  # thrust holds the chassis bent
         return False
     ledger = sim.ledger()
+    if flight.removed <= VIBRATION_LIMIT * ledger.kinetic:  # still enough for the plain fast path
+        return False
     vibration = flight.removed + ledger.membrane + ledger.bending
-    if vibration <= 0.0 or ballistic_flight_time(sim, flight) < RING_DOWN_FACTOR * ring_down_time(sim):
+    if ballistic_flight_time(sim, flight) < RING_DOWN_FACTOR * ring_down_time(sim):
         return False
     s = sim.state
     gaps = point_gaps(sim, s.origin, s.position)

@@ -308,19 +308,16 @@ class Landers:
         self._costs = np.zeros(n, dtype=np.int64)
 
     def _shares(self, active: np.ndarray) -> list[np.ndarray]:
-        """The ``active`` probes dealt out to the threads so that each gets about as many steps to take:
-        the costliest first, each to the least loaded thread, a probe's cost its steps in the last
-        advance (contact steps are ten times shorter than flight steps, and a probe's state changes
-        slowly from one env step to the next)."""
+        """The ``active`` probes as tasks for the threads, the costliest first (a probe's cost: its steps in the
+        last advance; contact steps are ten times shorter than flight steps, and a probe's state changes
+        slowly from one env step to the next): each thread takes the next task when it is done with its
+        last, so a probe that costs more than foreseen holds up only its own thread. The cheapest probes
+        go in pairs (each task costs a compiled call's argument unboxing, some 25 us)."""
         order = np.flatnonzero(active)
         order = order[np.argsort(-self._costs[order], kind="stable")]
-        load = [0] * self.threads
-        shares: list[list[int]] = [[] for _ in range(self.threads)]
-        for i in order:
-            t = load.index(min(load))
-            shares[t].append(i)
-            load[t] += int(self._costs[i]) + 1
-        return [np.array(s, dtype=np.int64) for s in shares]
+        alone = max(1, len(order) // 2)
+        tasks = [order[k:k + 1] for k in range(alone)]
+        return tasks + [order[k:k + 2] for k in range(alone, len(order), 2)]
 
     @property
     def n_contact_points(self) -> int:

@@ -49,7 +49,7 @@ from flexland_env.config import InitialConfig, load_scene
 from flexland_env.dynamics import Simulator
 from flexland_env.dynamics.integrators import SimulationError
 from flexland_env.dynamics.metrics import contact_spells
-from flexland_env.dynamics.model import _quaternion_from_matrix
+from flexland_env.dynamics.model import quaternion_from_matrix
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENE = ROOT / "configs" / "paper_silicone.yaml"
@@ -107,7 +107,7 @@ def pre_contact_state(base: dict, start: float) -> InitialConfig:
     omega = np.linalg.lstsq(matrix, relative.ravel(), rcond=None)[0]
     velocity = s.velocity.mean(axis=0) - np.cross(omega, x.mean(axis=0) - centre)
     initial = InitialConfig(position=tuple(centre), velocity=tuple(velocity),
-                            attitude=tuple(_quaternion_from_matrix(rotation)), angular_velocity=tuple(omega))
+                            attitude=tuple(quaternion_from_matrix(rotation)), angular_velocity=tuple(omega))
     check = Simulator(load_scene(SCENE, {**base, "probe.model": "rigid", **initial_overrides(initial)})).state
     position_gap = np.abs(check.origin + check.position - x).max()
     velocity_gap = np.abs(check.velocity - s.velocity).max()

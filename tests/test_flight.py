@@ -8,9 +8,8 @@ from scipy.spatial.transform import Rotation
 
 from flexland_env.config import load_scene
 from flexland_env.dynamics import Simulator
-from flexland_env.dynamics.flight import (lowest_frequency, matrix_quaternion, point_gaps, relax,
-                                          vibration_amplitude)
-from flexland_env.dynamics.model import rotation_matrix
+from flexland_env.dynamics.flight import lowest_frequency, point_gaps, relax, vibration_amplitude
+from flexland_env.dynamics.model import quaternion_from_matrix, rotation_matrix
 from flexland_env.dynamics.rigid_probe import RigidProbe
 from flexland_env.dynamics.stability import shell_modes
 
@@ -49,12 +48,12 @@ def angular_momentum(sim) -> np.ndarray:
     return total
 
 
-def test_matrix_quaternion_inverts_rotation_matrix():
+def test_quaternion_from_matrix_inverts_rotation_matrix():
     rng = np.random.default_rng(3)
     turns = list(Rotation.random(50, random_state=rng).as_matrix()) + [np.diag([1.0, -1.0, -1.0]),
                                                                        np.diag([-1.0, 1.0, -1.0])]
     for turn in turns:
-        np.testing.assert_allclose(rotation_matrix(matrix_quaternion(turn)), turn, atol=1e-12)
+        np.testing.assert_allclose(rotation_matrix(quaternion_from_matrix(turn)), turn, atol=1e-12)
 
 
 def test_relaxing_keeps_the_motion_and_books_the_energy():

@@ -41,7 +41,7 @@ import math
 import numpy as np
 
 from .integrators import CLEARANCE_SAFETY
-from .model import quaternion_multiply, rotation_matrix
+from .model import quaternion_from_matrix, quaternion_multiply, rotation_matrix
 from .rigid_probe import RigidContact, RigidProbe
 
 #: the rigid step [s] in flight.
@@ -160,7 +160,7 @@ def relax(sim, flight: RigidProbe) -> None:
     momentum = flight.inertia @ (flight.omega - spin)  # relative angular momentum, body frame
     s.position[:] = flight.centre + (probe.rest_position - rest_centre) @ turn.T
     s.block_centre[:] = flight.centre + (probe.block_rest_centre - rest_centre) @ turn.T
-    attitude = matrix_quaternion(turn)
+    attitude = quaternion_from_matrix(turn)
     for b in range(probe.n_blocks):
         s.block_attitude[b] = quaternion_multiply(attitude, probe.block_rest_attitude[b])
         s.block_rate[b] = rotation_matrix(s.block_attitude[b]).T @ spin
@@ -171,25 +171,6 @@ def relax(sim, flight: RigidProbe) -> None:
     relaxed.hand_back()
     sim._refresh()
     sim.flight_freeze += before - sim.ledger().mechanical
-
-
-def matrix_quaternion(matrix: np.ndarray) -> np.ndarray:
-    """The unit quaternion (w, x, y, z) of a rotation matrix (Shepperd's method)."""
-    m = matrix
-    trace = m[0, 0] + m[1, 1] + m[2, 2]
-    if trace > 0.0:
-        w = math.sqrt(1.0 + trace) / 2.0
-        q = np.array([w, (m[2, 1] - m[1, 2]) / (4 * w), (m[0, 2] - m[2, 0]) / (4 * w), (m[1, 0] - m[0, 1]) / (4 * w)])
-    else:
-        k = int(np.argmax(np.diag(m)))
-        i, j = (k + 1) % 3, (k + 2) % 3
-        big = math.sqrt(1.0 + m[k, k] - m[i, i] - m[j, j]) / 2.0
-        q = np.empty(4)
-        q[0] = (m[j, i] - m[i, j]) / (4 * big)
-        q[1 + k] = big
-        q[1 + i] = (m[i, k] + m[k, i]) / (4 * big)
-        q[1 + j] = (m[j, k] + m[k, j]) / (4 * big)
-    return q / np.linalg.norm(q)
 
 
 def fly(sim, until: float) -> float:

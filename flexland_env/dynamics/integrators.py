@@ -26,7 +26,7 @@ from scipy.integrate import RK45
 
 from .fields import anchor_gravity, needs_anchor
 from .forces import N_ENERGIES, N_POWERS, bound_velocities, evaluate
-from .rigid import quaternion_to_matrix, rotate_quaternion
+from .rigid import rotate_quaternion
 from .state import State
 
 #: status codes of the Numba loop.

@@ -44,7 +44,7 @@ def chassis_material(config: ProbeConfig) -> Material:
     return dataclasses.replace(base, **overrides) if overrides else base
 
 
-def _quaternion_from_matrix(rotation: np.ndarray) -> np.ndarray:
+def quaternion_from_matrix(rotation: np.ndarray) -> np.ndarray:
     """Unit quaternion (w, x, y, z) of a proper rotation matrix (Shepperd's method)."""
     m = rotation
     trace = np.trace(m)
@@ -193,7 +193,7 @@ def build_probe_model(config: ProbeConfig, contact: ContactParameters) -> ProbeM
         if np.linalg.det(axes) < 0:
             axes[:, 0] = -axes[:, 0]
         block_mass[b], block_inertia[b], block_centre[b] = mass, moments, centre
-        block_attitude[b] = _quaternion_from_matrix(axes)  # block frame -> probe frame
+        block_attitude[b] = quaternion_from_matrix(axes)  # block frame -> probe frame
         point_offset[members] = d @ axes  # offsets in the block's principal frame
         contact_mass[footprint] = mass / len(footprint)
     return ProbeModel(

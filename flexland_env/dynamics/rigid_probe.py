@@ -14,7 +14,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .fields import POLYHEDRON, anchor_gravity, cheap_gravity_at, gravity_at, needs_anchor, surface_at
+from .fields import POLYHEDRON, anchor_gravity, cheap_gravity_at, gravity_at, needs_anchor
 from .forces import contact_forces, query_contacts
 from .integrators import (CLEARANCE_SAFETY, EVENTS_FULL, NON_FINITE, OK, PENETRATION_LIMIT, TOO_DEEP, SimulationError,
                           contact_centroid, events_list, record_event)
@@ -69,14 +69,6 @@ class RigidProbe:
         rigid = 0.5 * self.mass * velocity @ velocity + 0.5 * rate @ inertia @ rate
         self.removed = sim.ledger().kinetic - rigid  # vibration kinetic energy [J]
         self.radius = float(np.max(np.linalg.norm(self.points, axis=1)) + probe.contact_offset.max())
-
-    def clearance(self) -> float:
-        """Distance [m] from the probe's bounding sphere to the surface below its centre."""
-        sim = self.sim
-        normal, t1, t2, foot = np.empty(3), np.empty(3), np.empty(3), np.empty(3)
-        x = sim.state.origin + self.centre
-        depth, _ = surface_at(sim.core.surface[0], x, *sim.core.surface[1:], normal, t1, t2, foot)
-        return -depth - self.radius
 
     def jet_arms(self) -> np.ndarray:
         """Where each block's jet acts, relative to the centre of mass, frozen-shape frame (B,3) [m]."""

@@ -203,7 +203,7 @@ def fly(sim, until: float) -> float:
         travel = step_travel(flight, spin)
         room = 0.5 * (clearance.min() - hand_back_gap(flight, spin, swing))
         steps = max(1, int(min(room / travel, 1e9))) if travel > 0.0 else 10 ** 9
-        steps = min(steps, int((until - sim.state.time) / FLIGHT_STEP + 1e-9))
+        steps = min(steps, int((until - sim.state.time) / FLIGHT_STEP))  # whole steps only: never past until
         if steps > 0:
             stepper.advance_body(flight, steps, FLIGHT_STEP)
         else:

@@ -8,7 +8,8 @@ from scipy.spatial.transform import Rotation
 
 from flexland_env.config import load_scene
 from flexland_env.dynamics import Simulator
-from flexland_env.dynamics.flight import lowest_frequency, point_gaps, relax, vibration_amplitude
+from flexland_env.dynamics.flight import (ballistic_flight_time, lowest_frequency, point_gaps, relax,
+                                          vibration_amplitude)
 from flexland_env.dynamics.model import quaternion_from_matrix, rotation_matrix
 from flexland_env.dynamics.rigid_probe import RigidProbe
 from flexland_env.dynamics.stability import shell_modes
@@ -131,3 +132,15 @@ def test_a_bent_chassis_near_the_surface_stays_on_the_full_model():
     assert 0.02 < gap < vibration_amplitude(sim, ledger.membrane + ledger.bending)
     sim.advance(0.2)
     assert sim.flight_time == 0.0
+
+
+def test_the_predicted_hop_uses_the_scenes_own_gravity():
+    """Rising at 0.1 m/s: 2 v / g with the anchored field's pull below the probe; without gravity, no end near."""
+    sim = vibrating()
+    flight = RigidProbe(sim)
+    centre = sim.state.origin + flight.centre
+    normal = sim.asteroid.surface.query(centre).normal[0]
+    g = -sim.exact_gravity.acceleration(centre[None])[0] @ normal  # the exact polyhedron, independently
+    assert ballistic_flight_time(sim, flight) == pytest.approx(2.0 * flight.velocity @ normal / g, rel=2e-3)
+    free = vibrating(**{"asteroid.gravity.model": "uniform", "asteroid.gravity.uniform_acceleration": [0.0, 0.0, 0.0]})
+    assert ballistic_flight_time(free, RigidProbe(free)) > 1e6  # above the pole: only the tiny centrifugal pull

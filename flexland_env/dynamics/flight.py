@@ -40,6 +40,7 @@ import math
 
 import numpy as np
 
+from .fields import gravity_at
 from .integrators import CLEARANCE_SAFETY
 from .model import quaternion_from_matrix, quaternion_multiply, rotation_matrix
 from .rigid_probe import RigidContact, RigidProbe
@@ -113,17 +114,20 @@ def vibration_amplitude(sim, energy: float) -> float:
 
 
 def ballistic_flight_time(sim, flight: RigidProbe) -> float:
-    """Predicted time [s] to come back down: 2 v_n / g_n along the surface normal below the centre of mass
-    (0 when moving towards the surface)."""
+    """Predicted time [s] to come back down: 2 v_n / g_n along the surface normal below the centre of mass, g the
+    scene's own gravity rung plus the centrifugal acceleration there (0 when moving towards the surface, inf when
+    nothing pulls it back)."""
     centre = sim.state.origin + flight.centre
     normal = sim.asteroid.surface.query(centre).normal[0]
     rising = float(flight.velocity @ normal)
     if rising <= 0.0:
         return 0.0
-    step = 1.0  # m: the effective potential's slope along the normal, by central difference
-    above, below = sim.effective_potential(centre + step * normal), sim.effective_potential(centre - step * normal)
-    pull = (above - below) / (2.0 * step)
-    return 2.0 * rising / pull if pull > 0.0 else math.inf
+    g_code, poly, field = sim.core.gravity
+    pull = np.empty(3)
+    gravity_at(g_code, centre, poly, field, pull)
+    pull[:2] += sim.asteroid.spin_rate ** 2 * centre[:2]
+    down = -float(pull @ normal)
+    return 2.0 * rising / down if down > 0.0 else math.inf
 
 
 def ring_down(sim, flight: RigidProbe) -> bool:

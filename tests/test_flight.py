@@ -57,8 +57,9 @@ def test_quaternion_from_matrix_inverts_rotation_matrix():
         np.testing.assert_allclose(rotation_matrix(quaternion_from_matrix(turn)), turn, atol=1e-12)
 
 
-def test_relaxing_keeps_the_motion_and_books_the_energy():
-    sim = vibrating()
+@pytest.mark.parametrize("blocks", ["rigid", "shell"])
+def test_relaxing_keeps_the_motion_and_books_the_energy(blocks):
+    sim = vibrating(**{"probe.blocks": blocks})
     before = sim.ledger()
     centre, velocity = sim.centre_of_mass()
     momentum = angular_momentum(sim)

@@ -1,7 +1,7 @@
 """Evaluate a trained PPO policy against the passive probe on the same initial conditions.
 
     python -m agents.evaluate --policy runs/NAME/final --episodes 20 --seed 0 [--json FILE] [--figure FILE.png]
-        [--rerun FILE.rrd]
+        [--rerun FILE.rrd] [--set FIELD=VALUE ...]
 
 ``--policy`` is a policy directory written by ``agents.train_ppo`` (``final/`` or a checkpoint) or the
 ``model.zip`` in one; the VecNormalize statistics (``vecnormalize.pkl``) and the run config
@@ -17,6 +17,8 @@ whether the issue's goal holds (success >= 95% and >= 15 points above the passiv
 <= a third of the passive probe's). ``--figure`` draws the distributions of drift, time to rest and
 final distance from the site for both. ``--rerun`` records every step of both controllers' episodes
 (runs ``/policy_<i>`` and ``/passive_<i>``) to one rerun file (:mod:`flexland_env.recording`).
+``--set`` sets env config fields over the policy's own, e.g. ``--set scene.probe.model=flexible`` to fly a
+policy trained on the rigid rung on the flexible chassis.
 """
 
 from __future__ import annotations
@@ -33,7 +35,7 @@ import numpy as np
 from tqdm import tqdm
 
 import flexland_env  # noqa: F401  (registers FlexProbeLanding-v0)
-from flexland_env.config import ConfigError
+from flexland_env.config import ConfigError, parse_set
 
 from .passive import episode_record, rollout, spread, summarise
 from .ppo_config import ENV_ID, RunConfig, load_run_config
@@ -68,6 +70,12 @@ class Policy:
         return action[0]
 
 
+def env_kwargs(policy: Policy, overrides: dict | None) -> dict:
+    """``gym.make`` keyword arguments of the policy's env with ``overrides`` set over its own."""
+    kwargs = policy.config.env.kwargs()
+    return {**kwargs, "overrides": {**kwargs["overrides"], **(overrides or {})}}
+
+
 class _Watch:
     """A controller (None: every jet off) that also keeps the first observation it is given."""
 
@@ -81,13 +89,15 @@ class _Watch:
         return self.zero if self.controller is None else self.controller(observation)
 
 
-def evaluate(policy: Policy, episodes: int, seed: int, rerun: str | None = None) -> dict:
+def evaluate(policy: Policy, episodes: int, seed: int, rerun: str | None = None, overrides: dict | None = None) -> dict:
     """Both controllers over episodes ``seed .. seed + episodes - 1``: their summaries and episode records.
 
     ``rerun``: record every step of both controllers' episodes to this ``.rrd`` file (runs ``/policy_<i>``
-    and ``/passive_<i>``, :mod:`flexland_env.recording`).
+    and ``/passive_<i>``, :mod:`flexland_env.recording`). ``overrides``: env config fields set over the
+    policy's own (e.g. ``{"scene.probe.model": "flexible"}``: the policy on the flexible chassis).
     """
-    envs = {name: gym.make(ENV_ID, **policy.config.env.kwargs()) for name in CONTROLLERS}
+    kwargs = env_kwargs(policy, overrides)
+    envs = {name: gym.make(ENV_ID, **kwargs) for name in CONTROLLERS}
     env = envs["policy"]
     if env.observation_space != policy.model.observation_space or env.action_space != policy.model.action_space:
         raise ValueError(f"the policy's spaces {policy.model.observation_space}, {policy.model.action_space} are not "
@@ -196,6 +206,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--figure", metavar="FILE.png", help="draw the drift and time-to-rest distributions here")
     parser.add_argument("--rerun", metavar="FILE.rrd",
                         help="record both controllers' episodes to this rerun file (open it with: rerun FILE.rrd)")
+    parser.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
+                        help="set an env config field over the policy's own (YAML value), e.g. "
+                             "--set scene.probe.model=flexible to fly the policy on the flexible chassis")
     args = parser.parse_args(argv)
     if args.episodes < 1:
         parser.error(f"--episodes {args.episodes}: must be at least 1")
@@ -207,12 +220,13 @@ def main(argv: list[str] | None = None) -> int:
                          f"(pip install -e '.[viz]')")
     start = time.perf_counter()
     try:
+        overrides = parse_set(args.set)
         policy = Policy(args.policy)
     except (FileNotFoundError, ConfigError) as error:
         parser.error(str(error))
-    result = evaluate(policy, args.episodes, args.seed, args.rerun)
+    result = evaluate(policy, args.episodes, args.seed, args.rerun, overrides)
     result = {"command": " ".join(["python -m agents.evaluate", *(argv if argv is not None else sys.argv[1:])]),
-              "policy": str(policy.directory), "env": policy.config.env.kwargs(), "seed": args.seed,
+              "policy": str(policy.directory), "env": env_kwargs(policy, overrides), "seed": args.seed,
               **result, "wall_seconds": time.perf_counter() - start}
     print(table(result["summary"]))
     print(json.dumps({"goal": result["goal"], "wall_seconds": result["wall_seconds"]}))

@@ -190,6 +190,18 @@ def parse_value(text: str) -> Any:
     return yaml.load(text, Loader=_SceneLoader)  # noqa: S506 (a SafeLoader)
 
 
+def parse_set(items: list[str]) -> dict:
+    """Command-line ``--set FIELD=VALUE`` items (e.g. ``probe.material=steel``) as a dict of dotted fields,
+    the values read by :func:`parse_value`; an item without ``=`` raises :class:`ConfigError`."""
+    overrides = {}
+    for item in items:
+        if "=" not in item:
+            raise ConfigError(f"--set {item!r}: expected FIELD=VALUE, e.g. probe.material=steel")
+        key, value = item.split("=", 1)
+        overrides[key.strip()] = parse_value(value)
+    return overrides
+
+
 def read_yaml(path: str | Path) -> dict:
     """Read a YAML mapping with a safe loader; errors name the file."""
     path = Path(path)

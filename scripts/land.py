@@ -18,19 +18,8 @@ import json
 import sys
 import time
 
-from flexland_env.config import ConfigError, load_scene, parse_value
+from flexland_env.config import ConfigError, load_scene, parse_set  # parse_set: the scripts' --set parser
 from flexland_env.dynamics import SimulationError, Simulator
-
-
-def parse_set(items: list[str]) -> dict:
-    """``--set probe.material=steel`` items as a dict of dotted fields (values read as YAML)."""
-    overrides = {}
-    for item in items:
-        if "=" not in item:
-            raise SystemExit(f"--set {item!r}: expected FIELD=VALUE, e.g. probe.material=steel")
-        key, value = item.split("=", 1)
-        overrides[key.strip()] = parse_value(value)
-    return overrides
 
 
 def plot_landing(sim: Simulator, path: str) -> None:
@@ -81,7 +70,10 @@ def main(argv: list[str] | None = None) -> int:
     if args.rerun_every is not None and not args.rerun_every > 0:
         parser.error(f"--rerun-every {args.rerun_every}: must be a positive number of seconds")
 
-    overrides = parse_set(args.set)
+    try:
+        overrides = parse_set(args.set)
+    except ConfigError as exc:
+        parser.error(str(exc))
     if args.shape:
         overrides["asteroid.shape_file"] = args.shape
     try:

@@ -267,12 +267,22 @@ def test_train_kill_resume_and_evaluate(tmp_path, capsys):
     passive = run_episode(single, 3)
     recorded = {k: v for k, v in result["episodes"]["passive"][0].items() if k != "propellant_used"}
     assert recorded == json.loads(json.dumps(passive))
+    # 4. --set changes the env under the policy: a 5 s time limit ends both controllers' episodes within 10 steps
+    short = tmp_path / "short.json"
+    assert evaluate.main(["--policy", str(run_dir / "final"), "--episodes", "1", "--seed", "3", "--json", str(short),
+                          "--set", "time_limit=5.0"]) == 0
+    result = json.loads(short.read_text())
+    assert result["env"]["overrides"]["time_limit"] == 5.0
+    assert all(e["steps"] <= 10 for name in ("policy", "passive") for e in result["episodes"][name])
 
 
 def test_cli_errors_name_what_is_wrong(tmp_path):
     bad = subprocess.run(agents_command("train_ppo", "--runs-dir", str(tmp_path), "--set", "ppo.n_epochs=0"),
                          cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert bad.returncode == 2 and "ppo.n_epochs=0" in bad.stderr
+    malformed = subprocess.run(agents_command("evaluate", "--policy", str(tmp_path), "--set", "time_limit"),
+                               cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert malformed.returncode == 2 and "expected FIELD=VALUE" in malformed.stderr, malformed.stderr
     for policy, message in ((tmp_path / "nothing", "no such policy directory"), (tmp_path, "model.zip is missing")):
         missing = subprocess.run(agents_command("evaluate", "--policy", str(policy)),
                                  cwd=ROOT, capture_output=True, text=True, timeout=120)

@@ -204,10 +204,7 @@ def read_landers(order, origin, centre, velocity, attitude, omega, up_shape, ine
             rate_probe[k] = rotation[0, k] * rate[0] + rotation[1, k] * rate[1] + rotation[2, k] * rate[2]
             x[k] = origin[i, k] + centre[i, k]
             d[k] = x[k] - sites[i, k]
-        kinetic = 0.0
         for k in range(3):
-            kinetic += 0.5 * mass * velocity[i, k] ** 2 + 0.5 * rate_probe[k] * (
-                inertia[k, 0] * rate_probe[0] + inertia[k, 1] * rate_probe[1] + inertia[k, 2] * rate_probe[2])
             up[k] = rotation[k, 0] * up_shape[0] + rotation[k, 1] * up_shape[1] + rotation[k, 2] * up_shape[2]
             row[18 + k] = x[k]
         for r in range(3):
@@ -217,7 +214,7 @@ def read_landers(order, origin, centre, velocity, attitude, omega, up_shape, ine
             row[9 + r] = frame[r, 0] * rate[0] + frame[r, 1] * rate[1] + frame[r, 2] * rate[2]
         depth, _ = surface_at(surface[0], x, surface[1], surface[2], surface[3], surface[4], normal, t1, t2, foot)
         row[12] = -depth
-        row[14] = kinetic
+        row[14] = rigid_kinetic_energy(mass, velocity[i], inertia, rate_probe)
         row[15] = math.sqrt(velocity[i, 0] ** 2 + velocity[i, 1] ** 2 + velocity[i, 2] ** 2)
         row[16] = math.hypot(row[0], row[1])
         row[17] = up[0] * normal[0] + up[1] * normal[1] + up[2] * normal[2]

@@ -201,7 +201,6 @@ class FlexProbeLanding(gym.Env):
         #: the rigid rung's compiled probes (``scene.probe.model: rigid``) and this env's slot in them
         self._landers: Landers | None = None
         self._slot = 0
-        self._slot_order = np.array([0])
         self._episode_started = False
 
     @property
@@ -220,7 +219,6 @@ class FlexProbeLanding(gym.Env):
     def _attach(self, landers: Landers, slot: int) -> None:
         """Step this env's probe as probe ``slot`` of ``landers`` (shared by a vector env)."""
         self._landers, self._slot = landers, int(slot)
-        self._slot_order = np.array([self._slot])
 
     # ------------------------------------------------------------------ episode
     def _simulator(self, material) -> Simulator:
@@ -425,7 +423,7 @@ class FlexProbeLanding(gym.Env):
         """The observed quantities of the rigid probe (site frame), from its row of the landers'
         readings (``read``: fill the row first; a vector env reads every row at once)."""
         landers, i = self._landers, self._slot
-        row = (landers.read(self._slot_order) if read else landers.readings)[i]
+        row = (landers.read([i]) if read else landers.readings)[i]
         q = {name: row[READINGS[name]].copy() for name in ("position", "velocity", "up", "rate")}
         q.update({name: float(row[READINGS[name]]) for name in ("height", "contact_fraction", "kinetic_energy",
                                                                 "speed", "drift")})

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from flexland_env.config import load_scene
+from flexland_env.config import ConfigError, load_scene
 from flexland_env.dynamics import Simulator
 from flexland_env.dynamics.flight import (ballistic_flight_time, lowest_frequency, point_gaps, relax,
                                           vibration_amplitude)
@@ -145,3 +145,8 @@ def test_the_predicted_hop_uses_the_scenes_own_gravity():
     assert ballistic_flight_time(sim, flight) == pytest.approx(2.0 * flight.velocity @ normal / g, rel=2e-3)
     free = vibrating(**{"asteroid.gravity.model": "uniform", "asteroid.gravity.uniform_acceleration": [0.0, 0.0, 0.0]})
     assert ballistic_flight_time(free, RigidProbe(free)) > 1e6  # above the pole: only the tiny centrifugal pull
+
+
+def test_a_ring_down_setting_that_is_not_a_bool_is_refused_naming_the_field():
+    with pytest.raises(ConfigError, match="integrator.ring_down"):
+        load_scene(None, {"integrator.ring_down": "yes"})

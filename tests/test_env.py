@@ -13,6 +13,7 @@ from gymnasium.utils.env_checker import check_env
 
 import flexland_env  # noqa: F401  (registers FlexProbeLanding-v0)
 from flexland_env.config import ConfigError
+from flexland_env.dynamics.lander import READINGS
 from flexland_env.envs import OBSERVATION_NAMES, EnvConfig, FlexProbeLanding, load_env_config
 from flexland_env.envs.reward import TERMS
 
@@ -184,11 +185,12 @@ def test_the_rigid_readings_agree_with_the_simulator_state_they_describe():
     zero = np.zeros(9, dtype=np.float32)
     for _ in range(60):  # into contact, rocking and sliding
         env.step(zero)
-        if env._quantities["contact_fraction"] > 0 and np.linalg.norm(env._quantities["rate"]) > 1e-3:
+        if env.quantity("contact_fraction") > 0 and np.linalg.norm(env.quantity("rate")) > 1e-3:
             break
-    assert env._quantities["contact_fraction"] > 0
-    rigid = env._rigid_quantities(read=True)
+    assert env.quantity("contact_fraction") > 0
+    rigid = env._read_landers()[0][0]
     env.sim  # writes the rigid pose into the simulator's points and blocks
-    flexible = env._flexible_quantities()
+    flexible = env._read_simulator()[0][0]
     for name in ("position", "velocity", "up", "rate", "height", "kinetic_energy", "speed", "drift"):
-        np.testing.assert_allclose(rigid[name], flexible[name], rtol=1e-9, atol=1e-12, err_msg=name)
+        column = READINGS[name]
+        np.testing.assert_allclose(rigid[column], flexible[column], rtol=1e-9, atol=1e-12, err_msg=name)

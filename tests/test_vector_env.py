@@ -33,32 +33,48 @@ def test_make_vec_gives_the_native_env_with_its_autoreset_mode():
     envs.close()
 
 
+def same_infos(a: dict, b: dict, path: str = "") -> None:
+    """Two batched info dicts hold the same keys in the same order, arrays of the same dtype, shape and values."""
+    assert list(a) == list(b), path
+    for key in a:
+        if isinstance(a[key], dict):
+            same_infos(a[key], b[key], f"{path}.{key}")
+        else:
+            assert a[key].dtype == b[key].dtype and a[key].shape == b[key].shape, f"{path}.{key}"
+            assert all(x == y if not isinstance(x, np.ndarray) else np.array_equal(x, y)
+                       for x, y in zip(a[key], b[key])), f"{path}.{key}"
+
+
 def test_episode_i_of_the_vector_env_is_a_single_env_seeded_seed_plus_i():
+    """Observations, rewards and ends bit for bit, and the vector env's infos are the single envs' infos
+    batched the way Gymnasium batches them (batch_infos, checked against _add_info below)."""
     n, steps = 3, 60
     acts = actions(0, n, steps)
     vector = FlexProbeLandingVector(num_envs=n, overrides=SHORT, threads=2)
-    obs, _ = vector.reset(seed=5)
-    vec_obs, vec_rewards, vec_done = [obs], [], []
+    singles = [FlexProbeLanding(overrides=SHORT) for _ in range(n)]
+    obs, infos = vector.reset(seed=5)
+    firsts = [env.reset(seed=5 + i) for i, env in enumerate(singles)]
+    assert np.array_equal(obs, np.stack([o for o, _ in firsts]))
+    same_infos(infos, batch_infos([info for _, info in firsts]))
+    done = np.zeros(n, dtype=np.bool_)
+    ended = 0
     for k in range(steps):
-        obs, reward, terminated, truncated, _ = vector.step(acts[k])
-        vec_obs.append(obs)
-        vec_rewards.append(reward)
-        vec_done.append(terminated | truncated)
-    assert np.any(vec_done), "some episode ended (and the next step reset it)"
-    for i in range(n):
-        single = FlexProbeLanding(overrides=SHORT)
-        obs, _ = single.reset(seed=5 + i)
-        assert np.array_equal(obs, vec_obs[0][i])
-        done = False
-        for k in range(steps):
-            if done:  # NEXT_STEP: the vector env's step k is the reset of the next episode
-                obs, _ = single.reset()
-                reward, done = 0.0, False
+        obs, reward, terminated, truncated, infos = vector.step(acts[k])
+        expected = []
+        for i, env in enumerate(singles):
+            if done[i]:  # NEXT_STEP: the vector env's step k is the reset of the next episode
+                single_obs, info = env.reset()
+                single_reward, single_done = 0.0, False
             else:
-                obs, reward, terminated, truncated, _ = single.step(acts[k][i])
-                done = terminated or truncated
-            assert np.array_equal(obs, vec_obs[k + 1][i]), (i, k)
-            assert reward == vec_rewards[k][i] and done == vec_done[k][i]
+                single_obs, single_reward, single_terminated, single_truncated, info = env.step(acts[k][i])
+                single_done = single_terminated or single_truncated
+            assert np.array_equal(single_obs, obs[i]), (i, k)
+            assert single_reward == reward[i] and single_done == (terminated[i] or truncated[i]), (i, k)
+            expected.append(info)
+        same_infos(infos, batch_infos(expected), f"step {k}")
+        done = terminated | truncated
+        ended += int(done.sum())
+    assert ended > 0, "some episode ended (and the next step reset it)"
 
 
 def test_reset_mask_resets_only_the_masked_envs():
@@ -126,16 +142,4 @@ def test_infos_are_batched_as_gymnasiums_add_info_batches_them():
     expected: dict = {}
     for i, info in enumerate(infos):
         expected = reference._add_info(expected, info, i)
-    got = batch_infos(infos)
-
-    def same(a, b, path=""):
-        assert list(a) == list(b), path
-        for key in a:
-            if isinstance(a[key], dict):
-                same(a[key], b[key], f"{path}.{key}")
-            else:
-                assert a[key].dtype == b[key].dtype and a[key].shape == b[key].shape, f"{path}.{key}"
-                assert all(x == y if not isinstance(x, np.ndarray) else np.array_equal(x, y)
-                           for x, y in zip(a[key], b[key])), f"{path}.{key}"
-
-    same(got, expected)
+    same_infos(batch_infos(infos), expected)

@@ -376,6 +376,10 @@ class Landers:
             active &= self.status == EVENTS_FULL
         return new_events
 
+    def failed(self, rows: np.ndarray) -> np.ndarray:
+        """Which of the probes ``rows`` (indices) failed in the last advance (``failure(i)`` says why)."""
+        return self.status[rows] != OK
+
     def failure(self, i: int) -> SimulationError | None:
         """The error of probe ``i``'s last advance (None when it went well)."""
         code = int(self.status[i])

@@ -13,24 +13,16 @@ from scipy.spatial.transform import Rotation
 
 from ..config import ConfigError, InitialConfig, load_scene
 from ..dynamics import SimulationError, Simulator
-from ..dynamics.lander import READINGS, Landers
+from ..dynamics.lander import N_READINGS, READINGS, Landers
 from ..dynamics.metrics import landing_metrics
 from ..dynamics.model import rotation_matrix
 from .config import EnvConfig, load_env_config
-from .reward import reward_terms
+from .episodes import OBSERVATION_HIGH, OBSERVATION_LOW, OBSERVATION_NAMES, OUTCOMES, Episodes
 
-#: the observation's bounds (the table in the class docstring); values beyond are clipped to them.
-OBSERVATION_HIGH = np.array([1e3] * 3 + [10.0] * 3 + [1.0] * 3 + [10.0] * 3 + [1e3, 1.0, 1e4, 1.0, 1.0],
-                            dtype=np.float32)
-OBSERVATION_LOW = np.array([-1e3] * 3 + [-10.0] * 3 + [-1.0] * 3 + [-10.0] * 3 + [-1e3, 0.0, 0.0, 0.0, 0.0],
-                           dtype=np.float32)
+__all__ = ["FlexProbeLanding", "OBSERVATION_NAMES"]
+
 #: draws of the start before a reset gives up on finding one clear of the surface.
 MAX_DRAWS = 100
-#: the observation's entries, in order (the table in the class docstring).
-OBSERVATION_NAMES = (
-    "x", "y", "z", "vx", "vy", "vz", "up_x", "up_y", "up_z", "rate_x", "rate_y", "rate_z",
-    "height", "contact_fraction", "elastic_energy", "propellant_left", "time_left",
-)
 
 
 class FlexProbeLanding(gym.Env):
@@ -198,9 +190,12 @@ class FlexProbeLanding(gym.Env):
         self.action_space = spaces.Box(-1.0, 1.0, (3 * self.n_blocks,), np.float32)
         self.observation_space = spaces.Box(OBSERVATION_LOW, OBSERVATION_HIGH, dtype=np.float32)
         self._sim: Simulator = first
-        #: the rigid rung's compiled probes (``scene.probe.model: rigid``) and this env's slot in them
+        #: the rigid rung's compiled probes (``scene.probe.model: rigid``), the episodes' arrays and this
+        #: env's slot (row) in both; a vector env shares its own among its sub-environments (``_attach``)
         self._landers: Landers | None = None
-        self._slot = 0
+        self._episodes = Episodes(self.config, self.scene.simulation.rest_speed, self.scene.simulation.rest_duration,
+                                  1, self.n_blocks)
+        self._slot, self._rows = 0, np.zeros(1, dtype=np.int64)
         self._episode_started = False
 
     @property
@@ -216,9 +211,25 @@ class FlexProbeLanding(gym.Env):
             return self._landers.sim
         return self._sim
 
-    def _attach(self, landers: Landers, slot: int) -> None:
-        """Step this env's probe as probe ``slot`` of ``landers`` (shared by a vector env)."""
-        self._landers, self._slot = landers, int(slot)
+    def _attach(self, landers: Landers, episodes: Episodes, slot: int) -> None:
+        """Step this env's probe as probe ``slot`` of ``landers`` and keep its episode in row ``slot`` of
+        ``episodes`` (both shared by a vector env)."""
+        self._landers, self._episodes = landers, episodes
+        self._slot, self._rows = int(slot), np.array([slot], dtype=np.int64)
+
+    @property
+    def impulse_left(self) -> float:
+        """Propellant left [N s]."""
+        return float(self._episodes.impulse_left[self._slot])
+
+    @property
+    def jets(self) -> np.ndarray:
+        """The jet forces (B, 3) [N] of the last step, site frame (zero after a reset)."""
+        return self._episodes.jets_local[self._slot].copy()
+
+    def quantity(self, name: str):
+        """The last observed value of a :data:`flexland_env.dynamics.lander.READINGS` column (site frame)."""
+        return self._episodes.quantities[self._slot, READINGS[name]]
 
     # ------------------------------------------------------------------ episode
     def _simulator(self, material) -> Simulator:
@@ -254,24 +265,27 @@ class FlexProbeLanding(gym.Env):
                 self._landers = Landers(self._sim, 1)
             self._landers.reset(self._slot, initial)
         self._events: list = []
-        self._samples: list[dict] = []
         surface = self._sim.asteroid.surface.query(site)
         self.site = site
         #: rows: tangent1, tangent2, normal of the site (body frame); site frame = frame @ body vector
         self.frame = np.stack([surface.tangent1[0], surface.tangent2[0], surface.normal[0]])
         if self.rigid:
             self._landers.frames[self._slot], self._landers.sites[self._slot] = self.frame, site
-        self.escape_energy = -self._sim.probe.total_mass * self._sim.effective_potential(site)
-        self.impulse_left = self.config.thrusters.total_impulse
-        self._jets_local = np.zeros((self.n_blocks, 3))
-        self._steps = 0
-        self._rest_since = None
+        escape_energy = -self._sim.probe.total_mass * self._sim.effective_potential(site)
+        self._episodes.start(self._slot, self.frame, escape_energy, self._material)
         self._episode_started = True
-        observation, self._quantities = self._observe()
-        if observation is None:
-            raise SimulationError(0.0, f"non-finite observation at reset: {self._quantities}")
-        self._observation = observation
-        return observation, self._info(outcome=None)
+        quantities, elastic = self._read()
+        times = np.array([self._time()])
+        observation, finite = self._episodes.observe(self._rows, quantities, elastic, times)
+        if not finite[0]:
+            raise SimulationError(0.0, f"non-finite observation at reset: {quantities[0].tolist()}")
+        self._episodes.record(self._rows, quantities, elastic, times, observation, samples=self.rigid)
+        return observation[0].copy(), self._info(OUTCOMES[0], {}, 0.0)
+
+    @property
+    def escape_energy(self) -> float:
+        """The escape energy [J] at the episode's site (see Episode Termination)."""
+        return float(self._episodes.escape_energy[self._slot])
 
     def _draw_start(self) -> tuple[InitialConfig, np.ndarray]:
         """Draw the material, site and initial state from ``config.reset`` (see the docstring)."""
@@ -311,28 +325,6 @@ class FlexProbeLanding(gym.Env):
         return initial, site
 
     def step(self, action):
-        impulse = self._before_physics(action)
-        if self.rigid:
-            events = self._landers.advance(self._until(), active=self._only_me())[self._slot]
-            failure = self._landers.failure(self._slot)
-            return self._after_physics(impulse, events, None if failure is None else failure.reason)
-        try:
-            self._sim.advance(self._until())
-        except SimulationError as error:
-            return self._after_physics(impulse, [], error.reason)
-        return self._after_physics(impulse, [], None)
-
-    def _only_me(self) -> np.ndarray:
-        active = np.zeros(self._landers.n, dtype=np.bool_)
-        active[self._slot] = True
-        return active
-
-    def _until(self) -> float:
-        """The simulated time [s] the current step ends at."""
-        return self._steps * self.config.control_interval
-
-    def _before_physics(self, action) -> float:
-        """Check ``action``, set the jets for the coming step and count it; returns its impulse [N s]."""
         if not self._episode_started:
             raise RuntimeError("call reset() before step()")
         action = np.asarray(action)
@@ -341,102 +333,67 @@ class FlexProbeLanding(gym.Env):
                              f"got shape {action.shape}")
         if not np.all(np.isfinite(action)):
             raise ValueError(f"action must be finite, got {action.tolist()}")
-        cfg = self.config
-        dt = cfg.control_interval
-        throttle = np.clip(action.astype(np.float64), -1.0, 1.0).reshape(self.n_blocks, 3)
-        force = throttle * cfg.thrusters.max_thrust
-        impulse = float(np.abs(force).sum()) * dt
-        if impulse > self.impulse_left:
-            force *= self.impulse_left / impulse
-            impulse = self.impulse_left
-        self.impulse_left -= impulse
-        self._jets_local = force
+        force, impulse = self._episodes.throttle(self._rows, action[None])
+        until = float(self._episodes.until(self._rows)[0])
+        failure = None
         if self.rigid:
-            self._landers.jet_force[self._slot] = force @ self.frame
+            self._landers.jet_force[self._slot] = force[0]
+            active = np.zeros(self._landers.n, dtype=np.bool_)
+            active[self._slot] = True
+            self._events += self._landers.advance(until, active=active)[self._slot]
+            error = self._landers.failure(self._slot)
+            failure = None if error is None else error.reason
         else:
-            self._sim.set_jets(force @ self.frame)
-        self._steps += 1
-        return impulse
+            self._sim.set_jets(force[0])
+            try:
+                self._sim.advance(until)
+            except SimulationError as error:
+                failure = error.reason
+        return self._finish(impulse, failure)
 
-    def _after_physics(self, impulse: float, events: list, failure: str | None, read: bool = True):
-        """Observation, reward, ends and info of the step just simulated (``failure``: why it failed;
-        ``read``: see :meth:`_rigid_quantities`)."""
-        cfg = self.config
-        dt = cfg.control_interval
-        before = self._quantities
-        self._events += events
-        if failure is None:
-            observation, quantities = self._observe(read)
-            if observation is None:
-                failure = f"non-finite observation: {quantities}"
-        if failure is not None:
-            terms = reward_terms(cfg.reward, settled=False, failed=False, drift_before=0.0, drift_after=0.0,
-                                 speed=0.0, interval=dt, impulse=impulse)
-            self._episode_started = False
-            info = self._info(outcome="failure", terms=terms, impulse=impulse)
-            info["failure"] = failure
-            return self._observation.copy(), float(sum(terms.values())), False, True, info
-        self._quantities = quantities
-        self._observation = observation
-        outcome = self._outcome(quantities)
-        terms = reward_terms(cfg.reward, settled=outcome == "settled", failed=outcome in ("escaped", "overturned"),
-                             drift_before=before["drift"], drift_after=quantities["drift"],
-                             speed=quantities["speed"], interval=dt, impulse=impulse)
-        terminated = outcome in ("settled", "overturned", "escaped")
-        truncated = not terminated and self._time() >= cfg.time_limit - 1e-9
-        if truncated:
-            outcome = "time_limit"
+    def _finish(self, impulse: np.ndarray, failure: str | None):
+        """Observation, reward, ends and info of the step just simulated (``impulse`` (1,) [N s] its spending,
+        ``failure``: why the simulation failed, or None)."""
+        failed = np.array([failure is not None])
+        quantities, elastic = self._read() if failure is None else (self._episodes.quantities[self._rows],
+                                                                     self._episodes.elastic[self._rows])
+        step = self._episodes.finish(self._rows, quantities, elastic, impulse, failed, np.array([self._time()]),
+                                     lambda i: self._metrics().overturned, samples=self.rigid)
+        if 0 in step["non_finite"]:
+            failure = f"non-finite observation: {step['non_finite'][0]}"
+        terminated, truncated = bool(step["terminated"][0]), bool(step["truncated"][0])
         if terminated or truncated:
             self._episode_started = False
-        return observation, float(sum(terms.values())), terminated, truncated, self._info(outcome, terms, impulse)
+        info = self._info(OUTCOMES[step["outcome"][0]], {k: float(v[0]) for k, v in step["terms"].items()},
+                          float(impulse[0]))
+        if failure is not None:
+            info["failure"] = failure
+        return step["observation"][0].copy(), float(step["reward"][0]), terminated, truncated, info
 
     def _time(self) -> float:
         return float(self._landers.time[self._slot]) if self.rigid else self._sim.state.time
-
-    def _outcome(self, q: dict) -> str | None:
-        """'settled', 'overturned' or 'escaped' when the episode ends here, else None."""
-        simulation = self.scene.simulation
-        now = self._time()
-        resting = q["contact_fraction"] > 0 and q["speed"] < simulation.rest_speed
-        if not resting:
-            self._rest_since = None
-        elif self._rest_since is None:
-            self._rest_since = now
-        elif now - self._rest_since >= simulation.rest_duration - 1e-9:
-            return "overturned" if self._metrics().overturned else "settled"
-        leaving = q["contact_fraction"] == 0 and q["velocity"][2] > 0
-        if (leaving and q["kinetic_energy"] > self.escape_energy) or q["height"] > self.config.escape_altitude:
-            return "escaped"
-        return None
 
     def _metrics(self):
         """The landing metrics of the episode so far (:mod:`flexland_env.dynamics.metrics`)."""
         if not self.rigid:
             return self._sim.metrics()
-        samples = {k: np.array([s[k] for s in self._samples]) for k in self._samples[0]}
         simulation = self.scene.simulation
-        return landing_metrics(self._events, samples, self._landers.mass, self._sim.effective_potential,
-                               simulation.rest_speed, simulation.rest_duration)
+        return landing_metrics(self._events, self._episodes.sample_arrays(self._slot), self._landers.mass,
+                               self._sim.effective_potential, simulation.rest_speed, simulation.rest_duration)
 
     # ------------------------------------------------------------------ reading
-    def _rigid_quantities(self, read: bool) -> dict:
-        """The observed quantities of the rigid probe (site frame), from its row of the landers'
-        readings (``read``: fill the row first; a vector env reads every row at once)."""
-        landers, i = self._landers, self._slot
-        row = (landers.read([i]) if read else landers.readings)[i]
-        q = {name: row[READINGS[name]].copy() for name in ("position", "velocity", "up", "rate")}
-        q.update({name: float(row[READINGS[name]]) for name in ("height", "contact_fraction", "kinetic_energy",
-                                                                "speed", "drift")})
-        q["elastic_energy"] = 0.0
-        # the samples the landing metrics read (the simulator keeps its own)
-        self._samples.append({"time": self._time(), "com": row[READINGS["com"]].copy(), "com_speed": q["speed"],
-                              "contacts": int(row[READINGS["contacts"]]),
-                              "contact_point": row[READINGS["contact_point"]].copy(),
-                              "up_dot_normal": float(row[READINGS["up_dot_normal"]])})
-        return q
+    def _read(self) -> tuple[np.ndarray, np.ndarray]:
+        """The probe's quantities now, a (1, N_READINGS) row of :data:`READINGS` columns in the site frame,
+        and its chassis' elastic energy (1,) [J] (0 on the rigid rung)."""
+        return self._read_landers() if self.rigid else self._read_simulator()
 
-    def _flexible_quantities(self) -> dict:
-        """The observed quantities of the flexible probe (site frame), from the simulator."""
+    def _read_landers(self) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`_read` of the rigid rung: its compiled read-out (:func:`flexland_env.dynamics.lander.read_landers`)."""
+        return self._landers.read(self._rows)[self._rows], np.zeros(1)
+
+    def _read_simulator(self) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`_read` from the simulator's point state (the flexible chassis; the columns from "position" to
+        "drift")."""
         sim, frame = self._sim, self.frame
         com, velocity = sim.centre_of_mass()
         spin = np.array([0.0, 0.0, sim.asteroid.spin_rate])
@@ -444,36 +401,21 @@ class FlexProbeLanding(gym.Env):
                        axis=0) - spin
         ledger = sim.ledger()
         relative = frame @ (com - self.site)
-        return {"position": relative, "velocity": frame @ velocity, "up": frame @ sim.up_direction(),
-                "rate": frame @ rate, "height": float(-sim.asteroid.surface.query(com).depth[0]),
-                "contact_fraction": float(np.mean(sim.work.in_contact > 0)),
-                "elastic_energy": ledger.membrane + ledger.bending, "kinetic_energy": ledger.kinetic,
-                "speed": float(np.linalg.norm(velocity)), "drift": float(np.hypot(relative[0], relative[1]))}
+        row = np.zeros((1, N_READINGS))
+        for name, value in (("position", relative), ("velocity", frame @ velocity), ("up", frame @ sim.up_direction()),
+                            ("rate", frame @ rate), ("height", -sim.asteroid.surface.query(com).depth[0]),
+                            ("contact_fraction", np.mean(sim.work.in_contact > 0)), ("kinetic_energy", ledger.kinetic),
+                            ("speed", np.linalg.norm(velocity)), ("drift", np.hypot(relative[0], relative[1]))):
+            row[0, READINGS[name]] = value
+        return row, np.array([ledger.membrane + ledger.bending])
 
-    def _observe(self, read: bool = True) -> tuple[np.ndarray | None, dict]:
-        """The observation (None when not finite) and the quantities it and the reward come from
-        (``read``: see :meth:`_rigid_quantities`)."""
-        q = self._rigid_quantities(read) if self.rigid else self._flexible_quantities()
-        cfg = self.config
-        propellant = self.impulse_left / cfg.thrusters.total_impulse if cfg.thrusters.total_impulse > 0 else 0.0
-        time_left = max(0.0, 1.0 - self._time() / cfg.time_limit)
-        values = np.concatenate([q["position"], q["velocity"], q["up"], q["rate"],
-                                 [q["height"], q["contact_fraction"], q["elastic_energy"], propellant, time_left]])
-        if not np.all(np.isfinite(values)):
-            bad = [name for name, v in zip(OBSERVATION_NAMES, values) if not math.isfinite(v)]
-            return None, {"non_finite": bad}
-        return np.clip(values.astype(np.float32), OBSERVATION_LOW, OBSERVATION_HIGH), q
-
-    def _info(self, outcome: str | None, terms: dict | None = None, impulse: float = 0.0) -> dict:
-        q = self._quantities
-        info = {
-            "time": self._time(), "outcome": outcome,
-            "reward_terms": terms if terms is not None else {},
-            "impulse_spent": impulse, "propellant_left": self.impulse_left,
-            "drift_from_site": q["drift"], "speed": q["speed"], "height": q["height"],
-            "kinetic_energy": q["kinetic_energy"], "escape_energy": self.escape_energy,
-            "contact_fraction": q["contact_fraction"], "material": str(self._material),
-        }
+    def _info(self, outcome: str | None, terms: dict, impulse: float) -> dict:
+        """The step's (or reset's) info: the entries of :meth:`Episodes.infos`, the reward terms, and the landing
+        metrics when the episode ends."""
+        code = np.array([list(OUTCOMES).index(outcome)])
+        arrays = self._episodes.infos(self._rows, np.array([self._time()]), code, np.array([impulse]), terms)
+        info = {key: value if isinstance(value, dict) else value[0] if value.dtype == object else value[0].item()
+                for key, value in arrays.items()}
         if outcome is not None:
             info["landing"] = self._metrics().as_dict()
         return info
@@ -483,8 +425,8 @@ class FlexProbeLanding(gym.Env):
             return None
         from .render import draw_side_view
 
-        return draw_side_view(self.sim, self.site, self.frame, self._jets_local,
-                              caption=f"t = {self._time():.1f} s   height {self._quantities['height']:.2f} m   "
-                                      f"speed {100 * self._quantities['speed']:.1f} cm/s   "
-                                      f"contact {100 * self._quantities['contact_fraction']:.0f}%   "
+        return draw_side_view(self.sim, self.site, self.frame, self.jets,
+                              caption=f"t = {self._time():.1f} s   height {self.quantity('height'):.2f} m   "
+                                      f"speed {100 * self.quantity('speed'):.1f} cm/s   "
+                                      f"contact {100 * self.quantity('contact_fraction'):.0f}%   "
                                       f"propellant {self.impulse_left:.0f} N s")

@@ -12,19 +12,30 @@ ending near the site, not for how it got there.
 
 from __future__ import annotations
 
+import numpy as np
+
 from .config import RewardConfig
 
 #: the names of the terms, in the order they are reported.
 TERMS = ("settle", "failure", "drift", "speed", "propellant")
 
 
-def reward_terms(weights: RewardConfig, *, settled: bool, failed: bool, drift_before: float, drift_after: float,
-                 speed: float, interval: float, impulse: float) -> dict[str, float]:
-    """The reward's terms (see the module docstring); their sum is the step's reward."""
+def reward_terms(weights: RewardConfig, *, settled, failed, drift_before, drift_after, speed, interval: float,
+                 impulse) -> dict[str, np.ndarray]:
+    """The reward's terms (see the module docstring), element by element over arrays of steps
+    (``settled``, ``failed``: bools; drifts [m], speeds [m/s], impulses [N s])."""
     return {
-        "settle": weights.settle_bonus if settled else 0.0,
-        "failure": -weights.failure_penalty if failed else 0.0,
+        "settle": np.where(settled, weights.settle_bonus, 0.0),
+        "failure": np.where(failed, -weights.failure_penalty, 0.0),
         "drift": -weights.drift * (drift_after - drift_before),
         "speed": -weights.speed * speed * interval,
         "propellant": -weights.propellant * impulse,
     }
+
+
+def reward_sum(terms: dict[str, np.ndarray]) -> np.ndarray:
+    """The reward: the terms added in the order of :data:`TERMS`."""
+    total = terms[TERMS[0]]
+    for name in TERMS[1:]:
+        total = total + terms[name]
+    return total

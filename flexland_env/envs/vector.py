@@ -24,7 +24,9 @@ from gymnasium.vector.utils import batch_space
 
 from ..config import ConfigError
 from ..dynamics.lander import Landers
+from .episodes import RUNNING, Episodes
 from .landing import FlexProbeLanding
+from .reward import TERMS
 
 
 def batch_infos(infos: list[dict]) -> dict:
@@ -73,8 +75,10 @@ class FlexProbeLandingVector(VectorEnv):
             raise ConfigError(f"scene.probe.model={first.scene.probe.model!r}: the native vector env steps the rigid "
                               "rung only; use gym.make_vec(..., vectorization_mode='sync') for the flexible chassis")
         self.landers = Landers(first._sim, self.num_envs, threads=threads)
+        self.episodes = Episodes(first.config, first.scene.simulation.rest_speed, first.scene.simulation.rest_duration,
+                                 self.num_envs, first.n_blocks)
         for i, env in enumerate(self.envs):
-            env._attach(self.landers, i)
+            env._attach(self.landers, self.episodes, i)
         self.render_mode = first.render_mode
         self.single_action_space = first.action_space
         self.single_observation_space = first.observation_space
@@ -108,31 +112,60 @@ class FlexProbeLandingVector(VectorEnv):
         return self._observations.copy(), batch_infos(infos)
 
     def step(self, actions):
+        """One step of every sub-environment: the throttles, the advance of all probes and the step's judgement
+        each run once over all the stepping rows (:class:`flexland_env.envs.episodes.Episodes`); the
+        sub-environments whose episode ended at the last step are reset instead."""
         actions = np.asarray(actions)
         if actions.shape != self.action_space.shape:
             raise ValueError(f"actions must have shape {self.action_space.shape} (num_envs x 9 throttles), "
                              f"got shape {actions.shape}")
-        rewards = np.zeros(self.num_envs)
-        terminated = np.zeros(self.num_envs, dtype=np.bool_)
-        truncated = np.zeros(self.num_envs, dtype=np.bool_)
-        infos: list[dict] = [{} for _ in range(self.num_envs)]
+        if not np.all(np.isfinite(actions)):
+            bad = sorted({int(i) for i in np.argwhere(~np.isfinite(actions))[:, 0]})
+            raise ValueError(f"actions must be finite, got non-finite throttles for environments {bad}")
+        episodes, landers, n = self.episodes, self.landers, self.num_envs
         stepping = ~self._needs_reset
-        impulses = {}
-        for i in np.flatnonzero(stepping):
-            impulses[i] = self.envs[i]._before_physics(actions[i])
-        until = np.array([env._until() for env in self.envs])
-        events = self.landers.advance(until, active=stepping)
-        self.landers.read(np.flatnonzero(stepping))  # every stepped probe's readings in one call
-        for i, env in enumerate(self.envs):
-            if self._needs_reset[i]:
-                self._observations[i], info = env.reset()
-            else:
-                failure = self.landers.failure(i)
-                self._observations[i], rewards[i], terminated[i], truncated[i], info = env._after_physics(
-                    impulses[i], events[i], None if failure is None else failure.reason, read=False)
-            infos[i] = info
-        self._needs_reset = terminated | truncated
-        return self._observations.copy(), rewards, terminated, truncated, batch_infos(infos)
+        rows = np.flatnonzero(stepping)
+        force, impulse = episodes.throttle(rows, actions[rows])
+        landers.jet_force[rows] = force
+        events = landers.advance(episodes.until(np.arange(n)), active=stepping)
+        landers.read(rows)  # every stepped probe's readings in one call
+        failed = landers.failed(rows)
+        for i in rows:
+            self.envs[i]._events += events[i]
+        step = episodes.finish(rows, landers.readings[rows], np.zeros(len(rows)), impulse, failed, landers.time[rows],
+                               lambda i: self.envs[i]._metrics().overturned, samples=True)
+        rewards = np.zeros(n)
+        terminated = np.zeros(n, dtype=np.bool_)
+        truncated = np.zeros(n, dtype=np.bool_)
+        outcome = np.full(n, RUNNING, dtype=np.int64)
+        spent = np.zeros(n)
+        self._observations[rows] = step["observation"]
+        rewards[rows], terminated[rows], truncated[rows] = step["reward"], step["terminated"], step["truncated"]
+        outcome[rows], spent[rows] = step["outcome"], impulse
+        for i in np.flatnonzero(self._needs_reset):
+            self._observations[i], _ = self.envs[i].reset()
+        ended = terminated | truncated
+        extras: list[dict] = [{} for _ in range(n)]  # the rare entries: landing metrics and failures
+        for j in np.flatnonzero(ended[rows]):
+            i = rows[j]
+            self.envs[i]._episode_started = False
+            extras[i]["landing"] = self.envs[i]._metrics().as_dict()
+            if failed[j]:
+                extras[i]["failure"] = landers.failure(i).reason
+            elif j in step["non_finite"]:
+                extras[i]["failure"] = f"non-finite observation: {step['non_finite'][j]}"
+        terms: dict = {}
+        if len(rows):
+            for name in TERMS:
+                terms[name] = np.zeros(n)
+                terms[name][rows] = step["terms"][name]
+                terms[f"_{name}"] = stepping.copy()
+        infos = {}
+        for key, value in episodes.infos(np.arange(n), landers.time.copy(), outcome, spent, terms).items():
+            infos[key], infos[f"_{key}"] = value, np.ones(n, dtype=np.bool_)
+        infos.update(batch_infos(extras))
+        self._needs_reset = ended
+        return self._observations.copy(), rewards, terminated, truncated, infos
 
     def render(self):
         """A tuple of every sub-environment's picture (``render_mode="rgb_array"``), else None."""

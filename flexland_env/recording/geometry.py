@@ -164,7 +164,7 @@ def env_jets(env) -> np.ndarray:
     """The jet forces (B, 3) [N, body frame] a FlexProbeLanding env (unwrapped) applied in its last
     step: its site-frame forces turned into the body frame. The env keeps them for its picture; the
     rigid rung steps outside ``sim.core``, so the simulator's own jet array does not hold them."""
-    return np.asarray(env._jets_local, dtype=float) @ np.asarray(env.frame, dtype=float)
+    return np.asarray(env.jets, dtype=float) @ np.asarray(env.frame, dtype=float)
 
 
 def run_events(sim, since: int) -> list:

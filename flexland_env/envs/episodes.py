@@ -20,6 +20,7 @@ import numpy as np
 from ..dynamics.lander import N_READINGS, READINGS
 from .config import EnvConfig
 from .reward import reward_sum, reward_terms
+from .step_kernels import AT_REST, ESCAPED, OVERTURNED, SETTLED, TIME_LIMIT, judge_rows, observe_rows, throttle_rows
 
 #: the observation's bounds (the table in the FlexProbeLanding docstring); values beyond are clipped to them.
 OBSERVATION_HIGH = np.array([1e3] * 3 + [10.0] * 3 + [1.0] * 3 + [10.0] * 3 + [1e3, 1.0, 1e4, 1.0, 1.0],
@@ -31,13 +32,16 @@ OBSERVATION_NAMES = (
     "x", "y", "z", "vx", "vy", "vz", "up_x", "up_y", "up_z", "rate_x", "rate_y", "rate_z",
     "height", "contact_fraction", "elastic_energy", "propellant_left", "time_left",
 )
-#: how an episode ended (``Episodes.finish``'s codes) and the names ``info["outcome"]`` gives them.
-RUNNING, SETTLED, OVERTURNED, ESCAPED, TIME_LIMIT, FAILURE = range(6)
+#: the names ``info["outcome"]`` gives the outcome codes of :mod:`flexland_env.envs.step_kernels`.
 OUTCOMES = np.array([None, "settled", "overturned", "escaped", "time_limit", "failure"], dtype=object)
 #: the columns of a sample the landing metrics read (:func:`flexland_env.dynamics.metrics.landing_metrics`).
 SAMPLE_COLUMNS = {"time": 0, "com": slice(1, 4), "com_speed": 4, "contacts": 5, "contact_point": slice(6, 9),
                   "up_dot_normal": 9}
 N_SAMPLE = 10
+#: the READINGS columns a sample's columns after "time" are copied from, in order.
+SAMPLE_SOURCES = np.concatenate([np.arange(READINGS[name].start, READINGS[name].stop) if isinstance(READINGS[name], slice)
+                                 else [READINGS[name]] for name in ("com", "speed", "contacts", "contact_point",
+                                                                    "up_dot_normal")])
 #: the info entries read off the quantities: info key -> READINGS column.
 INFO_QUANTITIES = {"drift_from_site": "drift", "speed": "speed", "height": "height",
                    "kinetic_energy": "kinetic_energy", "contact_fraction": "contact_fraction"}
@@ -92,54 +96,26 @@ class Episodes:
         Returns the forces (k, B, 3) [N] in the body frame and the impulses (k,) [N s]. Throttles
         are clipped to [-1, 1]; a step that would overdraw the tank is scaled to spend what is left.
         """
-        cfg = self.config
-        dt = cfg.control_interval
-        throttle = np.clip(actions.astype(np.float64), -1.0, 1.0)
-        force = throttle * cfg.thrusters.max_thrust
-        impulse = np.abs(force).sum(axis=1) * dt
-        left = self.impulse_left[rows]
-        over = impulse > left
-        if over.any():
-            force[over] *= (left[over] / impulse[over])[:, None]
-            impulse[over] = left[over]
-        self.impulse_left[rows] = left - impulse
-        local = force.reshape(len(rows), self.jets_local.shape[1], 3)
-        self.jets_local[rows] = local
-        self.steps[rows] += 1
-        return np.matmul(local, self.frames[rows]), impulse
+        k = len(rows)
+        force, impulse = np.empty((k, self.jets_local.shape[1], 3)), np.empty(k)
+        throttle_rows(rows, actions, self.config.thrusters.max_thrust, self.config.control_interval, self.impulse_left,
+                      self.frames, self.jets_local, self.steps, force, impulse)
+        return force, impulse
 
-    def observe(self, rows: np.ndarray, quantities: np.ndarray, elastic: np.ndarray,
-                times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The rows' observations (k, 17) from their ``quantities`` (k, N_READINGS), ``elastic`` energies (k,)
-        [J] at ``times`` (k,) [s], and which rows are finite (k,); the observations are clipped to their
-        bounds (the values of a non-finite row are meaningless)."""
-        cfg = self.config
-        total = cfg.thrusters.total_impulse
-        values = np.empty((len(rows), len(OBSERVATION_NAMES)))
-        values[:, :14] = quantities[:, :14]
-        values[:, 14] = elastic
-        values[:, 15] = self.impulse_left[rows] / total if total > 0 else 0.0
-        values[:, 16] = np.maximum(0.0, 1.0 - times / cfg.time_limit)
-        finite = np.isfinite(values).all(axis=1)
-        return np.clip(values.astype(np.float32), OBSERVATION_LOW, OBSERVATION_HIGH), finite
-
-    def record(self, rows: np.ndarray, quantities: np.ndarray, elastic: np.ndarray, times: np.ndarray,
-               observations: np.ndarray, samples: bool) -> None:
-        """Keep the rows' new quantities and observations, and (``samples``: the rigid rung) their samples."""
-        self.quantities[rows] = quantities
-        self.elastic[rows] = elastic
-        self.observations[rows] = observations
-        if samples:
-            at = self.n_samples[rows]
-            sample = self.samples[rows, at]
-            sample[:, SAMPLE_COLUMNS["time"]] = times
-            sample[:, SAMPLE_COLUMNS["com"]] = quantities[:, READINGS["com"]]
-            sample[:, SAMPLE_COLUMNS["com_speed"]] = quantities[:, READINGS["speed"]]
-            sample[:, SAMPLE_COLUMNS["contacts"]] = quantities[:, READINGS["contacts"]]
-            sample[:, SAMPLE_COLUMNS["contact_point"]] = quantities[:, READINGS["contact_point"]]
-            sample[:, SAMPLE_COLUMNS["up_dot_normal"]] = quantities[:, READINGS["up_dot_normal"]]
-            self.samples[rows, at] = sample
-            self.n_samples[rows] = at + 1
+    def observe(self, rows: np.ndarray, quantities: np.ndarray, elastic: np.ndarray, times: np.ndarray,
+                failed: np.ndarray, samples: bool) -> np.ndarray:
+        """Observe the rows from their ``quantities`` (k, N_READINGS) and ``elastic`` energies (k,) [J] at ``times``
+        (k,) [s], keeping observation, quantities and (``samples``: the rigid rung) a sample of each row that is
+        finite and whose simulation did not fail (``failed`` (k,)); returns which rows were finite
+        (:func:`flexland_env.envs.step_kernels.observe_rows`)."""
+        finite = np.empty(len(rows), dtype=np.bool_)
+        if samples and len(rows) and self.n_samples[rows].max() >= self.samples.shape[1]:
+            # more steps than the time limit allows (a time step that did not advance the clock): room for more
+            self.samples = np.concatenate([self.samples, np.zeros_like(self.samples)], axis=1)
+        observe_rows(rows, quantities, elastic, times, failed, self.impulse_left, self.config.thrusters.total_impulse,
+                     self.config.time_limit, OBSERVATION_LOW, OBSERVATION_HIGH, self.observations, self.quantities,
+                     self.elastic, self.samples, self.n_samples, SAMPLE_SOURCES, samples, finite)
+        return finite
 
     def sample_arrays(self, i: int) -> dict:
         """Episode ``i``'s samples as the dict of arrays the landing metrics read."""
@@ -162,42 +138,26 @@ class Episodes:
         well), the names of its non-finite entries.
         """
         cfg = self.config
-        observations, finite = self.observe(rows, quantities, elastic, times)
-        failure = failed | ~finite
-        ok = ~failure
-        kept = rows[ok]
         before = self.quantities[rows, READINGS["drift"]]
-        self.record(kept, quantities[ok], elastic[ok], times[ok], observations[ok], samples)
-        q = self.quantities[rows]
-        # the rest test: resting now, and since an earlier step for rest_duration
-        speed, contact = q[:, READINGS["speed"]], q[:, READINGS["contact_fraction"]]
-        resting = ok & (contact > 0) & (speed < self.rest_speed)
-        since = self.rest_since[rows]
-        at_rest = resting & ~np.isnan(since) & (times - since >= self.rest_duration - 1e-9)
-        self.rest_since[rows] = np.where(resting, np.where(np.isnan(since), times, since), np.nan)
-        outcome = np.full(len(rows), RUNNING, dtype=np.int64)
-        for j in np.flatnonzero(at_rest):
+        finite = self.observe(rows, quantities, elastic, times, failed, samples)
+        ok = finite & ~failed
+        k = len(rows)
+        outcome, drift, speed = np.empty(k, dtype=np.int64), np.empty(k), np.empty(k)
+        judge_rows(rows, times, ok, self.quantities, self.rest_since, self.rest_speed, self.rest_duration,
+                   self.escape_energy, cfg.escape_altitude, cfg.time_limit, outcome, drift, speed)
+        for j in np.flatnonzero(outcome == AT_REST):
             outcome[j] = OVERTURNED if overturned(int(rows[j])) else SETTLED
-        leaving = (contact == 0) & (q[:, READINGS["velocity"]][:, 2] > 0)
-        escaped = ok & ~at_rest & ((leaving & (q[:, READINGS["kinetic_energy"]] > self.escape_energy[rows]))
-                                   | (q[:, READINGS["height"]] > cfg.escape_altitude))
-        outcome[escaped] = ESCAPED
-        terminated = outcome != RUNNING
-        truncated = ~terminated & (times >= cfg.time_limit - 1e-9)
-        outcome[truncated] = TIME_LIMIT
-        outcome[failure] = FAILURE
-        truncated |= failure
-        # a failed step is paid its propellant only
         terms = reward_terms(cfg.reward, settled=outcome == SETTLED, failed=(outcome == ESCAPED) | (outcome == OVERTURNED),
-                             drift_before=np.where(failure, 0.0, before),
-                             drift_after=np.where(failure, 0.0, q[:, READINGS["drift"]]),
-                             speed=np.where(failure, 0.0, speed), interval=cfg.control_interval, impulse=impulse)
+                             drift_before=np.where(ok, before, 0.0), drift_after=drift, speed=speed,
+                             interval=cfg.control_interval, impulse=impulse)
         non_finite = {}
-        for j in np.flatnonzero(~finite & ~failed):
-            values = np.concatenate([quantities[j, :14], [elastic[j]]])
-            non_finite[j] = [name for name, v in zip(OBSERVATION_NAMES, values) if not math.isfinite(v)]
+        if not finite.all():
+            for j in np.flatnonzero(~finite & ~failed):
+                values = np.concatenate([quantities[j, :14], [elastic[j]]])
+                non_finite[j] = [name for name, v in zip(OBSERVATION_NAMES, values) if not math.isfinite(v)]
         return {"observation": self.observations[rows], "reward": reward_sum(terms), "terms": terms,
-                "terminated": terminated, "truncated": truncated, "outcome": outcome, "non_finite": non_finite}
+                "terminated": (outcome >= SETTLED) & (outcome <= ESCAPED), "truncated": outcome >= TIME_LIMIT,
+                "outcome": outcome, "non_finite": non_finite}
 
     def infos(self, rows: np.ndarray, times: np.ndarray, outcome: np.ndarray, impulse: np.ndarray, terms) -> dict:
         """The info entries every step and reset gives, as arrays over ``rows`` (at ``times`` [s], outcome codes,

@@ -17,7 +17,8 @@ from ..dynamics.lander import N_READINGS, READINGS, Landers
 from ..dynamics.metrics import landing_metrics
 from ..dynamics.model import rotation_matrix
 from .config import EnvConfig, load_env_config
-from .episodes import OBSERVATION_HIGH, OBSERVATION_LOW, OBSERVATION_NAMES, OUTCOMES, Episodes
+from .episodes import OBSERVATION_HIGH, OBSERVATION_LOW, OBSERVATION_NAMES, Episodes
+from .step_kernels import RUNNING
 
 __all__ = ["FlexProbeLanding", "OBSERVATION_NAMES"]
 
@@ -275,12 +276,10 @@ class FlexProbeLanding(gym.Env):
         self._episodes.start(self._slot, self.frame, escape_energy, self._material)
         self._episode_started = True
         quantities, elastic = self._read()
-        times = np.array([self._time()])
-        observation, finite = self._episodes.observe(self._rows, quantities, elastic, times)
-        if not finite[0]:
+        if not self._episodes.observe(self._rows, quantities, elastic, np.array([self._time()]), np.zeros(1, np.bool_),
+                                      samples=self.rigid)[0]:
             raise SimulationError(0.0, f"non-finite observation at reset: {quantities[0].tolist()}")
-        self._episodes.record(self._rows, quantities, elastic, times, observation, samples=self.rigid)
-        return observation[0].copy(), self._info(OUTCOMES[0], {}, 0.0)
+        return self._episodes.observations[self._slot].copy(), self._info(RUNNING, {}, 0.0)
 
     @property
     def escape_energy(self) -> float:
@@ -364,7 +363,7 @@ class FlexProbeLanding(gym.Env):
         terminated, truncated = bool(step["terminated"][0]), bool(step["truncated"][0])
         if terminated or truncated:
             self._episode_started = False
-        info = self._info(OUTCOMES[step["outcome"][0]], {k: float(v[0]) for k, v in step["terms"].items()},
+        info = self._info(int(step["outcome"][0]), {k: float(v[0]) for k, v in step["terms"].items()},
                           float(impulse[0]))
         if failure is not None:
             info["failure"] = failure
@@ -409,14 +408,14 @@ class FlexProbeLanding(gym.Env):
             row[0, READINGS[name]] = value
         return row, np.array([ledger.membrane + ledger.bending])
 
-    def _info(self, outcome: str | None, terms: dict, impulse: float) -> dict:
-        """The step's (or reset's) info: the entries of :meth:`Episodes.infos`, the reward terms, and the landing
-        metrics when the episode ends."""
-        code = np.array([list(OUTCOMES).index(outcome)])
-        arrays = self._episodes.infos(self._rows, np.array([self._time()]), code, np.array([impulse]), terms)
+    def _info(self, outcome: int, terms: dict, impulse: float) -> dict:
+        """The step's (or reset's) info: the entries of :meth:`Episodes.infos` (``outcome``: its code), the reward
+        terms, and the landing metrics when the episode ends."""
+        arrays = self._episodes.infos(self._rows, np.array([self._time()]), np.array([outcome]), np.array([impulse]),
+                                      terms)
         info = {key: value if isinstance(value, dict) else value[0] if value.dtype == object else value[0].item()
                 for key, value in arrays.items()}
-        if outcome is not None:
+        if outcome != RUNNING:
             info["landing"] = self._metrics().as_dict()
         return info
 

@@ -24,9 +24,10 @@ from gymnasium.vector.utils import batch_space
 
 from ..config import ConfigError
 from ..dynamics.lander import Landers
-from .episodes import RUNNING, Episodes
+from .episodes import Episodes
 from .landing import FlexProbeLanding
 from .reward import TERMS
+from .step_kernels import RUNNING
 
 
 def batch_infos(infos: list[dict]) -> dict:

@@ -87,6 +87,15 @@ def test_actions_are_clipped_and_the_impulse_budget_runs_out():
     assert info["impulse_spent"] == 0.0 and obs[15] == 0.0
 
 
+def test_any_real_dtype_of_action_is_taken_as_its_value(env):
+    steps = {}
+    for dtype in (np.float32, np.float64, np.float16, np.int64, np.bool_, np.dtype(">f4")):
+        env.reset(seed=4)
+        obs, reward, *_ = env.step(np.array([1, 0, 0, 0, 1, 0, 0, 0, 0], dtype=dtype))
+        steps[np.dtype(dtype).name] = (obs.tobytes(), reward)
+    assert len(set(steps.values())) == 1, steps
+
+
 def test_bad_actions_raise_clear_errors(env):
     env.reset(seed=0)
     with pytest.raises(ValueError, match="shape"):
@@ -151,6 +160,23 @@ def test_a_numerical_failure_truncates_with_the_reason(model, dt):
             break
     assert truncated and not terminated and info["outcome"] == "failure" and info["failure"]
     assert np.all(np.isfinite(obs))
+
+
+def test_a_non_finite_observation_truncates_naming_the_entry(monkeypatch):
+    env = FlexProbeLanding(overrides=SHORT)
+    before, _ = env.reset(seed=0)
+    read = env._read
+
+    def nan_height():
+        quantities, elastic = read()
+        quantities[0, READINGS["height"]] = np.nan
+        return quantities, elastic
+
+    monkeypatch.setattr(env, "_read", nan_height)
+    obs, reward, terminated, truncated, info = env.step(np.zeros(9, np.float32))
+    assert truncated and not terminated and info["outcome"] == "failure"
+    assert info["failure"] == "non-finite observation: ['height']"
+    assert np.array_equal(obs, before) and np.isfinite(reward)  # the last finite observation
 
 
 def test_paper_case_is_deterministic(env):

@@ -90,6 +90,8 @@ def test_reset_mask_resets_only_the_masked_envs():
 
 def test_bad_input_is_named():
     vector = FlexProbeLandingVector(num_envs=2, overrides=SHORT)
+    with pytest.raises(RuntimeError, match="reset"):
+        vector.step(np.zeros((2, 9), np.float32))
     vector.reset(seed=0)
     with pytest.raises(ValueError, match="shape"):
         vector.step(np.zeros(9, np.float32))
@@ -143,3 +145,20 @@ def test_infos_are_batched_as_gymnasiums_add_info_batches_them():
     for i, info in enumerate(infos):
         expected = reference._add_info(expected, info, i)
     same_infos(batch_infos(infos), expected)
+
+
+def test_the_actions_of_envs_being_reset_are_not_used():
+    """NEXT_STEP: the step after an episode ends resets that env; its action, even a NaN, is ignored."""
+    vector = FlexProbeLandingVector(num_envs=2, overrides=SHORT)
+    vector.reset(seed=0)
+    for a in actions(2, 2, 200):
+        *_, terminated, truncated, _ = vector.step(a)
+        done = terminated | truncated
+        if done.any():
+            break
+    assert done.any()
+    nan = np.zeros((2, 9), np.float32)
+    nan[done] = np.nan
+    vector.step(nan)  # the ended env resets
+    with pytest.raises(ValueError, match="finite"):
+        vector.step(nan)  # now it steps

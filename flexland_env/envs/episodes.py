@@ -42,9 +42,13 @@ N_SAMPLE = 10
 SAMPLE_SOURCES = np.concatenate([np.arange(READINGS[name].start, READINGS[name].stop) if isinstance(READINGS[name], slice)
                                  else [READINGS[name]] for name in ("com", "speed", "contacts", "contact_point",
                                                                     "up_dot_normal")])
-#: the info entries read off the quantities: info key -> READINGS column.
-INFO_QUANTITIES = {"drift_from_site": "drift", "speed": "speed", "height": "height",
-                   "kinetic_energy": "kinetic_energy", "contact_fraction": "contact_fraction"}
+#: room for this many samples per episode at first (the buffer doubles when an episode needs more).
+SAMPLES_AT_FIRST = 1024
+
+
+def non_finite_names(values: np.ndarray) -> list[str]:
+    """The names of the non-finite entries of one raw (float64) observation."""
+    return [name for name, v in zip(OBSERVATION_NAMES, values) if not math.isfinite(v)]
 
 
 class Episodes:
@@ -54,7 +58,8 @@ class Episodes:
     (NaN when not resting), the escape energy of its site [J], the site frame (rows: tangent1,
     tangent2, normal in the body frame), the jets of the last step [N, site frame], the last
     quantities and observation, the chassis material's name, and the samples of the episode for
-    its landing metrics (``capacity`` of them: one per step and the start).
+    its landing metrics (one per step and the start; room for ``SAMPLES_AT_FIRST`` or the time limit's
+    steps at first, doubled when it runs out).
     """
 
     def __init__(self, config: EnvConfig, rest_speed: float, rest_duration: float, n: int, n_blocks: int):
@@ -69,7 +74,7 @@ class Episodes:
         self.elastic = np.zeros(n)
         self.observations = np.zeros((n, len(OBSERVATION_NAMES)), dtype=np.float32)
         self.material = np.full(n, None, dtype=object)
-        capacity = int(math.ceil(config.time_limit / config.control_interval - 1e-9)) + 1
+        capacity = min(int(math.ceil(config.time_limit / config.control_interval - 1e-9)) + 1, SAMPLES_AT_FIRST)
         self.samples = np.zeros((n, capacity, N_SAMPLE))
         self.n_samples = np.zeros(n, dtype=np.int64)
 
@@ -90,32 +95,36 @@ class Episodes:
         return self.steps[rows] * self.config.control_interval
 
     # ------------------------------------------------------------------ a step
-    def throttle(self, rows: np.ndarray, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def throttle(self, rows: np.ndarray, actions) -> tuple[np.ndarray, np.ndarray]:
         """Turn the rows' ``actions`` (k, 3B) into jet forces, draw their impulse from the tank and count the step.
 
         Returns the forces (k, B, 3) [N] in the body frame and the impulses (k,) [N s]. Throttles
-        are clipped to [-1, 1]; a step that would overdraw the tank is scaled to spend what is left.
+        are clipped to [-1, 1]; a step that would overdraw the tank is scaled to spend what is left
+        (:func:`flexland_env.envs.step_kernels.throttle_rows`).
         """
-        k = len(rows)
-        force, impulse = np.empty((k, self.jets_local.shape[1], 3)), np.empty(k)
+        k, n_blocks = len(rows), self.jets_local.shape[1]
+        actions = np.ascontiguousarray(actions, dtype=np.float64)
+        if actions.shape != (k, 3 * n_blocks):
+            raise ValueError(f"throttles must have shape ({k}, {3 * n_blocks}), got {actions.shape}")
+        force, impulse = np.empty((k, n_blocks, 3)), np.empty(k)
         throttle_rows(rows, actions, self.config.thrusters.max_thrust, self.config.control_interval, self.impulse_left,
                       self.frames, self.jets_local, self.steps, force, impulse)
         return force, impulse
 
     def observe(self, rows: np.ndarray, quantities: np.ndarray, elastic: np.ndarray, times: np.ndarray,
-                failed: np.ndarray, samples: bool) -> np.ndarray:
+                failed: np.ndarray, samples: bool) -> tuple[np.ndarray, np.ndarray]:
         """Observe the rows from their ``quantities`` (k, N_READINGS) and ``elastic`` energies (k,) [J] at ``times``
         (k,) [s], keeping observation, quantities and (``samples``: the rigid rung) a sample of each row that is
-        finite and whose simulation did not fail (``failed`` (k,)); returns which rows were finite
-        (:func:`flexland_env.envs.step_kernels.observe_rows`)."""
-        finite = np.empty(len(rows), dtype=np.bool_)
-        if samples and len(rows) and self.n_samples[rows].max() >= self.samples.shape[1]:
-            # more steps than the time limit allows (a time step that did not advance the clock): room for more
+        finite and whose simulation did not fail (``failed`` (k,)); returns which rows were finite and their raw
+        observations (k, 17) in float64 (:func:`flexland_env.envs.step_kernels.observe_rows`)."""
+        k = len(rows)
+        finite, values = np.empty(k, dtype=np.bool_), np.empty((k, len(OBSERVATION_NAMES)))
+        if samples and k and self.n_samples[rows].max() >= self.samples.shape[1]:
             self.samples = np.concatenate([self.samples, np.zeros_like(self.samples)], axis=1)
         observe_rows(rows, quantities, elastic, times, failed, self.impulse_left, self.config.thrusters.total_impulse,
                      self.config.time_limit, OBSERVATION_LOW, OBSERVATION_HIGH, self.observations, self.quantities,
-                     self.elastic, self.samples, self.n_samples, SAMPLE_SOURCES, samples, finite)
-        return finite
+                     self.elastic, self.samples, self.n_samples, SAMPLE_SOURCES, samples, values, finite)
+        return finite, values
 
     def sample_arrays(self, i: int) -> dict:
         """Episode ``i``'s samples as the dict of arrays the landing metrics read."""
@@ -139,7 +148,7 @@ class Episodes:
         """
         cfg = self.config
         before = self.quantities[rows, READINGS["drift"]]
-        finite = self.observe(rows, quantities, elastic, times, failed, samples)
+        finite, values = self.observe(rows, quantities, elastic, times, failed, samples)
         ok = finite & ~failed
         k = len(rows)
         outcome, drift, speed = np.empty(k, dtype=np.int64), np.empty(k), np.empty(k)
@@ -152,9 +161,7 @@ class Episodes:
                              interval=cfg.control_interval, impulse=impulse)
         non_finite = {}
         if not finite.all():
-            for j in np.flatnonzero(~finite & ~failed):
-                values = np.concatenate([quantities[j, :14], [elastic[j]]])
-                non_finite[j] = [name for name, v in zip(OBSERVATION_NAMES, values) if not math.isfinite(v)]
+            non_finite = {j: non_finite_names(values[j]) for j in np.flatnonzero(~finite & ~failed)}
         return {"observation": self.observations[rows], "reward": reward_sum(terms), "terms": terms,
                 "terminated": (outcome >= SETTLED) & (outcome <= ESCAPED), "truncated": outcome >= TIME_LIMIT,
                 "outcome": outcome, "non_finite": non_finite}
@@ -164,10 +171,8 @@ class Episodes:
         impulses [N s]), in their order of ``info``, with ``terms`` as ``reward_terms``; ``landing`` and
         ``failure`` are the caller's."""
         q = self.quantities[rows]
-        info = {"time": times, "outcome": OUTCOMES[outcome], "reward_terms": terms, "impulse_spent": impulse,
-                "propellant_left": self.impulse_left[rows].copy()}
-        for key, column in INFO_QUANTITIES.items():
-            info[key] = q[:, READINGS[column]]
-        info["escape_energy"] = self.escape_energy[rows].copy()
-        info["material"] = self.material[rows]
-        return info
+        return {"time": times, "outcome": OUTCOMES[outcome], "reward_terms": terms, "impulse_spent": impulse,
+                "propellant_left": self.impulse_left[rows].copy(), "drift_from_site": q[:, READINGS["drift"]],
+                "speed": q[:, READINGS["speed"]], "height": q[:, READINGS["height"]],
+                "kinetic_energy": q[:, READINGS["kinetic_energy"]], "escape_energy": self.escape_energy[rows].copy(),
+                "contact_fraction": q[:, READINGS["contact_fraction"]], "material": self.material[rows]}

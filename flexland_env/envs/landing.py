@@ -17,7 +17,7 @@ from ..dynamics.lander import N_READINGS, READINGS, Landers
 from ..dynamics.metrics import landing_metrics
 from ..dynamics.model import rotation_matrix
 from .config import EnvConfig, load_env_config
-from .episodes import OBSERVATION_HIGH, OBSERVATION_LOW, OBSERVATION_NAMES, Episodes
+from .episodes import OBSERVATION_HIGH, OBSERVATION_LOW, OBSERVATION_NAMES, Episodes, non_finite_names
 from .step_kernels import RUNNING
 
 __all__ = ["FlexProbeLanding", "OBSERVATION_NAMES"]
@@ -276,9 +276,10 @@ class FlexProbeLanding(gym.Env):
         self._episodes.start(self._slot, self.frame, escape_energy, self._material)
         self._episode_started = True
         quantities, elastic = self._read()
-        if not self._episodes.observe(self._rows, quantities, elastic, np.array([self._time()]), np.zeros(1, np.bool_),
-                                      samples=self.rigid)[0]:
-            raise SimulationError(0.0, f"non-finite observation at reset: {quantities[0].tolist()}")
+        finite, values = self._episodes.observe(self._rows, quantities, elastic, np.array([self._time()]),
+                                                np.zeros(1, np.bool_), samples=self.rigid)
+        if not finite[0]:
+            raise SimulationError(0.0, f"non-finite observation at reset: {non_finite_names(values[0])}")
         return self._episodes.observations[self._slot].copy(), self._info(RUNNING, {}, 0.0)
 
     @property

@@ -25,33 +25,34 @@ _OBSERVED = READINGS["contact_fraction"] + 1
 
 @njit(cache=True)
 def observe_rows(rows, quantities, elastic, times, failed, impulse_left, total_impulse, time_limit, low, high,
-                 observations, kept, kept_elastic, samples, n_samples, sources, record_samples, finite):
+                 observations, kept, kept_elastic, samples, n_samples, sources, record_samples, values, finite):
     """Observe each row's probe and keep what a later step needs.
 
     The observation of row j (the FlexProbeLanding table): the quantities' first entries, the
     elastic energy [J], the propellant left (a fraction of ``total_impulse`` [N s]) and the time
-    left (a fraction of ``time_limit`` [s]), cast to float32 and clipped to ``low`` .. ``high``.
+    left (a fraction of ``time_limit`` [s]), written to ``values[j]`` (float64), then cast to float32 and
+    clipped to ``low`` .. ``high``.
     ``finite[j]`` says whether all were finite; for the rows that were and whose simulation did not
     fail (``failed[j]``), the observation goes to ``observations[i]``, the quantities and elastic
     energy to ``kept[i]`` and ``kept_elastic[i]`` and, with ``record_samples``, a sample (time, then
     the quantities' columns ``sources``) is appended to ``samples[i]`` (``n_samples[i]`` counts them).
     """
-    values = np.empty(observations.shape[1])
     for j in range(rows.shape[0]):
         i = rows[j]
+        row = values[j]
         for c in range(_OBSERVED):
-            values[c] = quantities[j, c]
-        values[_OBSERVED] = elastic[j]
-        values[_OBSERVED + 1] = impulse_left[i] / total_impulse if total_impulse > 0 else 0.0
-        values[_OBSERVED + 2] = max(0.0, 1.0 - times[j] / time_limit)
+            row[c] = quantities[j, c]
+        row[_OBSERVED] = elastic[j]
+        row[_OBSERVED + 1] = impulse_left[i] / total_impulse if total_impulse > 0 else 0.0
+        row[_OBSERVED + 2] = max(0.0, 1.0 - times[j] / time_limit)
         good = True
-        for c in range(values.shape[0]):
-            good &= math.isfinite(values[c])
+        for c in range(row.shape[0]):
+            good &= math.isfinite(row[c])
         finite[j] = good
         if failed[j] or not good:
             continue
-        for c in range(values.shape[0]):
-            observations[i, c] = min(max(np.float32(values[c]), low[c]), high[c])
+        for c in range(row.shape[0]):
+            observations[i, c] = min(max(np.float32(row[c]), low[c]), high[c])
         kept[i, :] = quantities[j]
         kept_elastic[i] = elastic[j]
         if record_samples:

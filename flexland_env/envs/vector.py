@@ -120,12 +120,14 @@ class FlexProbeLandingVector(VectorEnv):
         if actions.shape != self.action_space.shape:
             raise ValueError(f"actions must have shape {self.action_space.shape} (num_envs x 9 throttles), "
                              f"got shape {actions.shape}")
-        if not np.all(np.isfinite(actions)):
-            bad = sorted({int(i) for i in np.argwhere(~np.isfinite(actions))[:, 0]})
-            raise ValueError(f"actions must be finite, got non-finite throttles for environments {bad}")
         episodes, landers, n = self.episodes, self.landers, self.num_envs
         stepping = ~self._needs_reset
         rows = np.flatnonzero(stepping)
+        if not all(self.envs[i]._episode_started for i in rows):
+            raise RuntimeError("call reset() before step()")
+        if not np.all(np.isfinite(actions[rows])):  # the actions of envs being reset are not used
+            bad = sorted({int(rows[j]) for j in np.argwhere(~np.isfinite(actions[rows]))[:, 0]})
+            raise ValueError(f"actions must be finite, got non-finite throttles for environments {bad}")
         force, impulse = episodes.throttle(rows, actions[rows])
         landers.jet_force[rows] = force
         events = landers.advance(episodes.until(np.arange(n)), active=stepping)

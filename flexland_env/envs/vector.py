@@ -4,9 +4,12 @@
 returns :class:`FlexProbeLandingVector`. Each sub-environment is a :class:`FlexProbeLanding`
 (same keyword arguments, same reset draws, rewards and ends), but their probes live in one
 :class:`flexland_env.dynamics.lander.Landers`, which advances all N in compiled code spread over
-threads (the kernel releases the GIL) instead of one Python ``step`` after another. Episode i
-of a vector env reset with ``seed`` equals a single env reset with ``seed + i`` (as
-``SyncVectorEnv`` seeds them), bit for bit.
+threads (the kernel releases the GIL) instead of one Python ``step`` after another, and their
+episodes in one :class:`flexland_env.envs.episodes.Episodes`, whose throttle, observation and
+judgement run once per step over all stepping rows. Only resets (drawing a start) and the
+landing metrics at an episode's end are per sub-environment. Episode i of a vector env reset
+with ``seed`` equals a single env reset with ``seed + i`` (as ``SyncVectorEnv`` seeds them),
+bit for bit.
 
 Needs the rigid rung (``scene.probe.model: rigid``, the env default); for the flexible chassis
 use ``vectorization_mode="sync"``. Autoreset: ``AutoresetMode.NEXT_STEP`` (Gymnasium's default):

@@ -150,3 +150,43 @@ def test_the_predicted_hop_uses_the_scenes_own_gravity():
 def test_a_ring_down_setting_that_is_not_a_bool_is_refused_naming_the_field():
     with pytest.raises(ConfigError, match="integrator.ring_down"):
         load_scene(None, {"integrator.ring_down": "yes"})
+
+
+def test_the_kept_flights_right_hand_side_is_the_full_one():
+    """On the path the sample's right-hand side leaves the shell out and keeps the frozen shape's elastic
+    energy: every ledger term must be what the full right-hand side gives at the written state."""
+    sim = vibrating(moving=False)  # bent and still: the path starts with the bend frozen
+    sim.advance(0.3)
+    sim.advance(0.6)
+    assert sim.flight is not None and sim.flight_time == pytest.approx(0.6)
+    kept, contacts = sim.ledger(), sim.work.in_contact.copy()
+    assert kept.membrane + kept.bending > 1e-3, "the frozen shape must be bent"
+    sim._refresh()  # the full right-hand side, every point queried
+    full = sim.ledger()
+    for name in ("kinetic", "membrane", "bending", "gravitational", "centrifugal", "contact_spring"):
+        assert getattr(kept, name) == pytest.approx(getattr(full, name), rel=1e-9, abs=1e-12), name
+    np.testing.assert_array_equal(contacts, sim.work.in_contact)
+
+
+def test_a_kept_flight_goes_on_only_while_the_state_and_jets_are_untouched():
+    """The flight is kept from one advance to the next; a state written by a caller or new jets start a new
+    one from the state, so the run is the one that freezes the probe afresh at every sample (to rounding)."""
+    kept = Simulator(load_scene(None, HIGH))
+    fresh = Simulator(load_scene(None, HIGH))
+    flights = []
+    for k in range(1, 16):
+        fresh.flight = None  # the probe frozen afresh from the state at every sample
+        for sim in (kept, fresh):
+            if k == 5:
+                sim.state.velocity[:] += [0.0, 0.02, 0.0]  # a caller pushes the whole probe
+            if k == 10:
+                sim.set_jets(np.tile([0.0, 0.0, 2.0], (sim.probe.n_blocks, 1)))
+            sim.advance(0.1 * k)
+        flights.append(kept.flight)
+    assert all(f is not None for f in flights) and fresh.flight_time == pytest.approx(1.5)
+    assert [flights[k] is flights[k - 1] for k in range(1, 15)] == [k not in (4, 9) for k in range(1, 15)]
+    for a, b in zip(kept.centre_of_mass(), fresh.centre_of_mass()):
+        np.testing.assert_allclose(a, b, rtol=0.0, atol=1e-12)
+    np.testing.assert_allclose(angular_momentum(kept), angular_momentum(fresh), rtol=1e-10, atol=1e-14)
+    assert kept.ledger().balance == pytest.approx(fresh.ledger().balance, abs=1e-12)
+    assert kept.ledger().jet_work > 0.0

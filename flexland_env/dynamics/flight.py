@@ -40,7 +40,8 @@ import math
 
 import numpy as np
 
-from .fields import gravity_at
+from .fields import anchor_gravity, gravity_at, needs_anchor
+from .forces import evaluate
 from .integrators import CLEARANCE_SAFETY
 from .model import quaternion_from_matrix, quaternion_multiply, rotation_matrix
 from .rigid_probe import RigidContact, RigidProbe
@@ -177,46 +178,122 @@ def relax(sim, flight: RigidProbe) -> None:
     sim.flight_freeze += before - sim.ledger().mechanical
 
 
-def fly(sim, until: float) -> float:
-    """Advance ``sim`` on the fast path towards ``until`` [s] while it may; returns the time reached.
+def frozen_shell(shell: tuple) -> tuple:
+    """``shell`` (the core's tuple) without triangles and hinges: :func:`evaluate` then leaves out the shell's
+    internal forces and energies, which a rigid motion of the frozen shape does not change."""
+    return tuple(a[:0] for a in shell[:-1]) + (shell[-1],)
 
-    Does nothing when the probe vibrates too much or a point is too close to the surface.
+
+class Flight:
+    """A flight on the fast path, kept from one ``Simulator.advance`` call to the next.
+
+    At the end of every call on the path the rigidly moved probe is written into the simulator's
+    state (so every reader sees it) and a copy of it is kept; the next call goes on with
+    the same frozen probe, its broad-phase clearances and its swing only while the state, the
+    jets and the state object are exactly what the flight left (:meth:`current`), else the
+    path starts afresh from the state (:func:`start_flight`). At the end of a call on the path
+    the simulator's right-hand side is refreshed by :meth:`refresh`, without the shell, which
+    also takes the copy of the state.
     """
+
+    def __init__(self, sim, body: RigidProbe, swing: float):
+        self.sim, self.body, self.swing = sim, body, swing
+        self.stepper = RigidContact(sim, FLIGHT_STEP)  # the rigid rung's loop; no point is near the surface here
+        energies = sim.work.energies
+        self.elastic = (float(energies[1]), float(energies[2]))  # membrane, bending of the frozen shape [J]
+        self.shell = frozen_shell(sim.core.shell)
+        self.unqueried = np.full(sim.probe.n_points, np.inf)  # clearances that rule every point out
+        self.written = None
+
+    def advance(self, until: float) -> bool:
+        """Fly towards ``until`` [s]; True when it got there on the path (the state written), False when a
+        point came within the hand-back gap (the probe handed back to the full model at that time)."""
+        sim = self.sim
+        spin = sim.asteroid.spin_rate
+        flight, clearance = self.body, sim.work.clearance
+        while sim.state.time < until - 1e-12:
+            # steps that cannot take any point's bound below the hand-back gap (half of them: the speed may grow)
+            travel = step_travel(flight, spin)
+            room = 0.5 * (clearance.min() - hand_back_gap(flight, spin, self.swing))
+            steps = max(1, int(min(room / travel, 1e9))) if travel > 0.0 else 10 ** 9
+            steps = min(steps, int((until - sim.state.time) / FLIGHT_STEP))  # whole steps only: never past until
+            if steps > 0:
+                self.stepper.advance_body(flight, steps, FLIGHT_STEP)
+            else:
+                self.stepper.advance_body(flight, 1, until - sim.state.time)
+            threshold = hand_back_gap(flight, spin, self.swing)
+            if clearance.min() <= threshold:  # a bound ran low: look again at where the points are
+                shape = flight.points @ rotation_matrix(flight.attitude).T
+                clearance[:] = point_gaps(sim, sim.state.origin + flight.centre, shape)
+                if clearance.min() <= threshold:
+                    flight.hand_back()
+                    return False
+        flight.write()
+        self.written = None  # until refresh() has placed the bound points
+        return True
+
+    def current(self) -> bool:
+        """True while the simulator's state, its jets and the state object are what :meth:`refresh` left."""
+        if self.written is None:
+            return False
+        sim, s = self.sim, self.sim.state
+        state, time, origin, vector, jets = self.written
+        return (s is state and s.time == time and np.array_equal(s.origin, origin)
+                and np.array_equal(s.to_vector(), vector) and np.array_equal(sim.core.jet_force, jets))
+
+    def refresh(self) -> None:
+        """The simulator's right-hand side at the written state (energies, contacts) without the shell, whose
+        elastic energy is the frozen shape's; no point is queried (none is near the surface on the path)."""
+        sim = self.sim
+        s, core = sim.state, sim.core
+        g_code, poly, field = core.gravity
+        centre = s.origin + self.body.centre
+        if needs_anchor(g_code, centre, field):
+            anchor_gravity(centre, poly, field)
+        evaluate(s.origin, s.position, s.velocity, s.block_centre, s.block_velocity, s.block_attitude,
+                 s.block_rate, s.spring, self.unqueried, core.spin, core.points, self.shell, core.blocks,
+                 core.gravity, core.surface, core.contact, core.jets, *sim.work.outputs())
+        sim.work.energies[1:3] = self.elastic
+        self.written = (s, s.time, s.origin.copy(), s.to_vector(), core.jet_force.copy())
+
+
+def start_flight(sim) -> Flight | None:
+    """A new flight from the simulator's state, or None when the probe is in contact, vibrates too much or a
+    point is too close to the surface (after a ring-down, when ``integrator.ring_down`` allows one)."""
     if sim.work.in_contact.any():
-        return sim.state.time
+        return None
     flight = RigidProbe(sim)
     if sim.scene.integrator.ring_down and ring_down(sim, flight):
         flight = RigidProbe(sim)
     ledger = sim.ledger()
     if ledger.kinetic > 0 and flight.removed > VIBRATION_LIMIT * ledger.kinetic:
-        return sim.state.time
+        return None
     spin = sim.asteroid.spin_rate
     # the frozen chassis does not swing, the real one would: no point may come within the swing of its
     # vibration energy of the surface (on the path, of the elastic energy it keeps frozen)
     elastic = ledger.membrane + ledger.bending
     gaps = point_gaps(sim, sim.state.origin, sim.state.position)
     if gaps.min() <= hand_back_gap(flight, spin, vibration_amplitude(sim, flight.removed + elastic)):
-        return sim.state.time
-    swing = vibration_amplitude(sim, elastic)
+        return None
     sim.flight_freeze += flight.removed
-    stepper = RigidContact(sim, FLIGHT_STEP)  # the rigid rung's loop; no point is near the surface here
-    clearance = sim.work.clearance
-    clearance[:] = gaps  # the broad phase's bounds start from the true gaps
-    while sim.state.time < until - 1e-12:
-        # steps that cannot take any point's bound below the hand-back gap (half of them: the speed may grow)
-        travel = step_travel(flight, spin)
-        room = 0.5 * (clearance.min() - hand_back_gap(flight, spin, swing))
-        steps = max(1, int(min(room / travel, 1e9))) if travel > 0.0 else 10 ** 9
-        steps = min(steps, int((until - sim.state.time) / FLIGHT_STEP))  # whole steps only: never past until
-        if steps > 0:
-            stepper.advance_body(flight, steps, FLIGHT_STEP)
-        else:
-            stepper.advance_body(flight, 1, until - sim.state.time)
-        threshold = hand_back_gap(flight, spin, swing)
-        if clearance.min() <= threshold:  # a bound ran low: look again at where the points are
-            shape = flight.points @ rotation_matrix(flight.attitude).T
-            clearance[:] = point_gaps(sim, sim.state.origin + flight.centre, shape)
-            if clearance.min() <= threshold:
-                break
-    flight.hand_back()
-    return sim.state.time
+    sim.work.clearance[:] = gaps  # the broad phase's bounds start from the true gaps
+    return Flight(sim, flight, vibration_amplitude(sim, elastic))
+
+
+def fly(sim, until: float) -> bool:
+    """Advance ``sim`` on the fast path towards ``until`` [s] while it may; True when it reached ``until`` on
+    the path (the flight is then kept in ``sim.flight`` for the next call, and ``sim.flight.refresh()``
+    stands for the full right-hand side), False when the full model must go on from the state's time.
+
+    Goes on with the kept flight while it is :meth:`Flight.current`; else (or with none kept) starts one,
+    which does nothing when the probe vibrates too much or a point is too close to the surface.
+    """
+    kept, sim.flight = sim.flight, None
+    if kept is not None and not kept.current():
+        kept = None
+        sim.work.clearance[:] = 0.0  # its bounds were for the state it left
+    flight = kept if kept is not None else start_flight(sim)
+    if flight is None or not flight.advance(until):
+        return False
+    sim.flight = flight
+    return True

@@ -75,23 +75,32 @@ class RigidProbe:
         probe = self.sim.probe
         return np.einsum("bk,bkj->bj", probe.jet_weight, self.points[probe.jet_point])
 
-    def hand_back(self, reset_springs: bool = True) -> None:
-        """Write the rigidly moved probe into the simulator's state (springs reset unless told)."""
+    def write(self, reset_springs: bool = True) -> None:
+        """Write the rigidly moved probe into the simulator's state (springs reset unless told); the broad
+        phase's clearances are left as they are (:meth:`hand_back` clears them)."""
         sim = self.sim
         s, probe = sim.state, sim.probe
         rotation = rotation_matrix(self.attitude)
         spin = np.array([0.0, 0.0, sim.asteroid.spin_rate])
-        rate_world = rotation @ self.omega - spin  # relative to the rotating frame
-        s.position[:] = self.centre + self.points @ rotation.T
-        s.velocity[:] = self.velocity + np.cross(rate_world, s.position - self.centre)
-        s.block_centre[:] = self.centre + self.blocks @ rotation.T
-        s.block_velocity[:] = self.velocity + np.cross(rate_world, s.block_centre - self.centre)
+        w = rotation @ self.omega - spin  # rate relative to the rotating frame, body frame
+        cross = np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])  # r @ cross.T = w x r
+        arms = self.points @ rotation.T
+        s.position[:] = self.centre + arms
+        s.velocity[:] = self.velocity + arms @ cross.T
+        arms = self.blocks @ rotation.T
+        s.block_centre[:] = self.centre + arms
+        s.block_velocity[:] = self.velocity + arms @ cross.T
         for b in range(probe.n_blocks):
             s.block_attitude[b] = quaternion_multiply(self.attitude, self.block_attitude0[b])
-            s.block_rate[b] = rotation_matrix(s.block_attitude[b]).T @ (rate_world + spin)
+            s.block_rate[b] = rotation_matrix(s.block_attitude[b]).T @ (w + spin)
         if reset_springs:
             s.spring[:] = 0.0
-        sim.work.clearance[:] = 0.0
+
+    def hand_back(self, reset_springs: bool = True) -> None:
+        """Write the rigidly moved probe into the simulator's state (springs reset unless told) for another
+        integrator: the broad phase's clearances are cleared (every point is queried at its next step)."""
+        self.write(reset_springs)
+        self.sim.work.clearance[:] = 0.0
 
 
 def rigid_scratch(n: int, batch: tuple = ()) -> tuple:

@@ -115,6 +115,7 @@ class Simulator:
         self.state = initial_state(self.probe, self.scene, self.asteroid.spin_rate)
         self.core.jet_force[:] = 0.0
         self.work.clearance[:] = 0.0
+        self.flight = None  # the fast path's flight kept between advance calls (flight.Flight), None off it
         self.integrator.contacts = 0
         g_code, poly, field = self.core.gravity
         if g_code == ANCHORED:
@@ -155,12 +156,16 @@ class Simulator:
         """Integrate to ``until`` [s]; records events (and one sample at the end)."""
         if not math.isfinite(until):
             raise ValueError(f"until={until!r} must be finite")
+        on_path = False
         if self.scene.integrator.fast_flight:
             before = self.state.time
-            fly(self, until)
+            on_path = fly(self, until)
             self.flight_time += self.state.time - before
-        self.events += self.integrator.advance(self.state, until)
-        self._refresh()
+        if on_path:  # at until on the fast path: the frozen probe's right-hand side, no shell, no queries
+            self.flight.refresh()
+        else:
+            self.events += self.integrator.advance(self.state, until)
+            self._refresh()
         self._record_sample()
         self._check_energy()
 
@@ -221,21 +226,39 @@ class Simulator:
         """The energy ledger now (see :mod:`flexland_env.dynamics.ledger`)."""
         return self._ledger_now()
 
+    @cached_property
+    def _mass_shares(self) -> tuple[np.ndarray, np.ndarray]:
+        """Each point's and each block's share of the probe's mass (bound points 0: their block has it)."""
+        free = self.probe.point_block < 0
+        total = self.probe.point_mass[free].sum() + self.probe.block_mass.sum()
+        return np.where(free, self.probe.point_mass, 0.0) / total, self.probe.block_mass / total
+
     def centre_of_mass(self) -> tuple[np.ndarray, np.ndarray]:
         """Probe centre of mass [m] and its velocity [m/s], body frame."""
-        s, m = self.state, self.probe.point_mass
-        free = self.probe.point_block < 0
-        bm = self.probe.block_mass
-        total = m[free].sum() + bm.sum()
-        x = (m[free, None] * s.position[free]).sum(axis=0) + (bm[:, None] * s.block_centre).sum(axis=0)
-        v = (m[free, None] * s.velocity[free]).sum(axis=0) + (bm[:, None] * s.block_velocity).sum(axis=0)
-        return s.origin + x / total, v / total
+        s = self.state
+        points, blocks = self._mass_shares
+        return (s.origin + points @ s.position + blocks @ s.block_centre,
+                points @ s.velocity + blocks @ s.block_velocity)
+
+    @cached_property
+    def _rim(self) -> tuple[np.ndarray, np.ndarray]:
+        """The chassis' boundary edges (i, j), directed as its triangles run (each interior edge is run
+        both ways by its two triangles, a boundary edge once)."""
+        tri = self.probe.shell.triangles
+        start, end = tri.ravel(), np.roll(tri, -1, axis=1).ravel()
+        n = self.probe.n_points
+        once = ~np.isin(start * n + end, end * n + start)
+        return start[once], end[once]
 
     def up_direction(self) -> np.ndarray:
-        """The chassis' area-weighted mean normal (its +z in the probe frame), unit vector."""
-        x = self.state.position
-        tri = self.probe.shell.triangles
-        normal = np.cross(x[tri[:, 1]] - x[tri[:, 0]], x[tri[:, 2]] - x[tri[:, 0]]).sum(axis=0)
+        """The chassis' area-weighted mean normal (its +z in the probe frame), unit vector.
+
+        The sum over the triangles of (x1 - x0) x (x2 - x0) = x0 x x1 + x1 x x2 + x2 x x0 is the sum of
+        x_i x x_j over the directed edges, where the interior ones cancel: the sum over the rim's edges.
+        """
+        start, end = self._rim
+        a, b = self.state.position[start].T, self.state.position[end].T
+        normal = np.array([a[1] @ b[2] - a[2] @ b[1], a[2] @ b[0] - a[0] @ b[2], a[0] @ b[1] - a[1] @ b[0]])
         return normal / np.linalg.norm(normal)
 
     def _record_sample(self) -> None:

@@ -8,8 +8,8 @@ from scipy.spatial.transform import Rotation
 
 from flexland_env.config import ConfigError, load_scene
 from flexland_env.dynamics import Simulator
-from flexland_env.dynamics.flight import (ballistic_flight_time, lowest_frequency, point_gaps, relax,
-                                          vibration_amplitude)
+from flexland_env.dynamics.flight import (ballistic_flight_time, hand_back_gap, lowest_frequency, point_gaps, relax,
+                                          rest_fit, ring_down, vibration_amplitude)
 from flexland_env.dynamics.model import quaternion_from_matrix, rotation_matrix
 from flexland_env.dynamics.rigid_probe import RigidProbe
 from flexland_env.dynamics.stability import shell_modes
@@ -19,14 +19,15 @@ HIGH = {"probe.edge_length": 0.15, "initial.position": [0.0, 0.0, 300.0], "initi
         "initial.angular_velocity": [0.01, -0.02, 0.03]}
 
 
-def vibrating(moving: bool = True, **overrides) -> Simulator:
-    """The probe of ``HIGH`` with its free chassis points bent (a saddle) and (``moving``) moving relative to it."""
+def vibrating(moving: bool = True, shake: float = 0.01, **overrides) -> Simulator:
+    """The probe of ``HIGH`` with its free chassis points bent (a saddle) and (``moving``) moving relative to it
+    (``shake`` x y [m/s] along z)."""
     sim = Simulator(load_scene(None, {**HIGH, **overrides}))
     s, free = sim.state, sim.probe.point_block < 0
     x, y = s.position[free, 0], s.position[free, 1]
     s.position[free, 2] += 0.02 * (x * x - y * y)
     if moving:
-        s.velocity[free, 2] += 0.01 * x * y
+        s.velocity[free, 2] += shake * x * y
     sim._refresh()
     sim.initial_energy, sim.initial_kinetic = sim.ledger().mechanical, sim.ledger().kinetic  # the ledger's start
     return sim
@@ -133,6 +134,28 @@ def test_a_bent_chassis_near_the_surface_stays_on_the_full_model():
     assert 0.02 < gap < vibration_amplitude(sim, ledger.membrane + ledger.bending)
     sim.advance(0.2)
     assert sim.flight_time == 0.0
+
+
+@pytest.mark.parametrize("beyond", [False, True])
+def test_the_ring_down_guard_is_each_points_swing_about_the_rest_pose(beyond):
+    """No point of the rest shape, placed as the ring-down would place it, may come within the hand-back gap
+    plus sqrt(2 E c_i) of the surface: here one point (the highest) is given all the compliance, just enough
+    or just not enough to swing down to that gap, E the vibration (kinetic relative to the rigid motion plus
+    elastic) energy."""
+    sim = vibrating(shake=0.1)  # enough to need a ring-down
+    flight = RigidProbe(sim)
+    ledger = sim.ledger()
+    energy = flight.removed + ledger.membrane + ledger.bending
+    turn, rest_centre = rest_fit(sim, flight)
+    pose = flight.centre + (sim.probe.rest_position - rest_centre) @ turn.T
+    gaps = point_gaps(sim, sim.state.origin, pose)
+    top = int(np.argmax(np.where(np.isfinite(gaps), gaps, -np.inf)))
+    room = gaps[top] - hand_back_gap(flight, sim.asteroid.spin_rate)
+    compliance = np.zeros(sim.probe.n_points)
+    compliance[top] = (room * (1.0 + (1e-6 if beyond else -1e-6))) ** 2 / (2.0 * energy)
+    sim.point_compliance = compliance
+    assert ring_down(sim, flight) is not beyond
+    assert (sim.flight_freeze > 0.0) is not beyond
 
 
 def test_the_predicted_hop_uses_the_scenes_own_gravity():

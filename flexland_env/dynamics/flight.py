@@ -20,11 +20,19 @@ Ring-down (``integrator.ring_down``): after a lift-off into a long hop, the sili
 slowest modes ring down over tens of seconds (Kelvin-Voigt damping is weak at low frequency),
 and the full model would have to follow them before the fast path may start. When the hop is
 ballistically predicted to last ``RING_DOWN_FACTOR`` times the slowest mode's ring-down time
-(:func:`ring_down_time`) and no point can swing into the surface (:func:`vibration_amplitude`),
-the vibration is let die at once: the probe is put in its rest shape, best fitted to its current
-pose, with the same centre of mass, velocity and angular momentum. Internal forces move neither
-the centre of mass nor the angular momentum, so the flight is the one the damped chassis would
-fly; what changes is when the vibration energy leaves (all at once instead of over the hop).
+(:func:`ring_down_time`) and no point can swing into the surface (each contact point of the rest
+shape, in the pose the ring-down gives it, clear of the surface by the hand-back gap plus
+sqrt(2 E c_i), E the vibration energy and c_i the point's free-free compliance:
+:mod:`flexland_env.dynamics.compliance`), the vibration is let die at once: the probe is put in
+its rest shape, best fitted to its current pose, with the same centre of mass, velocity and
+angular momentum. Internal forces move neither the centre of mass nor the angular momentum, so
+the flight is the one the damped chassis would fly; what changes is when the vibration energy
+leaves (all at once instead of over the hop).
+
+Between ``Simulator.advance`` calls: a flight that reaches the call's end on the path is kept
+(:class:`Flight`) with its frozen probe and broad-phase clearances, its state written for every
+reader; the next call goes on with it while the state and the jets are exactly what it left,
+and the sample's right-hand side leaves the shell out (:meth:`Flight.refresh`).
 
 What the fast path changes, and how the ledger shows it: the kinetic energy of the probe's
 motion relative to its rigid motion (its vibration) is removed when the path starts, the elastic
@@ -132,7 +140,14 @@ def ballistic_flight_time(sim, flight: RigidProbe) -> float:
 
 
 def ring_down(sim, flight: RigidProbe) -> bool:
-    """Let the vibration die at once when the coming hop allows it (module docstring); True when done."""
+    """Let the vibration die at once when the coming hop allows it (module docstring); True when done.
+
+    The swing guard: with vibration energy E (the kinetic energy relative to the rigid motion plus the
+    elastic energy), no contact point of the rest shape in the pose the ring-down would give it may come
+    within ``hand_back_gap`` plus sqrt(2 E c_i) of the surface, c_i the point's free-free compliance
+    (:mod:`flexland_env.dynamics.compliance`: as far as E can move it from that pose, however the
+    vibration's modes combine).
+    """
     if sim.work.in_contact.any() or np.any(sim.core.jet_force != 0.0):  # thrust holds the chassis bent
         return False
     ledger = sim.ledger()
@@ -141,26 +156,36 @@ def ring_down(sim, flight: RigidProbe) -> bool:
     vibration = flight.removed + ledger.membrane + ledger.bending
     if ballistic_flight_time(sim, flight) < RING_DOWN_FACTOR * ring_down_time(sim):
         return False
-    s = sim.state
-    gaps = point_gaps(sim, s.origin, s.position)
-    if gaps.min() <= hand_back_gap(flight, sim.asteroid.spin_rate, vibration_amplitude(sim, vibration)):
+    turn, rest_centre = rest_fit(sim, flight)
+    pose = flight.centre + (sim.probe.rest_position - rest_centre) @ turn.T
+    swing = np.sqrt(2.0 * vibration * sim.point_compliance)
+    if np.min(point_gaps(sim, sim.state.origin, pose) - swing) <= hand_back_gap(flight, sim.asteroid.spin_rate):
         return False
     relax(sim, flight)
     return True
 
 
-def relax(sim, flight: RigidProbe) -> None:
-    """Put the probe in its rest shape, best fitted (mass-weighted) to its current pose, with the same centre
-    of mass, velocity and angular momentum; the mechanical energy this removes goes to ``flight_freeze``."""
+def rest_fit(sim, flight: RigidProbe) -> tuple[np.ndarray, np.ndarray]:
+    """The rest shape's best (mass-weighted) fit to the probe's current pose: ``(turn, rest_centre)``, the
+    rotation (3,3) from the probe frame to the body frame and the rest shape's centre of mass [m, probe
+    frame], so that ``flight.centre + (rest - rest_centre) @ turn.T`` places the rest positions."""
     probe, s = sim.probe, sim.state
-    before = sim.ledger().mechanical
     free = probe.point_block < 0
     weights = np.concatenate([probe.point_mass[free], probe.block_mass])
     rest = np.concatenate([probe.rest_position[free], probe.block_rest_centre])
     now = np.concatenate([s.position[free], s.block_centre]) - flight.centre
     rest_centre = weights @ rest / weights.sum()
     u, _, vt = np.linalg.svd((weights[:, None] * (rest - rest_centre)).T @ now)  # Kabsch: rest -> now
-    turn = vt.T @ np.diag([1.0, 1.0, np.sign(np.linalg.det(vt.T @ u.T))]) @ u.T
+    return vt.T @ np.diag([1.0, 1.0, np.sign(np.linalg.det(vt.T @ u.T))]) @ u.T, rest_centre
+
+
+def relax(sim, flight: RigidProbe) -> None:
+    """Put the probe in its rest shape, best fitted (mass-weighted) to its current pose (:func:`rest_fit`),
+    with the same centre of mass, velocity and angular momentum; the mechanical energy this removes goes
+    to ``flight_freeze``."""
+    probe, s = sim.probe, sim.state
+    before = sim.ledger().mechanical
+    turn, rest_centre = rest_fit(sim, flight)
     spin = np.array([0.0, 0.0, sim.asteroid.spin_rate])
     momentum = flight.inertia @ (flight.omega - spin)  # relative angular momentum, body frame
     s.position[:] = flight.centre + (probe.rest_position - rest_centre) @ turn.T

@@ -20,6 +20,7 @@ import numpy as np
 from ..asteroid.body import Asteroid
 from ..asteroid.gravity import PolyhedronGravity
 from ..config import InitialConfig, SceneConfig, load_scene
+from .compliance import point_compliance
 from .core import Core
 from .fields import ANCHORED, anchor_gravity, needs_anchor
 from .flight import fly
@@ -280,6 +281,12 @@ class Simulator:
         """The recorded samples as arrays keyed by name."""
         keys = self._samples[0].keys()
         return {k: np.array([s[k] for s in self._samples]) for k in keys}
+
+    @cached_property
+    def point_compliance(self) -> np.ndarray:
+        """Each point's free-free compliance c_i [m^2/J] (:func:`compliance.point_compliance`: vibration
+        energy E moves chassis point i at most sqrt(2 E c_i) from the best-fit rigid pose), on first use."""
+        return point_compliance(self.probe)
 
     @cached_property
     def exact_gravity(self) -> PolyhedronGravity:

@@ -1,0 +1,101 @@
+"""The free-free compliance bound (flexland_env.dynamics.compliance) against the chassis' own modes and the
+nonlinear full model."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.linalg
+
+from flexland_env.config import load_scene
+from flexland_env.dynamics import Simulator
+from flexland_env.dynamics.compliance import point_compliance, reduced_coordinates
+from flexland_env.dynamics.flight import rest_fit
+from flexland_env.dynamics.rigid_probe import RigidProbe
+
+#: a coarse chassis far from any surface, in free space (no gravity) and without the fast path
+FREE = {"probe.edge_length": 0.15, "initial.position": [0.0, 0.0, 300.0], "initial.velocity": [0.0, 0.0, 0.0],
+        "initial.angular_velocity": [0.0, 0.0, 0.0], "asteroid.gravity.model": "uniform",
+        "asteroid.gravity.uniform_acceleration": [0.0, 0.0, 0.0], "integrator.fast_flight": False}
+
+
+def modes(probe):
+    """Elastic modes of the linearised chassis by a dense generalised eigen-decomposition (not the saddle-point
+    solve of the module): omega^2 (nk,), mode shapes in q (nq, nk) mass-normalised, and the map T."""
+    t, mass, _ = reduced_coordinates(probe)
+    k = t.T @ probe.shell.hessian(probe.shell.rest_positions).toarray() @ t
+    lam, phi = scipy.linalg.eigh(0.5 * (k + k.T), mass)
+    assert lam[5] < 1e-6 * lam[6], "six rigid-body modes first"
+    return lam[6:], phi[:, 6:], t
+
+
+@pytest.fixture(scope="module", params=["rigid", "shell"])
+def chassis(request):
+    probe = Simulator(load_scene(None, {**FREE, "probe.blocks": request.param})).probe
+    return probe, point_compliance(probe), *modes(probe)
+
+
+def test_no_vibration_of_energy_e_moves_a_point_beyond_the_bound(chassis):
+    """Random vibrations (positions and velocities in random modes, energy E split into kinetic and elastic),
+    followed in time by their modal solution: no vertex ever leaves sqrt(2 E c_i) of the rigid pose, and the
+    elastic energy alone (the kinetic part left out) would not bound it."""
+    probe, c, lam, phi, t = chassis
+    nv, omega = probe.n_vertices, np.sqrt(lam)
+    rng = np.random.default_rng(1)
+    energy, worst, beyond_elastic = 0.3, 0.0, False
+    for trial in range(40):
+        weights = rng.standard_normal(len(lam)) * (rng.random(len(lam)) < (0.05 if trial % 2 else 1.0))
+        amplitude = weights / omega  # modal amplitudes of energy 1/2 |weights|^2
+        amplitude *= np.sqrt(2.0 * energy) / np.linalg.norm(weights)
+        phase = rng.uniform(0.0, 2.0 * np.pi, len(lam)) if trial else np.full(len(lam), 0.5 * np.pi)  # all kinetic
+        elastic_now = 0.5 * np.sum(lam * (amplitude * np.cos(phase)) ** 2)
+        for time in rng.uniform(0.0, 50.0, 20):
+            q = phi @ (amplitude * np.cos(omega * time + phase))
+            u = np.linalg.norm((t @ q).reshape(nv, 3), axis=1)
+            worst = max(worst, float(np.max(u / np.sqrt(2.0 * energy * c[:nv]))))
+            beyond_elastic |= bool(np.any(u > np.sqrt(2.0 * elastic_now * c[:nv])))
+    assert worst <= 1.0 + 1e-9
+    assert beyond_elastic, "a vibration that is all kinetic now moves the points later"
+
+
+def test_the_bound_is_attained_by_the_static_deflection_under_a_point_load(chassis):
+    """A point load on a rim vertex along its most compliant direction, balanced by the rigid motion it would
+    start: the deflection (summed over the modes) reaches sqrt(2 E c_i) exactly."""
+    probe, c, lam, phi, t = chassis
+    nv = probe.n_vertices
+    rim = int(np.argmax(np.hypot(probe.rest_position[:nv, 0], probe.rest_position[:nv, 1])))
+    rows = t[3 * rim:3 * rim + 3]  # (3, nq)
+    block = (rows @ phi / lam) @ (rows @ phi).T  # T_i G T_i^T from the modes
+    values, vectors = np.linalg.eigh(block)
+    assert c[rim] == pytest.approx(values[-1], rel=1e-5)  # two routes; steel patches: K's condition ~1e12
+    load = rows.T @ vectors[:, -1]
+    q = phi @ ((phi.T @ load) / lam)  # unit load
+    energy = 0.5 * np.sum(lam * (phi.T @ load / lam) ** 2)
+    scale = np.sqrt(0.3 / energy)  # the load that stores 0.3 J
+    assert vectors[:, -1] @ rows @ (scale * q) == pytest.approx(np.sqrt(2.0 * 0.3 * values[-1]), rel=1e-9)
+
+
+def test_the_chassis_after_the_paper_lift_off_swings_within_the_bound():
+    """The full model (geometrically nonlinear shell, rigid blocks) just after the paper landing's lift-off
+    (0.67 J of vibration, the rim bent by more than the chassis' thickness): for 1.5 s every vertex stays
+    within sqrt(2 E c_i) of the rest shape best fitted to its pose, E the vibration energy at the start."""
+    sim = Simulator(load_scene("configs/paper_silicone.yaml", {"integrator.ring_down": False}))
+    sim.run(10.0)
+    assert len(sim.events) == 6 and not sim.work.in_contact.any(), "off the surface after the first contact spell"
+    s, nv = sim.state, sim.probe.n_vertices
+
+    def swing() -> np.ndarray:
+        flight = RigidProbe(sim)
+        turn, rest_centre = rest_fit(sim, flight)
+        pose = flight.centre + (sim.probe.rest_position - rest_centre) @ turn.T
+        return np.linalg.norm(s.position[:nv] - pose[:nv], axis=1)
+
+    ledger = sim.ledger()
+    energy = RigidProbe(sim).removed + ledger.membrane + ledger.bending
+    reach = np.sqrt(2.0 * energy * sim.point_compliance[:nv])
+    assert energy > 0.3 and swing().max() > sim.scene.probe.thickness, "a large vibration"
+    worst, flown = 0.0, sim.flight_time
+    while sim.state.time < 11.5 - 1e-9:
+        sim.advance(sim.state.time + 0.05)
+        worst = max(worst, float(np.max(swing() / reach)))
+    assert sim.flight_time == flown and worst < 1.0  # the full model all along; measured 0.19

@@ -84,8 +84,8 @@ def point_gaps(sim, origin, positions) -> np.ndarray:
 def step_travel(flight: RigidProbe, spin: float) -> float:
     """How far [m] a point may get towards the surface in one flight step, as the broad phase counts it
     (``CLEARANCE_SAFETY`` times its speed bound |v| + |w| r)."""
-    rate = flight.omega - rotation_matrix(flight.attitude).T @ np.array([0.0, 0.0, spin])
-    reach = float(np.linalg.norm(flight.velocity) + np.linalg.norm(rate) * flight.radius)
+    rate = flight.omega - spin * rotation_matrix(flight.attitude)[2]  # omega - R^T Omega
+    reach = math.sqrt(flight.velocity @ flight.velocity) + math.sqrt(rate @ rate) * flight.radius
     return CLEARANCE_SAFETY * reach * FLIGHT_STEP
 
 

@@ -213,3 +213,14 @@ def test_a_kept_flight_goes_on_only_while_the_state_and_jets_are_untouched():
     np.testing.assert_allclose(angular_momentum(kept), angular_momentum(fresh), rtol=1e-10, atol=1e-14)
     assert kept.ledger().balance == pytest.approx(fresh.ledger().balance, abs=1e-12)
     assert kept.ledger().jet_work > 0.0
+
+
+def test_the_up_direction_from_the_rim_is_the_triangles_mean_normal():
+    """The samples' chassis normal sums x_i x x_j over the rim's edges: the sum of every triangle's
+    (x1 - x0) x (x2 - x0), for a crumpled chassis as for a flat one."""
+    sim = vibrating(moving=False)
+    sim.state.position += 0.05 * np.random.default_rng(4).standard_normal(sim.state.position.shape)
+    x, tri = sim.state.position, sim.probe.shell.triangles
+    normal = np.cross(x[tri[:, 1]] - x[tri[:, 0]], x[tri[:, 2]] - x[tri[:, 0]]).sum(axis=0)
+    np.testing.assert_allclose(sim.up_direction(), normal / np.linalg.norm(normal), rtol=0.0, atol=1e-13)
+    assert len(sim._rim[0]) < len(tri) / 2  # the rim only

@@ -8,8 +8,8 @@ from scipy.spatial.transform import Rotation
 
 from flexland_env.config import ConfigError, load_scene
 from flexland_env.dynamics import Simulator
-from flexland_env.dynamics.flight import (ballistic_flight_time, lowest_frequency, point_gaps, relax,
-                                          vibration_amplitude)
+from flexland_env.dynamics.flight import (ballistic_flight_time, hand_back_gap, lowest_frequency, point_gaps, relax,
+                                          rest_fit, ring_down, vibration_amplitude)
 from flexland_env.dynamics.model import quaternion_from_matrix, rotation_matrix
 from flexland_env.dynamics.rigid_probe import RigidProbe
 from flexland_env.dynamics.stability import shell_modes
@@ -19,14 +19,15 @@ HIGH = {"probe.edge_length": 0.15, "initial.position": [0.0, 0.0, 300.0], "initi
         "initial.angular_velocity": [0.01, -0.02, 0.03]}
 
 
-def vibrating(moving: bool = True, **overrides) -> Simulator:
-    """The probe of ``HIGH`` with its free chassis points bent (a saddle) and (``moving``) moving relative to it."""
+def vibrating(moving: bool = True, shake: float = 0.01, **overrides) -> Simulator:
+    """The probe of ``HIGH`` with its free chassis points bent (a saddle) and (``moving``) moving relative to it
+    (``shake`` x y [m/s] along z)."""
     sim = Simulator(load_scene(None, {**HIGH, **overrides}))
     s, free = sim.state, sim.probe.point_block < 0
     x, y = s.position[free, 0], s.position[free, 1]
     s.position[free, 2] += 0.02 * (x * x - y * y)
     if moving:
-        s.velocity[free, 2] += 0.01 * x * y
+        s.velocity[free, 2] += shake * x * y
     sim._refresh()
     sim.initial_energy, sim.initial_kinetic = sim.ledger().mechanical, sim.ledger().kinetic  # the ledger's start
     return sim
@@ -135,6 +136,28 @@ def test_a_bent_chassis_near_the_surface_stays_on_the_full_model():
     assert sim.flight_time == 0.0
 
 
+@pytest.mark.parametrize("beyond", [False, True])
+def test_the_ring_down_guard_is_each_points_swing_about_the_rest_pose(beyond):
+    """No point of the rest shape, placed as the ring-down would place it, may come within the hand-back gap
+    plus sqrt(2 E c_i) of the surface: here one point (the highest) is given all the compliance, just enough
+    or just not enough to swing down to that gap, E the vibration (kinetic relative to the rigid motion plus
+    elastic) energy."""
+    sim = vibrating(shake=0.1)  # enough to need a ring-down
+    flight = RigidProbe(sim)
+    ledger = sim.ledger()
+    energy = flight.removed + ledger.membrane + ledger.bending
+    turn, rest_centre = rest_fit(sim, flight)
+    pose = flight.centre + (sim.probe.rest_position - rest_centre) @ turn.T
+    gaps = point_gaps(sim, sim.state.origin, pose)
+    top = int(np.argmax(np.where(np.isfinite(gaps), gaps, -np.inf)))
+    room = gaps[top] - hand_back_gap(flight, sim.asteroid.spin_rate)
+    compliance = np.zeros(sim.probe.n_points)
+    compliance[top] = (room * (1.0 + (1e-6 if beyond else -1e-6))) ** 2 / (2.0 * energy)
+    sim.point_compliance = compliance
+    assert ring_down(sim, flight) is not beyond
+    assert (sim.flight_freeze > 0.0) is not beyond
+
+
 def test_the_predicted_hop_uses_the_scenes_own_gravity():
     """Rising at 0.1 m/s: 2 v / g with the anchored field's pull below the probe; without gravity, no end near."""
     sim = vibrating()
@@ -150,3 +173,54 @@ def test_the_predicted_hop_uses_the_scenes_own_gravity():
 def test_a_ring_down_setting_that_is_not_a_bool_is_refused_naming_the_field():
     with pytest.raises(ConfigError, match="integrator.ring_down"):
         load_scene(None, {"integrator.ring_down": "yes"})
+
+
+def test_the_kept_flights_right_hand_side_is_the_full_one():
+    """On the path the sample's right-hand side leaves the shell out and keeps the frozen shape's elastic
+    energy: every ledger term must be what the full right-hand side gives at the written state."""
+    sim = vibrating(moving=False)  # bent and still: the path starts with the bend frozen
+    sim.advance(0.3)
+    sim.advance(0.6)
+    assert sim.flight is not None and sim.flight_time == pytest.approx(0.6)
+    kept, contacts = sim.ledger(), sim.work.in_contact.copy()
+    assert kept.membrane + kept.bending > 1e-3, "the frozen shape must be bent"
+    sim._refresh()  # the full right-hand side, every point queried
+    full = sim.ledger()
+    for name in ("kinetic", "membrane", "bending", "gravitational", "centrifugal", "contact_spring"):
+        assert getattr(kept, name) == pytest.approx(getattr(full, name), rel=1e-9, abs=1e-12), name
+    np.testing.assert_array_equal(contacts, sim.work.in_contact)
+
+
+def test_a_kept_flight_goes_on_only_while_the_state_and_jets_are_untouched():
+    """The flight is kept from one advance to the next; a state written by a caller or new jets start a new
+    one from the state, so the run is the one that freezes the probe afresh at every sample (to rounding)."""
+    kept = Simulator(load_scene(None, HIGH))
+    fresh = Simulator(load_scene(None, HIGH))
+    flights = []
+    for k in range(1, 16):
+        fresh.flight = None  # the probe frozen afresh from the state at every sample
+        for sim in (kept, fresh):
+            if k == 5:
+                sim.state.velocity[:] += [0.0, 0.02, 0.0]  # a caller pushes the whole probe
+            if k == 10:
+                sim.set_jets(np.tile([0.0, 0.0, 2.0], (sim.probe.n_blocks, 1)))
+            sim.advance(0.1 * k)
+        flights.append(kept.flight)
+    assert all(f is not None for f in flights) and fresh.flight_time == pytest.approx(1.5)
+    assert [flights[k] is flights[k - 1] for k in range(1, 15)] == [k not in (4, 9) for k in range(1, 15)]
+    for a, b in zip(kept.centre_of_mass(), fresh.centre_of_mass()):
+        np.testing.assert_allclose(a, b, rtol=0.0, atol=1e-12)
+    np.testing.assert_allclose(angular_momentum(kept), angular_momentum(fresh), rtol=1e-10, atol=1e-14)
+    assert kept.ledger().balance == pytest.approx(fresh.ledger().balance, abs=1e-12)
+    assert kept.ledger().jet_work > 0.0
+
+
+def test_the_up_direction_from_the_rim_is_the_triangles_mean_normal():
+    """The samples' chassis normal sums x_i x x_j over the rim's edges: the sum of every triangle's
+    (x1 - x0) x (x2 - x0), for a crumpled chassis as for a flat one."""
+    sim = vibrating(moving=False)
+    sim.state.position += 0.05 * np.random.default_rng(4).standard_normal(sim.state.position.shape)
+    x, tri = sim.state.position, sim.probe.shell.triangles
+    normal = np.cross(x[tri[:, 1]] - x[tri[:, 0]], x[tri[:, 2]] - x[tri[:, 0]]).sum(axis=0)
+    np.testing.assert_allclose(sim.up_direction(), normal / np.linalg.norm(normal), rtol=0.0, atol=1e-13)
+    assert len(sim._rim[0]) < len(tri) / 2  # the rim only

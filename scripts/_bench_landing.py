@@ -46,9 +46,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _warm(config: str, overrides: dict) -> Simulator:
-    """A new simulator after a short compiling run of another one."""
-    warm = Simulator(load_scene(config, overrides))
-    warm.advance(2 * (warm.dt or 1e-4))
+    """A new simulator after short compiling runs of two others: one as configured and one with the fast path
+    off (else the fast path flies the warm-up's few steps and the full model compiles inside the timing)."""
+    for warm_up in ({}, {"integrator.fast_flight": False}):
+        warm = Simulator(load_scene(config, {**overrides, **warm_up}))
+        warm.advance(2 * (warm.dt or 1e-4))
     return Simulator(load_scene(config, overrides))
 
 

@@ -268,12 +268,11 @@ class FlexProbeLanding(gym.Env):
         self._events: list = []
         surface = self._sim.asteroid.surface.query(site)
         self.site = site
-        #: rows: tangent1, tangent2, normal of the site (body frame); site frame = frame @ body vector
-        self.frame = np.stack([surface.tangent1[0], surface.tangent2[0], surface.normal[0]])
+        frame = np.stack([surface.tangent1[0], surface.tangent2[0], surface.normal[0]])
         if self.rigid:
-            self._landers.frames[self._slot], self._landers.sites[self._slot] = self.frame, site
+            self._landers.frames[self._slot], self._landers.sites[self._slot] = frame, site
         escape_energy = -self._sim.probe.total_mass * self._sim.effective_potential(site)
-        self._episodes.start(self._slot, self.frame, escape_energy, self._material)
+        self._episodes.start(self._slot, frame, escape_energy, self._material)
         self._episode_started = True
         quantities, elastic = self._read()
         finite, values = self._episodes.observe(self._rows, quantities, elastic, np.array([self._time()]),
@@ -281,6 +280,12 @@ class FlexProbeLanding(gym.Env):
         if not finite[0]:
             raise SimulationError(0.0, f"non-finite observation at reset: {non_finite_names(values[0])}")
         return self._episodes.observations[self._slot].copy(), self._info(RUNNING, {}, 0.0)
+
+    @property
+    def frame(self) -> np.ndarray:
+        """The site frame of the episode (3, 3): rows tangent1, tangent2, normal of the site in the body frame
+        (a site-frame vector = frame @ body-frame vector)."""
+        return self._episodes.frames[self._slot]
 
     @property
     def escape_energy(self) -> float:

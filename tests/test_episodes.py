@@ -22,7 +22,7 @@ def test_throttle_clips_scales_to_the_tank_and_turns_into_the_body_frame():
     rng = np.random.default_rng(0)
     frames = Rotation.random(n, random_state=1).as_matrix()
     for i in range(n):
-        ep.start(i, frames[i], escape_energy=1.0, material="silicone_rubber")
+        ep.start(i, np.zeros(3), frames[i], escape_energy=1.0, material="silicone_rubber")
     ep.impulse_left[:] = [6.0, 0.5, 6.0, 0.0, 3.0]
     actions = rng.uniform(-3.0, 3.0, (n, 9)).astype(np.float32)
     rows = np.array([4, 0, 1, 3, 2])
@@ -45,7 +45,7 @@ def test_samples_beyond_the_time_limit_find_room():
     """A row that takes more steps than its time limit allows (here: steps that do not move the clock)
     keeps every sample instead of writing past its buffer."""
     ep = episodes(2, time_limit=1.0, control_interval=0.5)
-    ep.start(0, np.eye(3), escape_energy=1.0, material="silicone_rubber")
+    ep.start(0, np.zeros(3), np.eye(3), escape_energy=1.0, material="silicone_rubber")
     capacity = ep.samples.shape[1]
     rows = np.array([0])
     for k in range(4 * capacity):

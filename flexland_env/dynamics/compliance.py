@@ -42,7 +42,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-from .model import ProbeModel, rotation_matrix
+from .model import ProbeModel, cross_matrix, rotation_matrix
 
 
 def reduced_coordinates(probe: ProbeModel) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -66,7 +66,7 @@ def reduced_coordinates(probe: ProbeModel) -> tuple[np.ndarray, np.ndarray, np.n
         for i in np.flatnonzero(block == b):
             d = rest[i] - centre
             t[i, :, start:start + 3] = np.eye(3)
-            t[i, :, start + 3:start + 6] = -np.array([[0.0, -d[2], d[1]], [d[2], 0.0, -d[0]], [-d[1], d[0], 0.0]])
+            t[i, :, start + 3:start + 6] = -cross_matrix(d)
         axes = rotation_matrix(probe.block_rest_attitude[b])  # block principal frame -> probe frame
         mass[start:start + 3, start:start + 3] = probe.block_mass[b] * np.eye(3)
         mass[start + 3:start + 6, start + 3:start + 6] = axes @ np.diag(probe.block_inertia[b]) @ axes.T
@@ -76,12 +76,12 @@ def reduced_coordinates(probe: ProbeModel) -> tuple[np.ndarray, np.ndarray, np.n
     for j, i in enumerate(free):
         d = rest[i] - centre
         rigid[3 * j:3 * j + 3, :3] = np.eye(3)
-        rigid[3 * j:3 * j + 3, 3:] = -np.array([[0.0, -d[2], d[1]], [d[2], 0.0, -d[0]], [-d[1], d[0], 0.0]])
+        rigid[3 * j:3 * j + 3, 3:] = -cross_matrix(d)
     for b in range(n_blocks):
         start = 3 * n_free + 6 * b
         d = probe.block_rest_centre[b] - centre
         rigid[start:start + 3, :3] = np.eye(3)
-        rigid[start:start + 3, 3:] = -np.array([[0.0, -d[2], d[1]], [d[2], 0.0, -d[0]], [-d[1], d[0], 0.0]])
+        rigid[start:start + 3, 3:] = -cross_matrix(d)
         rigid[start + 3:start + 6, 3:] = np.eye(3)
     rigid = rigid @ np.linalg.inv(np.linalg.cholesky(rigid.T @ mass @ rigid)).T
     return t.reshape(3 * nv, nq), mass, rigid

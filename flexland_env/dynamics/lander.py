@@ -299,8 +299,6 @@ class Landers:
         self.status = np.zeros(n, dtype=np.int64)
         self.where = np.zeros(n, dtype=np.int64)
         self.steps = np.zeros(n, dtype=np.int64)  # steps each probe took in the last advance (its cost)
-        #: each probe's local frame (rows: axes in the body frame) and origin [m] for :meth:`read`
-        self.frames, self.sites = np.tile(np.eye(3), (n, 1, 1)), np.zeros((n, 3))
         self.readings = np.zeros((n, N_READINGS))
         self._costs = np.zeros(n, dtype=np.int64)
 
@@ -392,13 +390,13 @@ class Landers:
         return None
 
     # ------------------------------------------------------------------ read-outs
-    def read(self, order: np.ndarray) -> np.ndarray:
-        """Fill the ``readings`` rows of the probes in ``order`` (indices; :func:`read_landers`, in each
-        probe's ``frames[i]`` about ``sites[i]``, which the caller sets) and return ``readings``."""
+    def read(self, order: np.ndarray, frames: np.ndarray, sites: np.ndarray) -> np.ndarray:
+        """Fill the ``readings`` rows of the probes in ``order`` (indices; :func:`read_landers`, each in its local
+        frame ``frames[i]`` (rows: axes in the body frame) about ``sites[i]`` [m]) and return ``readings``."""
         core = self.sim.core
         read_landers(np.asarray(order, dtype=np.int64), self.origin, self.centre, self.velocity, self.attitude,
                      self.omega, self.up_shape, self.inertia, self.mass, self.spin, self.work[5], self.work[0],
-                     self.frames, self.sites, core.surface, self.readings)
+                     frames, sites, core.surface, self.readings)
         return self.readings
 
     def centre_of_mass(self, i: int) -> np.ndarray:

@@ -73,6 +73,11 @@ def rotation_matrix(q) -> np.ndarray:
     return out
 
 
+def cross_matrix(v) -> np.ndarray:
+    """The matrix (3,3) of the cross product with ``v``: ``cross_matrix(v) @ r == np.cross(v, r)``."""
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
 def quaternion_multiply(a, b) -> np.ndarray:
     """Hamilton product a * b of quaternions (w, x, y, z)."""
     aw, ax, ay, az = a

@@ -19,7 +19,7 @@ from .forces import contact_forces, query_contacts
 from .integrators import (CLEARANCE_SAFETY, EVENTS_FULL, NON_FINITE, OK, PENETRATION_LIMIT, TOO_DEEP, SimulationError,
                           contact_centroid, events_list, record_event)
 from .frame import frame_acceleration
-from .model import quaternion_multiply, rotation_matrix
+from .model import cross_matrix, quaternion_multiply, rotation_matrix
 from .rigid import quaternion_to_matrix, rotate_quaternion
 
 
@@ -83,7 +83,7 @@ class RigidProbe:
         rotation = rotation_matrix(self.attitude)
         spin = np.array([0.0, 0.0, sim.asteroid.spin_rate])
         w = rotation @ self.omega - spin  # rate relative to the rotating frame, body frame
-        cross = np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])  # r @ cross.T = w x r
+        cross = cross_matrix(w)  # r @ cross.T = w x r
         arms = self.points @ rotation.T
         s.position[:] = self.centre + arms
         s.velocity[:] = self.velocity + arms @ cross.T

@@ -55,7 +55,7 @@ class Episodes:
     """N episodes of one env configuration (see the module docstring).
 
     Per row i: the propellant left [N s], the steps taken, when the probe last came to rest [s]
-    (NaN when not resting), the escape energy of its site [J], the site frame (rows: tangent1,
+    (NaN when not resting), the site [m] and its escape energy [J], the site frame (rows: tangent1,
     tangent2, normal in the body frame), the jets of the last step [N, site frame], the last
     quantities and observation, the chassis material's name, and the samples of the episode for
     its landing metrics (one per step and the start; room for ``SAMPLES_AT_FIRST`` or the time limit's
@@ -69,6 +69,7 @@ class Episodes:
         self.rest_since = np.full(n, np.nan)
         self.escape_energy = np.zeros(n)
         self.frames = np.tile(np.eye(3), (n, 1, 1))
+        self.sites = np.zeros((n, 3))
         self.jets_local = np.zeros((n, n_blocks, 3))
         self.quantities = np.zeros((n, N_READINGS))
         self.elastic = np.zeros(n)
@@ -78,13 +79,14 @@ class Episodes:
         self.samples = np.zeros((n, capacity, N_SAMPLE))
         self.n_samples = np.zeros(n, dtype=np.int64)
 
-    def start(self, i: int, frame: np.ndarray, escape_energy: float, material) -> None:
-        """Begin episode ``i`` at a site of local ``frame`` with a full tank (its first quantities follow
-        from :meth:`observe`)."""
+    def start(self, i: int, site: np.ndarray, frame: np.ndarray, escape_energy: float, material) -> None:
+        """Begin episode ``i`` at ``site`` [m, body frame] of local ``frame`` with a full tank (its first
+        quantities follow from :meth:`observe`)."""
         self.impulse_left[i] = self.config.thrusters.total_impulse
         self.steps[i] = 0
         self.rest_since[i] = np.nan
         self.escape_energy[i] = escape_energy
+        self.sites[i] = site
         self.frames[i] = frame
         self.jets_local[i] = 0.0
         self.material[i] = str(material)

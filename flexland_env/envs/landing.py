@@ -267,12 +267,9 @@ class FlexProbeLanding(gym.Env):
             self._landers.reset(self._slot, initial)
         self._events: list = []
         surface = self._sim.asteroid.surface.query(site)
-        self.site = site
         frame = np.stack([surface.tangent1[0], surface.tangent2[0], surface.normal[0]])
-        if self.rigid:
-            self._landers.frames[self._slot], self._landers.sites[self._slot] = frame, site
         escape_energy = -self._sim.probe.total_mass * self._sim.effective_potential(site)
-        self._episodes.start(self._slot, frame, escape_energy, self._material)
+        self._episodes.start(self._slot, site, frame, escape_energy, self._material)
         self._episode_started = True
         quantities, elastic = self._read()
         finite, values = self._episodes.observe(self._rows, quantities, elastic, np.array([self._time()]),
@@ -280,6 +277,11 @@ class FlexProbeLanding(gym.Env):
         if not finite[0]:
             raise SimulationError(0.0, f"non-finite observation at reset: {non_finite_names(values[0])}")
         return self._episodes.observations[self._slot].copy(), self._info(RUNNING, {}, 0.0)
+
+    @property
+    def site(self) -> np.ndarray:
+        """The episode's landing site (3,) [m, body frame]."""
+        return self._episodes.sites[self._slot]
 
     @property
     def frame(self) -> np.ndarray:
@@ -394,7 +396,8 @@ class FlexProbeLanding(gym.Env):
 
     def _read_landers(self) -> tuple[np.ndarray, np.ndarray]:
         """:meth:`_read` of the rigid rung: its compiled read-out (:func:`flexland_env.dynamics.lander.read_landers`)."""
-        return self._landers.read(self._rows)[self._rows], np.zeros(1)
+        episodes = self._episodes
+        return self._landers.read(self._rows, episodes.frames, episodes.sites)[self._rows], np.zeros(1)
 
     def _read_simulator(self) -> tuple[np.ndarray, np.ndarray]:
         """:meth:`_read` from the simulator's point state (the flexible chassis; the columns from "position" to

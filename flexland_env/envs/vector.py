@@ -134,7 +134,7 @@ class FlexProbeLandingVector(VectorEnv):
         force, impulse = episodes.throttle(rows, actions[rows])
         landers.jet_force[rows] = force
         events = landers.advance(episodes.until(np.arange(n)), active=stepping)
-        landers.read(rows)  # every stepped probe's readings in one call
+        landers.read(rows, episodes.frames, episodes.sites)  # every stepped probe's readings in one call
         failed = landers.failed(rows)
         for i in rows:
             self.envs[i]._events += events[i]

@@ -25,6 +25,7 @@ integrator:
   method: symplectic_euler
   safety: 0.5
   fast_flight: true     # rigid probe in flight; measured error in docs/DYNAMICS.md
+  free_dt: 0.005        # clear of the surface: 5 ms steps, damping implicit; measured error in docs/SPEED_ACCURACY.md
 simulation:
   duration: 360.0
   sample_interval: 0.1

@@ -325,6 +325,12 @@ class IntegratorConfig:
     allow a fixed step above the stability limit (for stability studies: divergence is then
     detected and reported).
 
+    "symplectic_euler" only: free_dt [s] the longest step while no point is near the surface,
+    with the shell's Kelvin-Voigt damping by backward Euler (``flexland_env.dynamics.damped``):
+    the step is free_dt or ``safety`` times that scheme's own stability limit, whichever is
+    shorter (unsafe: free_dt as given), and is taken only when it is at least four kick-drift
+    steps (null: every step is kick-drift's ``dt``).
+
     "implicit" only: contact_dt [s] the step while a point is in or near contact (null:
     ``safety`` times the contact limit); theta in [0.5, 1] (0.5: implicit midpoint, no
     numerical damping; larger damps high frequencies); newton_tol [m/s] the Newton residual
@@ -340,6 +346,7 @@ class IntegratorConfig:
     ring_down: bool = True
     unsafe: bool = False
     contact_dt: float | None = None
+    free_dt: float | None = None
     theta: float = 0.5
     newton_tol: float = 1e-9
     newton_max_iterations: int = 30
@@ -359,6 +366,8 @@ class IntegratorConfig:
         require(isinstance(self.unsafe, bool), "integrator.unsafe", self.unsafe, "true or false")
         if self.contact_dt is not None:
             require_positive("integrator.contact_dt", self.contact_dt)
+        if self.free_dt is not None:
+            require_positive("integrator.free_dt", self.free_dt)
         require(isinstance(self.theta, (int, float)) and 0.5 <= self.theta <= 1.0, "integrator.theta", self.theta,
                 "in [0.5, 1]")
         require_positive("integrator.newton_tol", self.newton_tol)

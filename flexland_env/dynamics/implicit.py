@@ -116,7 +116,8 @@ class Implicit:
                                     np.concatenate([np.concatenate([np.full(3, m), i])
                                                     for m, i in zip(probe.block_mass, probe.block_inertia)])
                                     if nb else np.zeros(0)])
-        self.external_shell = _empty_shell(self.core.shell)
+        self.external_shell = _empty_shell(self.core.shell)  # what the kick evaluates of the shell: nothing
+        self.residual = internal_residual  # the implicit part's residual kernel
         self.contact_point = probe.contact_offset >= 0
         s = probe.shell
         n, nt, nh = probe.n_points, len(s.triangles), len(s.hinges)
@@ -163,42 +164,62 @@ class Implicit:
         return sp.coo_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
                              shape=(n, self.n_gen)).tocsr()
 
-    def _factorise(self, h: float) -> None:
-        """Factorise M + J^T (theta h C + theta^2 h^2 K) J at the current stage arrays."""
-        shell = self.core.shell
-        triangles, tri_rest_sq, tri_stiffness, tri_loss_time, hinges, hinge_stiffness, hinge_rest_phi, \
-            hinge_loss_time, curvature = shell
+    def _damping_triplets(self, x) -> np.ndarray:
+        """The Kelvin-Voigt damping matrix C's triplet values at positions ``x`` (rows and columns in
+        ``self._rows``/``_cols``): the Gauss-Newton part of the elastic Hessians with tau-scaled stiffness,
+        taken about the current shape (rest lengths and angles set to the current ones, so the stress terms
+        vanish)."""
+        triangles, _, tri_stiffness, tri_loss_time, hinges, hinge_stiffness, _, hinge_loss_time, curvature = \
+            self.core.shell
+        m = 81 * len(triangles)
+        e = x[triangles[:, [2, 0, 1]]] - x[triangles[:, [1, 2, 0]]]
+        current_sq = np.ascontiguousarray(np.einsum("tik,tik->ti", e, e))
+        tri_damping = np.ascontiguousarray(tri_stiffness * tri_loss_time[:, None, None])
+        membrane_hessian_triplets(x, triangles, current_sq, tri_damping, self._rows[:m], self._cols[:m],
+                                  self._damping[:m])
+        bending_hessian_triplets(x, hinges, hinge_stiffness * hinge_loss_time, hinge_curvatures(x, hinges, curvature),
+                                 curvature, self._rows[m:], self._cols[m:], self._damping[m:])
+        return self._damping
+
+    def _shell_matrix_values(self, h: float) -> np.ndarray:
+        """Triplet values of the shell's part of the Newton matrix at the stage arrays, theta h C + theta^2 h^2 K."""
+        triangles, tri_rest_sq, tri_stiffness, _, hinges, hinge_stiffness, hinge_rest_phi, _, curvature = \
+            self.core.shell
         x = self._pos
         m = 81 * len(triangles)
         rows, cols = self._rows, self._cols
         membrane_hessian_triplets(x, triangles, tri_rest_sq, tri_stiffness, rows[:m], cols[:m], self._elastic[:m])
         bending_hessian_triplets(x, hinges, hinge_stiffness, hinge_rest_phi, curvature, rows[m:], cols[m:],
                                  self._elastic[m:])
-        # the damping matrix: the Gauss-Newton part of the same Hessians with tau-scaled stiffness, taken
-        # about the current shape (rest lengths and angles set to the current ones, so the stress terms vanish)
-        e = x[triangles[:, [2, 0, 1]]] - x[triangles[:, [1, 2, 0]]]
-        current_sq = np.ascontiguousarray(np.einsum("tik,tik->ti", e, e))
-        tri_damping = np.ascontiguousarray(tri_stiffness * tri_loss_time[:, None, None])
-        membrane_hessian_triplets(x, triangles, current_sq, tri_damping, rows[:m], cols[:m], self._damping[:m])
-        bending_hessian_triplets(x, hinges, hinge_stiffness * hinge_loss_time, hinge_curvatures(x, hinges, curvature),
-                                 curvature, rows[m:], cols[m:], self._damping[m:])
         th = self.theta * h
-        n = 3 * x.shape[0]
-        a = sp.coo_matrix((th * th * self._elastic + th * self._damping, (rows, cols)), shape=(n, n)).tocsr()
+        return th * th * self._elastic + th * self._damping_triplets(x)
+
+    def _roundoff_floor(self, matrix, h: float) -> np.ndarray:
+        """Each unknown's residual round-off floor [m/s, rad/s]: positions carry eps |x| of error, the forces
+        that error times the stiffness (the matrix' diagonal beyond the mass); a stiff shell cannot be solved
+        below it."""
+        th = self.theta * h
+        stiffness = (matrix.diagonal() - self.mass) / (th * th)
+        return ROUNDOFF_FACTOR * np.finfo(float).eps * np.abs(self._pos).max() * th * np.abs(stiffness) / self.mass
+
+    def _factorise(self, h: float) -> None:
+        """Factorise M + J^T A J at the current stage arrays, A the shell's part (:meth:`_shell_matrix_values`)."""
+        n = 3 * self._pos.shape[0]
+        a = sp.coo_matrix((self._shell_matrix_values(h), (self._rows, self._cols)), shape=(n, n)).tocsr()
         jac = self._jacobian()
         matrix = (sp.diags(self.mass) + jac.T @ a @ jac).tocsc()
-        # round-off floor of the residual: positions carry eps |x| of error, the forces that error times the
-        # stiffness (the matrix' diagonal beyond the mass); a stiff shell cannot be solved below it
-        stiffness = (matrix.diagonal() - self.mass) / (th * th)
-        floor = ROUNDOFF_FACTOR * np.finfo(float).eps * np.abs(x).max() * th * np.abs(stiffness) / self.mass
-        self._tolerance = np.maximum(self.newton_tol, floor)
+        self._tolerance = np.maximum(self.newton_tol, self._roundoff_floor(matrix, h))
         self.matrix = matrix  # the last factorised Newton matrix and (below) its factors, for diagnostics
-        self.factors = splu(matrix, permc_spec="MMD_AT_PLUS_A")  # symmetric: the least fill-in of SuperLU's orderings
+        self.factors = self._factors_of(matrix)
         self._factors.pop(h, None)
         if len(self._factors) >= KEPT_FACTORISATIONS:
             del self._factors[next(iter(self._factors))]  # the least recently used
         self._factors[h] = (self.factors, self._tolerance)
         self.factorisations += 1
+
+    def _factors_of(self, matrix: sp.csc_matrix):
+        """Factors of the Newton matrix, with a ``solve(r)`` method: SuperLU's LU."""
+        return splu(matrix, permc_spec="MMD_AT_PLUS_A")  # symmetric: the least fill-in of SuperLU's orderings
 
     # ------------------------------------------------------------------ stepping
     def advance(self, state: State, until: float) -> list:
@@ -210,6 +231,7 @@ class Implicit:
             self._state = state
             self._stage_rate[:] = 0.0
             self._factors.clear()
+            self.factors = None
         events = []
         while state.time < until - 1e-12:
             h = self._step_size(state)
@@ -218,13 +240,18 @@ class Implicit:
             events += self._step(state, h)
         return events
 
+    def near_surface(self, state: State) -> bool:
+        """True while a point is in contact or its broad-phase bound says it could reach the surface within
+        ``dt`` (``CLEARANCE_SAFETY`` times its travel at its speed now)."""
+        return self.contacts > 0 or bool(np.any(self.work.clearance[self.contact_point] <= self._reach(state)))
+
+    def _reach(self, state: State) -> np.ndarray:
+        """How far [m] each contact point may get towards the surface within ``dt``, as the broad phase counts it."""
+        return CLEARANCE_SAFETY * np.sqrt((state.velocity[self.contact_point] ** 2).sum(axis=1)) * self.dt
+
     def _step_size(self, state: State) -> float:
         """``dt`` clear of the surface, ``contact_dt`` in contact or when a point could reach it within ``dt``."""
-        if self.contacts > 0:
-            return self.contact_dt
-        speed = np.sqrt((state.velocity[self.contact_point] ** 2).sum(axis=1))
-        reach = CLEARANCE_SAFETY * speed * self.dt
-        return self.contact_dt if np.any(self.work.clearance[self.contact_point] <= reach) else self.dt
+        return self.contact_dt if self.near_surface(state) else self.dt
 
     def _step(self, state: State, h: float) -> list:
         core, work = self.core, self.work
@@ -292,12 +319,12 @@ class Implicit:
         if self.factors is not None:
             self._factors[h] = (self.factors, self._tolerance)  # the most recently used last
         else:
-            internal_residual(u, u_start, theta_h, self.mass, pos0, bc0, bq0, rot0, *args)
+            self.residual(u, u_start, theta_h, self.mass, pos0, bc0, bq0, rot0, *args)
             self._factorise(h)
             fresh = True
         iterations, previous = 0, math.inf
         while True:
-            _, power = internal_residual(u, u_start, theta_h, self.mass, pos0, bc0, bq0, rot0, *args)
+            _, power = self.residual(u, u_start, theta_h, self.mass, pos0, bc0, bq0, rot0, *args)
             norm = scaled_residual_norm(self._residual, self.mass, self._tolerance)
             if norm <= 1.0:
                 break
@@ -309,7 +336,7 @@ class Implicit:
                                           f"newton_tol = {self.newton_tol:.3g} m/s or the round-off floor; "
                                           f"dt = {h:.3g} s): the step is too large for this deformation")
                 u[:] = guess  # a stale matrix: refresh it at the first guess and start again
-                internal_residual(u, u_start, theta_h, self.mass, pos0, bc0, bq0, rot0, *args)
+                self.residual(u, u_start, theta_h, self.mass, pos0, bc0, bq0, rot0, *args)
                 self._factorise(h)
                 fresh, iterations, previous = True, 0, math.inf
                 continue

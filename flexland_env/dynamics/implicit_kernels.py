@@ -14,7 +14,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ..probe.shell_kernels import add_bending_forces_with_damping, add_membrane_forces_with_damping
+from ..probe.shell_kernels import (add_bending_damping_forces, add_bending_forces_with_damping,
+                                   add_membrane_damping_forces, add_membrane_forces_with_damping)
 from .forces import place_bound_points
 from .rigid import rotate_quaternion
 
@@ -91,10 +92,36 @@ def internal_residual(u, u_start, theta_h, mass, pos0, bc0, bq0, rotations0, fre
     w_m, p_m = add_membrane_forces_with_damping(pos, vel, triangles, tri_rest_sq, tri_stiffness, tri_loss_time, force)
     w_b, p_b = add_bending_forces_with_damping(pos, vel, hinges, hinge_stiffness, hinge_rest_phi, curvature,
                                                hinge_loss_time, force)
+    stage_residual(u, u_start, theta_h, mass, force, pos, bc, rotations, free, block_of, generalised, residual)
+    return w_m + w_b, p_m + p_b
+
+
+@njit(cache=True)
+def damping_residual(u, u_start, h, mass, pos0, bc0, bq0, rotations0, free, block_of, offset, spin, shell,
+                     pos, vel, bc, bv, bq, bw, rotations, force, generalised, residual):
+    """Residual ``M (u - u_start) - h J^T F_damp(x0, u)`` of the backward-Euler damping stage
+    (:class:`flexland_env.dynamics.damped.DampedKick`): the Kelvin-Voigt damping force of the shell at
+    the start positions moving at the end rate ``u``. Same arguments and stage arrays as
+    :func:`internal_residual` (the positions stay those of the start); returns ``(0, dissipated
+    power [W] >= 0)`` at ``u``.
+    """
+    triangles, tri_rest_sq, tri_stiffness, tri_loss_time, hinges, hinge_stiffness, hinge_rest_phi, \
+        hinge_loss_time, curvature = shell
+    stage_state(u, 0.0, pos0, bc0, bq0, rotations0, free, block_of, offset, spin, pos, vel, bc, bv, bq, bw,
+                rotations)
+    force[:, :] = 0.0
+    p_m = add_membrane_damping_forces(pos, vel, triangles, tri_stiffness, tri_loss_time, force)
+    p_b = add_bending_damping_forces(pos, vel, hinges, hinge_stiffness, curvature, hinge_loss_time, force)
+    stage_residual(u, u_start, h, mass, force, pos, bc, rotations, free, block_of, generalised, residual)
+    return 0.0, p_m + p_b
+
+
+@njit(cache=True)
+def stage_residual(u, u_start, step, mass, force, pos, bc, rotations, free, block_of, generalised, residual):
+    """``residual = M (u - u_start) - step J^T force``, ``generalised`` = J^T force."""
     generalised_force(force, pos, bc, rotations, free, block_of, generalised)
     for j in range(u.shape[0]):
-        residual[j] = mass[j] * (u[j] - u_start[j]) - theta_h * generalised[j]
-    return w_m + w_b, p_m + p_b
+        residual[j] = mass[j] * (u[j] - u_start[j]) - step * generalised[j]
 
 
 @njit(cache=True)

@@ -46,6 +46,8 @@ EVENT_CAPACITY = 256
 CLEARANCE_SAFETY = 2.0
 #: the origin follows the probe when the first point drifts this far from it [m].
 RECENTRE_DISTANCE = 1.0
+#: with a damped-kick step configured, kick-drift steps between two looks at whether it may be taken.
+FREE_CHECK_STEPS = 16
 
 
 class Workspace:
@@ -290,17 +292,40 @@ def events_list(buffer: np.ndarray, n: int) -> list:
 
 
 class SymplecticEuler:
-    """Fixed-step kick-drift integrator (see the module docstring)."""
+    """Fixed-step kick-drift integrator (see the module docstring).
+
+    ``free``: optional :class:`flexland_env.dynamics.damped.DampedKick`, whose longer steps (the damping
+    implicit) are taken instead while no point is near the surface (:meth:`DampedKick.near_surface`); that
+    is checked every ``FREE_CHECK_STEPS`` kick-drift steps. ``steps`` counts the kick-drift steps,
+    ``free.steps`` the others.
+    """
 
     name = "symplectic_euler"
 
-    def __init__(self, core, work: Workspace, dt: float):
+    def __init__(self, core, work: Workspace, dt: float, free=None):
         self.core, self.work, self.dt = core, work, float(dt)
+        self.free = free
         self.contacts = 0
         self.steps = 0
 
     def advance(self, state: State, until: float) -> list:
-        """Step ``dt`` up to ``until`` [s], the last step shortened to land on it; returns events."""
+        """Step up to ``until`` [s], the last step shortened to land on it; returns events."""
+        if self.free is None:
+            return self._fixed(state, until)
+        events = []
+        while state.time < until - 1e-9 * self.dt:
+            self.free.contacts = self.contacts
+            if self.free.near_surface(state):
+                events += self._fixed(state, min(until, state.time + FREE_CHECK_STEPS * self.dt))
+            else:
+                # equal steps of at most free.dt to until: their sizes barely change from call to call
+                steps = math.ceil((until - state.time) / self.free.dt - 1e-9)
+                events += self.free.advance(state, state.time + (until - state.time) / steps)
+                self.contacts = self.free.contacts
+        return events
+
+    def _fixed(self, state: State, until: float) -> list:
+        """Kick-drift steps of ``dt`` up to ``until`` [s], the last one shortened to land on it."""
         n_full = int(math.floor((until - state.time) / self.dt + 1e-9))
         events = self._steps(state, n_full, self.dt)
         remainder = until - state.time

@@ -21,6 +21,7 @@ from ..asteroid.body import Asteroid
 from ..asteroid.gravity import PolyhedronGravity
 from ..config import InitialConfig, SceneConfig, load_scene
 from .compliance import point_compliance
+from .damped import FREE_STEP_RATIO, DampedKick
 from .core import Core
 from .fields import ANCHORED, anchor_gravity, needs_anchor
 from .flight import fly
@@ -99,8 +100,8 @@ class Simulator:
             if config.method == "rk45":
                 self.integrator = ScipyRK45(self.core, self.work, config.rtol, config.atol)
             else:
-                self.integrator = SymplecticEuler(self.core, self.work, self._fixed_step(
-                    f"the model's stable explicit step (limits: {self._limits_text()})"))
+                dt = self._fixed_step(f"the model's stable explicit step (limits: {self._limits_text()})")
+                self.integrator = SymplecticEuler(self.core, self.work, dt, self._damped_kick(dt))
         self.reset_state(self.scene.initial)
 
     def reset_state(self, initial: InitialConfig) -> None:
@@ -140,6 +141,18 @@ class Simulator:
             raise ValueError(f"integrator.{field}={self.dt:.3g} s is above {what}: {self.stability['limit']:.3g} s; "
                              "set integrator.unsafe: true to run it anyway")
         return self.dt
+
+    def _damped_kick(self, dt: float) -> DampedKick | None:
+        """The kick-drift integrator's steps clear of the surface: ``integrator.free_dt`` or ``safety`` times
+        their stability limit (``stability["free"]``), whichever is shorter (unsafe: ``free_dt`` as given);
+        None when unset or when that is less than ``FREE_STEP_RATIO`` kick-drift steps (its solve would cost
+        more than the steps it saves)."""
+        config = self.scene.integrator
+        if config.free_dt is None:
+            return None
+        step = config.free_dt if config.unsafe else min(config.free_dt, config.safety * self.stability["free"])
+        return DampedKick(self, step, config.newton_tol, config.newton_max_iterations) \
+            if step >= FREE_STEP_RATIO * dt else None
 
     def _limits_text(self) -> str:
         return ", ".join(f"{k} {self.stability[k]:.3g} s" for k in ("shell", "contact", "combined"))

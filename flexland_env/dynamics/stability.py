@@ -13,6 +13,10 @@ the same scheme). Three sources are checked:
 * contact: the stiffest contact spring on the lightest contact mass, omega^2 = K_n / m, with
   the contact damping ratio;
 * both at once: the contact stiffness adds to the shell's on a point.
+
+``free`` is the limit of the steps clear of the surface with the damping by backward Euler
+(:func:`damped_kick_limit`, :mod:`flexland_env.dynamics.damped`): the shell's mode alone, widened
+by its damping; it is not part of ``limit``.
 """
 
 from __future__ import annotations
@@ -30,6 +34,12 @@ from .model import ProbeModel
 def damped_limit(omega: float, zeta: float) -> float:
     """Stable step [s] of kick-drift for an oscillator of ``omega`` [rad/s], damping ratio ``zeta``."""
     return 2.0 * (math.sqrt(1.0 + zeta * zeta) - zeta) / omega
+
+
+def damped_kick_limit(omega: float, zeta: float) -> float:
+    """Stable step [s] for an oscillator of ``omega`` [rad/s], damping ratio ``zeta``, when the damping is
+    taken by backward Euler within the kick (:mod:`flexland_env.dynamics.damped`)."""
+    return 2.0 * (math.sqrt(1.0 + zeta * zeta) + zeta) / omega
 
 
 def shell_max_eigenvalue(probe: ProbeModel) -> float:
@@ -91,7 +101,8 @@ def stable_time_step(probe: ProbeModel, contact: ContactParameters) -> dict:
         "combined": damped_limit(math.sqrt(lam + omega_contact_sq), 0.0),
     }
     limits["limit"] = min(limits.values())
-    limits.update(omega_shell=omega_shell, zeta_shell=zeta_shell, omega_contact=omega_contact)
+    limits.update(free=damped_kick_limit(omega_shell, zeta_shell), omega_shell=omega_shell, zeta_shell=zeta_shell,
+                  omega_contact=omega_contact)
     return limits
 
 

@@ -1,0 +1,158 @@
+"""Kick-drift with the Kelvin-Voigt damping implicit: the explicit scheme's step clear of the surface.
+
+On a soft chassis the kick-drift step is set by the Kelvin-Voigt damping of the mesh-scale modes
+(silicone: 58 µs at safety 0.5, against 1.93 ms for the same shell undamped). Clear of the
+surface, :class:`DampedKick` takes steps ``free_dt`` of
+
+1. the **kick** by every force but the shell's damping, evaluated at the start of the step (the
+   right-hand side :func:`flexland_env.dynamics.forces.evaluate` with the shell's loss times set to
+   zero: the membrane and bending forces, gravity, frame terms, jets, contact);
+2. the **damping stage**, backward Euler at the start positions: ``M (u - u*) = h J^T F_damp(x0, u)``,
+   ``u*`` the generalised velocities after the kick (free points' 3, each rigid block's 6), the
+   damping force linear in ``u``; solved by the implicit scheme's modified Newton (the matrix
+   ``M + h J^T C(x) J`` factorised and reused while it converges fast, :class:`Implicit`);
+3. the **drift** of the positions by ``h u`` (blocks: centre and attitude), as kick-drift.
+
+Stability: on a mode of frequency omega [rad/s] and damping ratio zeta the step is stable while
+``(omega h)^2 < 4 + 4 zeta omega h`` (the amplification matrix of steps 1-3; for kick-drift with the
+damping explicit the same mode needs ``(omega h)^2 < 4 - 4 zeta omega h``), that is
+``h < 2 (sqrt(1 + zeta^2) + zeta) / omega``
+(:func:`flexland_env.dynamics.stability.damped_kick_limit`, the model's ``stability["free"]``): the damping that bounds
+the explicit step widens this one. With one loss time tau (zeta = omega tau / 2) every mode is
+stable for ``h < tau + sqrt(tau^2 + (2 / omega_max)^2)``: 32 ms on silicone. An overdamped mode
+creeps by the right amount (backward Euler is L-stable: the velocity the damping kills within
+the step is not carried into the drift), which a frozen-position explicit damping stage gets
+wrong (``docs/SPEED_ACCURACY.md``, "Damping-limited step").
+
+Contact stays explicit and its springs are stiff: the integrator takes these steps only while no
+point is in contact and none can reach the surface within the step (the broad phase's bound, as
+the implicit scheme's ``dt``), and kick-drift's ``dt`` otherwise
+(:class:`flexland_env.dynamics.integrators.SymplecticEuler`).
+
+Ledger: the kick's work as in kick-drift; the damping work is ``h F_damp(x0, u) . u`` (the
+material's dissipation function over the step), so the stage's remaining kinetic-energy loss,
+``|u - u*|_M^2 / 2`` per step, is the scheme's numerical dissipation and shows in the ledger's
+balance (measured in ``tests/test_damped.py`` and ``docs/SPEED_ACCURACY.md``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .forces import query_contacts
+from .implicit import ROUNDOFF_FACTOR, Implicit
+from .implicit_kernels import damping_residual, scaled_residual_norm
+from .integrators import SimulationError
+from .state import State
+
+
+#: the damped kick is taken only when its step is at least this many kick-drift steps.
+FREE_STEP_RATIO = 4.0
+#: conjugate-gradient iterations of one damping stage beyond which the preconditioner is refactorised.
+REFACTOR_CG_ITERATIONS = 8
+#: the damping stage is solved to this fraction of the step's largest start rate (or ``newton_tol`` [m/s], if
+#: larger): a velocity error that small for one step is far below the step's own error (``docs/SPEED_ACCURACY.md``).
+STAGE_RTOL = 1e-6
+
+
+def _undamped_shell(shell: tuple) -> tuple:
+    """The core's shell tuple with the loss times zero: :func:`evaluate` then gives its elastic forces only."""
+    triangles, tri_rest_sq, tri_stiffness, tri_loss_time, hinges, hinge_stiffness, hinge_rest_phi, \
+        hinge_loss_time, curvature = shell
+    return (triangles, tri_rest_sq, tri_stiffness, np.zeros_like(tri_loss_time), hinges, hinge_stiffness,
+            hinge_rest_phi, np.zeros_like(hinge_loss_time), curvature)
+
+
+class DampedKick(Implicit):
+    """Kick-drift steps of ``dt`` [s] with the shell's damping by backward Euler (module docstring).
+
+    Args:
+        sim: the simulator; dt: the step [s]; newton_tol [m/s] and newton_max_iterations: of the damping
+        stage's solve (linear: a fresh matrix solves it in one iteration).
+    """
+
+    name = "damped_kick"
+
+    def __init__(self, sim, dt: float, newton_tol: float, newton_max_iterations: int):
+        super().__init__(sim, dt, dt, 1.0, newton_tol, newton_max_iterations)
+        self.external_shell = _undamped_shell(self.core.shell)
+        self.residual = damping_residual
+        self._speed = 0.0  # the largest start rate of the step being solved, for the round-off floor
+        self._generalised_product = np.zeros(self.n_gen)
+        n = sim.probe.n_points
+        self._depth, self._normals, self._radii = np.zeros(n), np.zeros((n, 3)), np.zeros(n)
+
+    def near_surface(self, state: State) -> bool:
+        """:meth:`Implicit.near_surface`, after a fresh surface query of the points whose broad-phase bound
+        stands in the way (the bounds only shrink between queries: a stale one would hold the short step
+        long after the point has moved away)."""
+        if self.contacts > 0:
+            return True
+        clearance = self.work.clearance
+        low = np.flatnonzero(self.contact_point)[clearance[self.contact_point] <= self._reach(state)]
+        if len(low):
+            clearance[low] = 0.0
+            query_contacts(state.origin, state.position, clearance, self.core.points, self.core.surface, self._depth,
+                           self._normals, self._radii)
+        return super().near_surface(state)
+
+    def _shell_matrix_values(self, h: float) -> np.ndarray:
+        """h C at the start positions (the stage arrays)."""
+        return h * self._damping_triplets(self._pos)
+
+    def _roundoff_floor(self, matrix, h: float) -> np.ndarray:
+        """Residual round-off floor [m/s, rad/s] per unknown: rates carry eps |u| of error, the damping force
+        that error times h C (the matrix' diagonal beyond the mass)."""
+        return ROUNDOFF_FACTOR * np.finfo(float).eps * self._speed * (matrix.diagonal() - self.mass) / self.mass
+
+    def _solve(self, state: State, u, u_start, h, pos0, bc0, bq0, rot0) -> float:
+        """The damping stage's linear system by conjugate gradients, preconditioned with the last factorised
+        ``M + h' J^T C J`` (refactorised when it needs more than ``REFACTOR_CG_ITERATIONS``); ``u`` in place;
+        returns the dissipated power [W] at the solution.
+
+        The system is ``R(u) = 0``, ``R`` :func:`damping_residual` (affine in ``u``: the frame's rotation
+        adds a constant to the bound points' velocities); its matrix times ``p`` is ``R`` at ``p`` with no
+        start rate and no frame rotation."""
+        core = self.core
+        stage = (core.shell, self._pos, self._vel, self._bc, self._bv, self._bq, self._bw, self._rot, self._force,
+                 self._generalised)
+        free, block_of, offset = self.free, core.points[1], core.points[2]
+        self._speed = float(np.abs(u_start).max())
+        fresh = self.factors is None
+        if fresh:
+            damping_residual(u, u_start, h, self.mass, pos0, bc0, bq0, rot0, free, block_of, offset, core.spin,
+                             *stage, self._residual)
+            self._factorise(h)
+        no_rate = np.zeros_like(u)
+        while True:
+            tolerance = np.maximum(self._tolerance, STAGE_RTOL * self._speed)
+            damping_residual(u, u_start, h, self.mass, pos0, bc0, bq0, rot0, free, block_of, offset, core.spin,
+                             *stage, self._residual)
+            r = -self._residual
+            z = self.factors.solve(r)
+            p, rz = z.copy(), r @ z
+            for iterations in range(REFACTOR_CG_ITERATIONS + 1):
+                if scaled_residual_norm(r, self.mass, tolerance) <= 1.0:
+                    self.newton_iterations += iterations
+                    _, power = damping_residual(u, u_start, h, self.mass, pos0, bc0, bq0, rot0, free, block_of,
+                                                offset, core.spin, *stage, self._residual)
+                    return power
+                damping_residual(p, no_rate, h, self.mass, pos0, bc0, bq0, rot0, free, block_of, offset, 0.0,
+                                 *stage, self._generalised_product)
+                q = self._generalised_product
+                alpha = rz / (p @ q)
+                u += alpha * p
+                r -= alpha * q
+                z = self.factors.solve(r)
+                rz, rz_old = r @ z, rz
+                p = z + (rz / rz_old) * p
+            self.newton_iterations += REFACTOR_CG_ITERATIONS + 1
+            if fresh:
+                raise SimulationError(state.time, f"the damping stage did not converge in {REFACTOR_CG_ITERATIONS + 1} "
+                                      f"conjugate-gradient iterations with a fresh preconditioner (residual "
+                                      f"{scaled_residual_norm(r, self.mass, tolerance):.3g} times its "
+                                      f"tolerance: newton_tol = {self.newton_tol:.3g} m/s, {STAGE_RTOL:.0e} of the "
+                                      f"largest rate or the round-off floor; dt = {h:.3g} s)")
+            self._factorise(h)  # at the stage arrays of the last residual: the start positions
+            fresh = True
+

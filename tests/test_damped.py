@@ -1,0 +1,122 @@
+"""Kick-drift with the Kelvin-Voigt damping by backward Euler (flexland_env.dynamics.damped): its stability theory,
+its convergence to kick-drift, the switch to kick-drift near the surface."""
+
+import math
+
+import numpy as np
+import pytest
+
+from flexland_env.config import ConfigError, load_scene
+from flexland_env.dynamics import Simulator
+from flexland_env.dynamics.damped import DampedKick
+from flexland_env.dynamics.scenarios import flat_drop, free_mode_scene
+from flexland_env.dynamics.stability import damped_kick_limit, damped_limit, shell_modes
+
+#: the coarse chassis (180 points) with the silicone's Kelvin-Voigt damping, full model throughout.
+COARSE = {"probe.edge_length": 0.15, "integrator.fast_flight": False}
+#: tumbling free flight far above the surface under exact point-mass gravity.
+TUMBLING = {"asteroid.gravity.model": "point_mass", "initial.position": [0.0, 0.0, 400.0],
+            "initial.velocity": [0.05, 0.0, 0.02], "initial.angular_velocity": [0.3, 0.2, 1.0]}
+
+
+def scheme_matrix(omega_h: float, zeta: float) -> np.ndarray:
+    """The damped kick's map of (omega x, v) over one step for x'' = -omega^2 x - 2 zeta omega x' (the analysis
+    of the module docstring): v1 = (v0 - h omega^2 x0) / (1 + 2 zeta omega h), x1 = x0 + h v1."""
+    a = 1.0 / (1.0 + 2.0 * zeta * omega_h)
+    return np.array([[1.0 - omega_h ** 2 * a, omega_h * a], [-omega_h * a, a]])
+
+
+def modal_coordinates(sim, shape, rest) -> np.ndarray:
+    """(omega q, q') of the mass-normalised ``shape`` in the state, q = sum_i m_i shape_i . (x_i - rest_i)."""
+    m = sim.probe.point_mass[:len(shape), None]
+    q = float((m * shape * (sim.state.position[:len(shape)] - rest[:len(shape)])).sum())
+    v = float((m * shape * sim.state.velocity[:len(shape)]).sum())
+    return np.array([q, v])
+
+
+@pytest.mark.parametrize("mode, zeta, omega_h", [(-1, 3.0, 5.0), (-1, 3.0, 10.0), (-1, 0.3, 2.5), (-40, 0.5, 1.8)])
+def test_one_damped_mode_follows_the_schemes_amplification_matrix(mode, zeta, omega_h):
+    # one Kelvin-Voigt damped mode of the free shell (one loss time everywhere, so C = tau K at rest and the modes
+    # decouple) stepped at omega h beyond kick-drift's limit: the state after n steps is the scheme matrix^n of the
+    # start, stable below 2 (sqrt(1 + zeta^2) + zeta) and growing above it, as the analysis says
+    sim = Simulator(load_scene(None, {**free_mode_scene(0.5), "integrator.method": "symplectic_euler"}))
+    omega, shapes = shell_modes(sim.probe)
+    tau = 2.0 * zeta / omega[mode]
+    sim.probe.shell.tri_loss_time[:] = tau
+    sim.probe.shell.hinge_loss_time[:] = tau
+    shape = shapes[mode]
+    rest = sim.state.position.copy()
+    sim.state.position[:len(shape)] += shape / np.abs(shape).max() * 1e-4
+    start = modal_coordinates(sim, shape, rest)
+    start[0] *= omega[mode]
+    h = omega_h / omega[mode]
+    stepper = DampedKick(sim, h, 1e-12, 30)
+    n_steps = 6
+    stepper.advance(sim.state, n_steps * h)
+    end = modal_coordinates(sim, shape, rest)
+    end[0] *= omega[mode]
+    expected = np.linalg.matrix_power(scheme_matrix(omega_h, zeta), n_steps) @ start
+    assert omega_h > damped_limit(1.0, zeta), "beyond kick-drift's limit"
+    assert np.allclose(end, expected, rtol=2e-3, atol=2e-3 * np.abs(start).max()), (end, expected)
+    growth = np.abs(np.linalg.eigvals(scheme_matrix(omega_h, zeta))).max()
+    assert (growth < 1.0) == (omega_h < damped_kick_limit(1.0, zeta))
+
+
+def test_the_damped_kick_follows_kick_drift_in_a_tumbling_free_flight_and_converges_with_the_step():
+    # clear of any surface every step is a damped kick; the centre of mass and the kinetic energy match
+    # kick-drift at its own step, and the vibration (the chassis' points about the rigid motion), the material
+    # dissipation and the ledger's balance (the scheme's own energy error) converge to kick-drift's as the step falls
+    reference = Simulator(load_scene(None, {**COARSE, **TUMBLING}))
+    reference.run(0.4)
+    expected = reference.ledger()
+    points, dissipation, balance = [], [], []
+    for step in (4e-3, 2e-3, 1e-3):
+        sim = Simulator(load_scene(None, {**COARSE, **TUMBLING, "integrator.free_dt": step}))
+        sim.run(0.4)
+        assert sim.integrator.free.dt == step and sim.integrator.steps == 0, "every step a damped kick"
+        assert sim.integrator.free.steps == round(0.4 / step)
+        ledger = sim.ledger()
+        assert np.linalg.norm(sim.centre_of_mass()[0] - reference.centre_of_mass()[0]) < 1e-6
+        assert ledger.kinetic == pytest.approx(expected.kinetic, rel=1e-3)
+        points.append(np.abs(sim.state.position - reference.state.position).max())
+        dissipation.append(abs(ledger.material_dissipation - expected.material_dissipation))
+        balance.append(abs(ledger.balance))
+    order = math.log2(points[0] / points[2]) / 2
+    assert 0.7 < order < 1.5, points
+    assert dissipation[2] < dissipation[1] < dissipation[0] < 0.3 * expected.material_dissipation, dissipation
+    assert dissipation[2] < 0.01 * expected.material_dissipation
+    assert balance[2] < balance[1] < balance[0] < 0.3 * expected.material_dissipation, balance
+
+
+def test_near_the_surface_the_steps_are_kick_drifts_and_the_drop_rebounds_as_with_kick_drift_alone():
+    # a drop onto a plane: damped kicks in the air, kick-drift from where a point could reach the surface within
+    # a damped step, through the contact spells, damped kicks again after each lift-off. Kick-drift's own step
+    # error here (safety 0.5 against 0.25) is 0.2 ms in the lift-off times and up to 2% in the energies at the
+    # events; the damped kicks in flight may add to the first no more than 1 ms, converging with their step,
+    # and to the second no more than 1%
+    scene = {**COARSE, **flat_drop(COARSE, 0.04, 0.3, 0.05)}
+    reference = Simulator(load_scene(None, scene))
+    reference.run(0.25)
+    last_lift_off = []
+    for step in (5e-3, 1e-3):
+        sim = Simulator(load_scene(None, {**scene, "integrator.free_dt": step}))
+        sim.run(0.25)
+        assert len(sim.events) == len(reference.events) == 4
+        assert sim.integrator.free.steps > 10 and 0 < sim.integrator.steps < 0.5 * reference.integrator.steps
+        for (kind, time, _, kinetic), (kind_r, time_r, _, kinetic_r) in zip(sim.events, reference.events):
+            assert kind == kind_r and time == pytest.approx(time_r, abs=1e-3)
+            assert kinetic == pytest.approx(kinetic_r, rel=0.01)
+        assert sim.ledger().kinetic == pytest.approx(reference.ledger().kinetic, rel=0.01)
+        last_lift_off.append(abs(sim.events[-1][1] - reference.events[-1][1]))
+    assert last_lift_off[1] < last_lift_off[0]
+
+
+def test_free_dt_is_validated_and_capped_by_its_stability_limit():
+    with pytest.raises(ConfigError, match="integrator.free_dt"):
+        load_scene(None, {"integrator.free_dt": -1e-3})
+    sim = Simulator(load_scene(None, {**COARSE, "integrator.free_dt": 10.0}))
+    assert sim.integrator.free.dt == pytest.approx(0.5 * sim.stability["free"])
+    unsafe = Simulator(load_scene(None, {**COARSE, "integrator.free_dt": 10.0, "integrator.unsafe": True}))
+    assert unsafe.integrator.free.dt == 10.0
+    # a step of fewer than four kick-drift steps is not worth its solve
+    assert Simulator(load_scene(None, {**COARSE, "integrator.free_dt": 2 * sim.dt})).integrator.free is None

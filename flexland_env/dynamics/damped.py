@@ -9,8 +9,9 @@ surface, :class:`DampedKick` takes steps ``free_dt`` of
    zero: the membrane and bending forces, gravity, frame terms, jets, contact);
 2. the **damping stage**, backward Euler at the start positions: ``M (u - u*) = h J^T F_damp(x0, u)``,
    ``u*`` the generalised velocities after the kick (free points' 3, each rigid block's 6), the
-   damping force linear in ``u``; solved by the implicit scheme's modified Newton (the matrix
-   ``M + h J^T C(x) J`` factorised and reused while it converges fast, :class:`Implicit`);
+   damping force linear in ``u``; solved by conjugate gradients preconditioned with the matrix
+   ``M + h J^T C(x) J`` of an earlier step (band Cholesky, refactorised when the iteration gets
+   slow) to ``STAGE_RTOL`` of the largest rate;
 3. the **drift** of the positions by ``h u`` (blocks: centre and attitude), as kick-drift.
 
 Stability: on a mode of frequency omega [rad/s] and damping ratio zeta the step is stable while
@@ -38,6 +39,9 @@ balance (measured in ``tests/test_damped.py`` and ``docs/SPEED_ACCURACY.md``).
 from __future__ import annotations
 
 import numpy as np
+import scipy.sparse as sp
+from scipy.linalg import lapack
+from scipy.sparse.csgraph import reverse_cuthill_mckee
 
 from .forces import query_contacts
 from .implicit import ROUNDOFF_FACTOR, Implicit
@@ -61,6 +65,31 @@ def _undamped_shell(shell: tuple) -> tuple:
         hinge_loss_time, curvature = shell
     return (triangles, tri_rest_sq, tri_stiffness, np.zeros_like(tri_loss_time), hinges, hinge_stiffness,
             hinge_rest_phi, np.zeros_like(hinge_loss_time), curvature)
+
+
+class BandedCholesky:
+    """Cholesky factors of a sparse symmetric positive definite matrix in band form after its reverse
+    Cuthill-McKee reordering (the shell's mesh gives a narrow band: LAPACK's band solve takes about half
+    SuperLU's time on it); ``solve(r)`` solves the matrix' system. The ordering is the matrix' own: a flat
+    shell's damping matrix has exact zeros that a bent one fills in."""
+
+    def __init__(self, matrix: sp.spmatrix):
+        matrix = matrix.tocsr()
+        self.order = reverse_cuthill_mckee(matrix, symmetric_mode=True)
+        reordered = matrix[self.order][:, self.order].tocoo()
+        upper = reordered.col >= reordered.row
+        rows, cols, values = reordered.row[upper], reordered.col[upper], reordered.data[upper]
+        width = int((cols - rows).max())
+        band = np.zeros((width + 1, matrix.shape[0]))
+        band[width + rows - cols, cols] = values
+        self.factor, info = lapack.dpbtrf(band)
+        if info != 0:
+            raise np.linalg.LinAlgError(f"the damping stage's matrix is not positive definite (LAPACK dpbtrf: {info})")
+
+    def solve(self, r: np.ndarray) -> np.ndarray:
+        x = np.empty_like(r)
+        x[self.order] = lapack.dpbtrs(self.factor, r[self.order])[0]
+        return x
 
 
 class DampedKick(Implicit):
@@ -95,6 +124,9 @@ class DampedKick(Implicit):
             query_contacts(state.origin, state.position, clearance, self.core.points, self.core.surface, self._depth,
                            self._normals, self._radii)
         return super().near_surface(state)
+
+    def _factors_of(self, matrix: sp.csc_matrix) -> BandedCholesky:
+        return BandedCholesky(matrix)
 
     def _shell_matrix_values(self, h: float) -> np.ndarray:
         """h C at the start positions (the stage arrays)."""

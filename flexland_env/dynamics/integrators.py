@@ -23,6 +23,7 @@ import math
 import numpy as np
 from numba import njit
 from scipy.integrate import RK45
+from threadpoolctl import threadpool_limits
 
 from .fields import anchor_gravity, needs_anchor
 from .forces import N_ENERGIES, N_POWERS, bound_velocities, evaluate
@@ -313,15 +314,19 @@ class SymplecticEuler:
         if self.free is None:
             return self._fixed(state, until)
         events = []
-        while state.time < until - 1e-9 * self.dt:
-            self.free.contacts = self.contacts
-            if self.free.near_surface(state):
-                events += self._fixed(state, min(until, state.time + FREE_CHECK_STEPS * self.dt))
-            else:
-                # equal steps of at most free.dt to until: their sizes barely change from call to call
-                steps = math.ceil((until - state.time) / self.free.dt - 1e-9)
-                events += self.free.advance(state, state.time + (until - state.time) / steps)
-                self.contacts = self.free.contacts
+        with threadpool_limits(limits=1, user_api="blas"):  # the damped kick's band solves: one core, no spinning
+            while state.time < until - 1e-9 * self.dt:
+                events += self._next(state, until)
+        return events
+
+    def _next(self, state: State, until: float) -> list:
+        """Kick-drift steps near the surface, else one damped kick (of equal steps of at most ``free.dt`` to until)."""
+        self.free.contacts = self.contacts
+        if self.free.near_surface(state):
+            return self._fixed(state, min(until, state.time + FREE_CHECK_STEPS * self.dt))
+        steps = math.ceil((until - state.time) / self.free.dt - 1e-9)  # their sizes barely change between calls
+        events = self.free.advance(state, state.time + (until - state.time) / steps)
+        self.contacts = self.free.contacts
         return events
 
     def _fixed(self, state: State, until: float) -> list:

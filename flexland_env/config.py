@@ -327,9 +327,9 @@ class IntegratorConfig:
 
     "symplectic_euler" only: free_dt [s] the longest step while no point is near the surface,
     with the shell's Kelvin-Voigt damping by backward Euler (``flexland_env.dynamics.damped``):
-    the step is free_dt or ``safety`` times that scheme's own stability limit, whichever is
-    shorter (unsafe: free_dt as given), and is taken only when it is at least four kick-drift
-    steps (null: every step is kick-drift's ``dt``).
+    the step is the shortest of free_dt, ``safety`` times that scheme's own stability limit and
+    6 over the shell's highest frequency (unsafe: free_dt as given), and is taken only when it is
+    at least four kick-drift steps (null: every step is kick-drift's ``dt``).
 
     "implicit" only: contact_dt [s] the step while a point is in or near contact (null:
     ``safety`` times the contact limit); theta in [0.5, 1] (0.5: implicit midpoint, no

@@ -1,14 +1,17 @@
 #!/usr/bin/env python
-"""Stability map: chassis Young's modulus against time step, kick-drift and the implicit scheme.
+"""Stability map: chassis Young's modulus against time step, kick-drift, the damped kick and the implicit scheme.
 
     python scripts/stability_map.py [--moduli 1e6 1e7 1e8] [--ratios 0.5 0.9 1.1 2] [--steps 2000]
-                                    [--methods symplectic_euler implicit]
+                                    [--methods symplectic_euler damped_kick implicit]
 
 For each modulus the model's predicted explicit stable step (``flexland_env.dynamics.stability``: the
-shell's highest frequency, its Kelvin-Voigt damping and the contact spring) is computed; the
+shell's highest frequency, its Kelvin-Voigt damping and the contact spring) is computed, and the
+damped kick's (``stability["free"]``: the same mode with its damping by backward Euler); the
 probe, tumbling in free flight (the centrifugal load of the tumble excites its modes), is then
-run for ``--steps`` steps at each multiple of that limit (``integrator.unsafe``) by each of
-``--methods`` (the implicit scheme's step clear of the surface is ``integrator.dt``). A run is
+run for ``--steps`` steps at each multiple of its method's limit (``integrator.unsafe``) by each of
+``--methods`` (the implicit scheme's step clear of the surface is ``integrator.dt``, measured
+against the explicit limit; the damped kick's is ``integrator.free_dt``, every step of it one
+clear of the surface). A run is
 *unstable* when the simulator stops it (non-finite state or ledger off by more than 2%),
 *stable but inaccurate* when its energy ledger is off by more than ``--tolerance`` of the
 energy in play, *stable* otherwise. Writes ``docs/figures/stability_map.csv`` and ``.png``
@@ -31,13 +34,21 @@ OUT = Path(__file__).resolve().parents[1] / "docs" / "figures"
 
 def scene(modulus: float, dt: float | None, edge: float, method: str = "symplectic_euler") -> dict:
     """Overrides of a free-flight scene far from the surface (full model, unsafe steps allowed)."""
-    overrides = {"integrator.method": method, "probe.material": modulus, "probe.edge_length": edge, "integrator.fast_flight": False,
+    damped = method == "damped_kick"
+    overrides = {"integrator.method": "symplectic_euler" if damped else method, "probe.material": modulus,
+                 "probe.edge_length": edge, "integrator.fast_flight": False,
                  "integrator.unsafe": True, "initial.position": [0.0, 0.0, 400.0],
                  "initial.velocity": [0.0, 0.0, 0.0], "initial.angular_velocity": [0.3, 0.2, 0.5],
                  "asteroid.gravity.model": "point_mass"}
     if dt is not None:
-        overrides["integrator.dt"] = dt
+        overrides["integrator.free_dt" if damped else "integrator.dt"] = dt
     return overrides
+
+
+def predicted_limit(modulus: float, edge: float, method: str) -> float:
+    """The step [s] the method's runs are measured against: the damped kick's own limit, else the explicit one."""
+    stability = Simulator(load_scene(None, scene(modulus, None, edge))).stability
+    return stability["free"] if method == "damped_kick" else stability["limit"]
 
 
 def classify(modulus: float, dt: float, steps: int, edge: float, tolerance: float,
@@ -62,7 +73,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--edge", type=float, default=0.15, help="chassis edge length [m] (default %(default)s)")
     parser.add_argument("--tolerance", type=float, default=1e-3,
                         help="ledger error beyond which a stable run counts as inaccurate (default %(default)s)")
-    parser.add_argument("--methods", nargs="+", default=["symplectic_euler"], choices=["symplectic_euler", "implicit"],
+    parser.add_argument("--methods", nargs="+", default=["symplectic_euler"], choices=["symplectic_euler", "damped_kick", "implicit"],
                         help="integrators to map (default %(default)s)")
     parser.add_argument("--out", type=Path, default=OUT, help="folder for the CSV and PNG (default docs/figures)")
     args = parser.parse_args(argv)
@@ -70,8 +81,8 @@ def main(argv: list[str] | None = None) -> int:
     rows = []
     with tqdm(total=len(args.moduli) * len(args.ratios) * len(args.methods), unit="run") as bar:
         for modulus in args.moduli:
-            limit = Simulator(load_scene(None, scene(modulus, None, args.edge))).stability["limit"]
             for method in args.methods:
+                limit = predicted_limit(modulus, args.edge, method)
                 for ratio in args.ratios:
                     verdict, error = classify(modulus, ratio * limit, args.steps, args.edge, args.tolerance, method)
                     rows.append({"method": method, "young_modulus_pa": modulus, "predicted_limit_s": limit,
@@ -89,7 +100,8 @@ def plot(rows: list[dict], path: Path) -> None:
 
     colours = {"stable": "tab:green", "inaccurate": "tab:orange", "unstable": "tab:red"}
     # per method a marker and a small sideways offset, so both methods' points at one modulus show
-    methods = {"symplectic_euler": ("o", 1 / 1.12, "kick-drift"), "implicit": ("D", 1.12, "implicit")}
+    methods = {"symplectic_euler": ("o", 1 / 1.12, "kick-drift"), "damped_kick": ("s", 1.0, "damped kick"),
+               "implicit": ("D", 1.12, "implicit")}
     fig, ax = plt.subplots(figsize=(7, 5))
     for method, (marker, shift, name) in methods.items():
         for verdict, colour in colours.items():
@@ -97,14 +109,18 @@ def plot(rows: list[dict], path: Path) -> None:
                    if r["verdict"] == verdict and r.get("method", "symplectic_euler") == method]
             if pts:
                 ax.scatter(*zip(*pts), marker=marker, color=colour, label=f"{name}: {verdict}", s=50)
-    moduli = sorted({r["young_modulus_pa"] for r in rows})
-    limits = [next(r["predicted_limit_s"] for r in rows if r["young_modulus_pa"] == e) for e in moduli]
-    ax.plot(moduli, limits, "k--", label="predicted explicit limit")
+    for method, style, name in (("symplectic_euler", "k--", "predicted explicit limit"),
+                                ("damped_kick", "k:", "predicted damped-kick limit")):
+        moduli = sorted({r["young_modulus_pa"] for r in rows if r.get("method", "symplectic_euler") == method})
+        limits = [next(r["predicted_limit_s"] for r in rows if r["young_modulus_pa"] == e
+                       and r.get("method", "symplectic_euler") == method) for e in moduli]
+        if moduli:
+            ax.plot(moduli, limits, style, label=name)
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("chassis Young's modulus [Pa]")
     ax.set_ylabel("time step [s]")
-    ax.set_title("stability against the predicted explicit limit")
+    ax.set_title("stability against the predicted limits")
     ax.legend()
     fig.tight_layout()
     fig.savefig(path, dpi=120)

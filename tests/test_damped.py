@@ -115,7 +115,9 @@ def test_free_dt_is_validated_and_capped_by_its_stability_limit():
     with pytest.raises(ConfigError, match="integrator.free_dt"):
         load_scene(None, {"integrator.free_dt": -1e-3})
     sim = Simulator(load_scene(None, {**COARSE, "integrator.free_dt": 10.0}))
-    assert sim.integrator.free.dt == pytest.approx(0.5 * sim.stability["free"])
+    assert sim.integrator.free.dt == pytest.approx(min(0.5 * sim.stability["free"], 6.0 / sim.stability["omega_shell"]))
+    stiff = Simulator(load_scene(None, {**COARSE, "integrator.free_dt": 10.0, "probe.material": 1e8}))
+    assert stiff.integrator.free.dt == pytest.approx(6.0 / stiff.stability["omega_shell"])  # the drift's strain cap
     unsafe = Simulator(load_scene(None, {**COARSE, "integrator.free_dt": 10.0, "integrator.unsafe": True}))
     assert unsafe.integrator.free.dt == 10.0
     # a step of fewer than four kick-drift steps is not worth its solve

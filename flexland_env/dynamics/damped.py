@@ -50,6 +50,11 @@ from .integrators import SimulationError
 from .state import State
 
 
+#: the damped kick's step is at most this over the shell's highest frequency [rad/s]: the drift moves the free
+#: points along straight lines, which stretches a chassis turning at W by (W h)^2 / 2 per step; with this cap a
+#: stiffer chassis takes shorter steps, and the energy that spurious strain puts in (E (W h)^4, h ~ 1 / sqrt(E))
+#: is never more than the silicone chassis' at 5 ms (docs/SPEED_ACCURACY.md, "Damped kick").
+FREE_OMEGA_H = 6.0
 #: the damped kick is taken only when its step is at least this many kick-drift steps.
 FREE_STEP_RATIO = 4.0
 #: conjugate-gradient iterations of one damping stage beyond which the preconditioner is refactorised.

@@ -21,7 +21,7 @@ from ..asteroid.body import Asteroid
 from ..asteroid.gravity import PolyhedronGravity
 from ..config import InitialConfig, SceneConfig, load_scene
 from .compliance import point_compliance
-from .damped import FREE_STEP_RATIO, DampedKick
+from .damped import FREE_OMEGA_H, FREE_STEP_RATIO, DampedKick
 from .core import Core
 from .fields import ANCHORED, anchor_gravity, needs_anchor
 from .flight import fly
@@ -143,14 +143,16 @@ class Simulator:
         return self.dt
 
     def _damped_kick(self, dt: float) -> DampedKick | None:
-        """The kick-drift integrator's steps clear of the surface: ``integrator.free_dt`` or ``safety`` times
-        their stability limit (``stability["free"]``), whichever is shorter (unsafe: ``free_dt`` as given);
+        """The kick-drift integrator's steps clear of the surface: the shortest of ``integrator.free_dt``,
+        ``safety`` times their stability limit (``stability["free"]``) and ``FREE_OMEGA_H`` over the shell's
+        highest frequency (unsafe: ``free_dt`` as given);
         None when unset or when that is less than ``FREE_STEP_RATIO`` kick-drift steps (its solve would cost
         more than the steps it saves)."""
         config = self.scene.integrator
         if config.free_dt is None:
             return None
-        step = config.free_dt if config.unsafe else min(config.free_dt, config.safety * self.stability["free"])
+        step = config.free_dt if config.unsafe else min(config.free_dt, config.safety * self.stability["free"],
+                                                         FREE_OMEGA_H / self.stability["omega_shell"])
         return DampedKick(self, step, config.newton_tol, config.newton_max_iterations) \
             if step >= FREE_STEP_RATIO * dt else None
 

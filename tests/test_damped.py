@@ -34,7 +34,8 @@ def modal_coordinates(sim, shape, rest) -> np.ndarray:
     return np.array([q, v])
 
 
-@pytest.mark.parametrize("mode, zeta, omega_h", [(-1, 3.0, 5.0), (-1, 3.0, 10.0), (-1, 0.3, 2.5), (-40, 0.5, 1.8)])
+@pytest.mark.parametrize("mode, zeta, omega_h", [(-1, 3.0, 5.0), (-1, 3.0, 10.0), (-1, 3.0, 14.0), (-1, 0.3, 2.5),
+                                                  (-1, 0.3, 3.0), (-40, 0.5, 1.8)])
 def test_one_damped_mode_follows_the_schemes_amplification_matrix(mode, zeta, omega_h):
     # one Kelvin-Voigt damped mode of the free shell (one loss time everywhere, so C = tau K at rest and the modes
     # decouple) stepped at omega h beyond kick-drift's limit: the state after n steps is the scheme matrix^n of the

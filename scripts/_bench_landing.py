@@ -4,7 +4,8 @@
   for ``--duration`` simulated seconds, the real-time factor, and where the full model's
   time went (the simulated spans off the fast path);
 * ``rebound``: release through the first rebound (``--window`` s) with the default
-  configuration (kick-drift, fast path on), with kick-drift with the fast path off, and with
+  configuration (kick-drift with the damped kick clear of the surface, fast path on), with
+  kick-drift with the fast path off, and with
   the paper's method (scipy RK45 at ``--rtol``, same model, fast path off, as the paper has
   none); their CPU times, speed ratios, and their errors against the work-precision chart's
   reference (``--reference``: the silicone row of ``scripts/work_precision.py``'s CSV): the
@@ -61,6 +62,13 @@ def _timed(sim: Simulator, until: float) -> tuple[float, float]:
     return time.process_time() - cpu, time.perf_counter() - wall
 
 
+def _steps(sim: Simulator) -> dict:
+    """The integrator's step counts: its own steps and (kick-drift) the damped kicks clear of the surface."""
+    free = getattr(sim.integrator, "free", None)
+    return {"steps": sim.integrator.steps, "damped_kicks": free.steps if free else 0,
+            "damped_kick_dt": free.dt if free else None}
+
+
 def _reference(path: Path) -> dict:
     """The 1 MPa reference of the work-precision CSV: rebound energy [J], end time [s], centre of mass [m]."""
     if not path.exists():
@@ -81,7 +89,7 @@ def _rebound_run(config: str, overrides: dict, window: float, reference: dict) -
     com = sim.centre_of_mass()[0]
     more_cpu, more_wall = _timed(sim, window)
     rebound = sim.metrics().rebound_kinetic_energy
-    return {"cpu_s": cpu + more_cpu, "wall_s": wall + more_wall, "steps": sim.integrator.steps,
+    return {"cpu_s": cpu + more_cpu, "wall_s": wall + more_wall, **_steps(sim),
             "fast_path_s": sim.flight_time, "rebound_kinetic_energy": rebound,
             "rebound_error": abs(rebound - reference["rebound"]) / reference["rebound"],
             "position_error_m": float(np.linalg.norm(com - reference["com"]))}
@@ -108,7 +116,7 @@ def run(args: argparse.Namespace) -> dict:
         metrics = sim.metrics()
         out["landing"] = {"simulated_s": args.duration, "cpu_s": cpu, "wall_s": wall,
                           "real_time_factor": args.duration / cpu, "fast_path_s": sim.flight_time,
-                          "full_model_spans_s": spans, "steps": sim.integrator.steps, "dt": sim.dt,
+                          "full_model_spans_s": spans, **_steps(sim), "dt": sim.dt,
                           "rest_time": metrics.rest_time, "drift": metrics.drift,
                           "rebound_kinetic_energy": metrics.rebound_kinetic_energy}
     if "rebound" not in args.skip:

@@ -98,6 +98,7 @@ def main(argv: list[str] | None = None) -> int:
     finished = time.perf_counter()
     metrics = sim.metrics().as_dict()
     ledger = sim.ledger().as_dict()
+    free = getattr(sim.integrator, "free", None)  # kick-drift's damped kicks clear of the surface
     report = {
         "scene": scene.name,
         "asteroid": sim.asteroid.shape.name + (" (SYNTHETIC built-in body)" if sim.asteroid.shape.synthetic else ""),
@@ -105,6 +106,9 @@ def main(argv: list[str] | None = None) -> int:
         "integrator": sim.integrator.name,
         "dt": sim.dt,
         "steps": sim.integrator.steps,
+        "free_dt": free.dt if free else None,
+        "free_steps": free.steps if free else 0,
+        "fast_path_s": sim.flight_time,
         "build_seconds": built - started,
         "run_seconds": finished - built,
         "metrics": metrics,
@@ -116,7 +120,9 @@ def main(argv: list[str] | None = None) -> int:
         print(json.dumps(report, indent=2))
     else:
         print(f"scene {report['scene']} on {report['asteroid']}, chassis {report['material']}, "
-              f"{report['integrator']} dt={report['dt']}, {report['steps']} steps in {report['run_seconds']:.1f} s")
+              f"{report['integrator']} dt={'adaptive' if sim.dt is None else f'{sim.dt:.3g} s'}, {report['steps']} steps"
+              + (f" and {report['free_steps']} damped kicks of {report['free_dt']:.3g} s" if free else "")
+              + f", fast path {report['fast_path_s']:.1f} s, in {report['run_seconds']:.1f} s")
         for key, value in metrics.items():
             print(f"  {key:24s} {value}")
         print(f"  {'ledger balance [J]':24s} {ledger['balance']:.3e} (mechanical {ledger['mechanical']:.4f} J)")

@@ -131,7 +131,10 @@ class DampedKick(Implicit):
         return super().near_surface(state)
 
     def _factors_of(self, matrix: sp.csc_matrix) -> BandedCholesky:
-        return BandedCholesky(matrix)
+        try:
+            return BandedCholesky(matrix)
+        except np.linalg.LinAlgError as error:  # M + h C is positive definite unless the state is broken
+            raise SimulationError(self._state.time, f"the damping stage's preconditioner: {error}") from error
 
     def _shell_matrix_values(self, h: float) -> np.ndarray:
         """h C at the start positions (the stage arrays)."""

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from flexland_env.config import ConfigError, load_scene
-from flexland_env.dynamics import Simulator
+from flexland_env.dynamics import SimulationError, Simulator, damped
 from flexland_env.dynamics.damped import DampedKick
 from flexland_env.dynamics.scenarios import flat_drop, free_mode_scene
 from flexland_env.dynamics.stability import damped_kick_limit, damped_limit, shell_modes
@@ -123,3 +123,11 @@ def test_free_dt_is_validated_and_capped_by_its_stability_limit():
     assert unsafe.integrator.free.dt == 10.0
     # a step of fewer than four kick-drift steps is not worth its solve
     assert Simulator(load_scene(None, {**COARSE, "integrator.free_dt": 2 * sim.dt})).integrator.free is None
+
+
+def test_a_damping_stage_that_does_not_converge_stops_the_run_with_a_simulation_error(monkeypatch):
+    monkeypatch.setattr(damped, "REFACTOR_CG_ITERATIONS", 0)
+    monkeypatch.setattr(damped, "STAGE_RTOL", 1e-16)
+    sim = Simulator(load_scene(None, {**COARSE, **TUMBLING, "integrator.free_dt": 4e-3, "integrator.newton_tol": 1e-30}))
+    with pytest.raises(SimulationError, match="the damping stage did not converge in 1 conjugate-gradient iterations"):
+        sim.run(0.1)

@@ -47,9 +47,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _warm(config: str, overrides: dict) -> Simulator:
-    """A new simulator after short compiling runs of two others: one as configured and one with the fast path
-    off (else the fast path flies the warm-up's few steps and the full model compiles inside the timing)."""
-    for warm_up in ({}, {"integrator.fast_flight": False}):
+    """A new simulator after short compiling runs of three others: one as configured, one with the fast path off
+    and one with the damped kick off too (else the fast path or the damped kick takes the warm-up's few steps and
+    the full model's kick-drift compiles inside the timing)."""
+    for warm_up in ({}, {"integrator.fast_flight": False}, {"integrator.fast_flight": False, "integrator.free_dt": None}):
         warm = Simulator(load_scene(config, {**overrides, **warm_up}))
         warm.advance(2 * (warm.dt or 1e-4))
     return Simulator(load_scene(config, overrides))

@@ -47,11 +47,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import literal_unroll, njit
 
 from .fields import anchor_gravity, gravity_at, needs_anchor
 from .forces import evaluate
 from .integrators import CLEARANCE_SAFETY
 from .model import quaternion_from_matrix, quaternion_multiply, rotation_matrix
+from .rigid import quaternion_to_matrix
 from .rigid_probe import RigidContact, RigidProbe
 
 #: the rigid step [s] in flight.
@@ -81,18 +83,33 @@ def point_gaps(sim, origin, positions) -> np.ndarray:
     return gaps
 
 
+@njit(cache=True)
+def travel_bound(velocity, omega, attitude, spin, radius):
+    """:func:`step_travel` [m] of a rigid probe: centre-of-mass ``velocity`` (3,) [m/s], absolute angular
+    velocity ``omega`` (3,) [rad/s, shape frame], ``attitude`` (4,), frame ``spin`` [rad/s], ``radius`` [m]."""
+    rotation = np.empty((3, 3))
+    quaternion_to_matrix(attitude, rotation)
+    rate = omega - spin * rotation[2]  # omega - R^T Omega
+    reach = math.sqrt(np.dot(velocity, velocity)) + math.sqrt(np.dot(rate, rate)) * radius
+    return CLEARANCE_SAFETY * reach * FLIGHT_STEP
+
+
 def step_travel(flight: RigidProbe, spin: float) -> float:
     """How far [m] a point may get towards the surface in one flight step, as the broad phase counts it
     (``CLEARANCE_SAFETY`` times its speed bound |v| + |w| r)."""
-    rate = flight.omega - spin * rotation_matrix(flight.attitude)[2]  # omega - R^T Omega
-    reach = math.sqrt(flight.velocity @ flight.velocity) + math.sqrt(rate @ rate) * flight.radius
-    return CLEARANCE_SAFETY * reach * FLIGHT_STEP
+    return travel_bound(flight.velocity, flight.omega, flight.attitude, spin, flight.radius)
+
+
+def travel_gap(travel: float, swing: float = 0.0) -> float:
+    """The hand-back gap [m] of a probe whose points may travel ``travel`` [m] in one flight step
+    (:func:`step_travel`), with ``swing`` [m]: :func:`hand_back_gap`."""
+    return HAND_BACK_STEPS * travel + GAP_MARGIN + swing
 
 
 def hand_back_gap(flight: RigidProbe, spin: float, swing: float = 0.0) -> float:
     """The gap [m] below which a point may reach the surface within ``HAND_BACK_STEPS`` flight steps, or
     within ``swing`` [m] of it (:func:`vibration_amplitude`)."""
-    return HAND_BACK_STEPS * step_travel(flight, spin) + GAP_MARGIN + swing
+    return travel_gap(step_travel(flight, spin), swing)
 
 
 def lowest_frequency(sim) -> float:
@@ -203,6 +220,27 @@ def relax(sim, flight: RigidProbe) -> None:
     sim.flight_freeze += before - sim.ledger().mechanical
 
 
+@njit(cache=True)
+def keep_or_match(kept, arrays, copy):
+    """Copy the elements of the ``arrays`` (a tuple of float arrays) one after the other into ``kept`` (1-D)
+    when ``copy``, else compare them with it: True when every element equals its copy (as
+    ``np.array_equal``: a NaN never does) and the sizes add up to ``kept``'s."""
+    start = 0
+    for a in literal_unroll(arrays):
+        flat = a.ravel()
+        n = flat.shape[0]
+        if start + n > kept.shape[0]:
+            return False
+        if copy:
+            kept[start:start + n] = flat
+        else:
+            for i in range(n):
+                if kept[start + i] != flat[i]:
+                    return False
+        start += n
+    return start == kept.shape[0]
+
+
 def frozen_shell(shell: tuple) -> tuple:
     """``shell`` (the core's tuple) without triangles and hinges: :func:`evaluate` then leaves out the shell's
     internal forces and energies, which a rigid motion of the frozen shape does not change."""
@@ -228,7 +266,8 @@ class Flight:
         self.elastic = (float(energies[1]), float(energies[2]))  # membrane, bending of the frozen shape [J]
         self.shell = frozen_shell(sim.core.shell)
         self.unqueried = np.full(sim.probe.n_points, np.inf)  # clearances that rule every point out
-        self.written = None
+        self.written = None  # (state object, time) that refresh() left, None after advance()
+        self.kept = np.empty(sum(a.size for a in self.watched()))  # the copy of the watched arrays refresh() took
 
     def advance(self, until: float) -> bool:
         """Fly towards ``until`` [s]; True when it got there on the path (the state written), False when a
@@ -236,35 +275,41 @@ class Flight:
         sim = self.sim
         spin = sim.asteroid.spin_rate
         flight, clearance = self.body, sim.work.clearance
+        travel, lowest = step_travel(flight, spin), clearance.min()
         while sim.state.time < until - 1e-12:
             # steps that cannot take any point's bound below the hand-back gap (half of them: the speed may grow)
-            travel = step_travel(flight, spin)
-            room = 0.5 * (clearance.min() - hand_back_gap(flight, spin, self.swing))
+            room = 0.5 * (lowest - travel_gap(travel, self.swing))
             steps = max(1, int(min(room / travel, 1e9))) if travel > 0.0 else 10 ** 9
             steps = min(steps, int((until - sim.state.time) / FLIGHT_STEP))  # whole steps only: never past until
             if steps > 0:
                 self.stepper.advance_body(flight, steps, FLIGHT_STEP)
             else:
                 self.stepper.advance_body(flight, 1, until - sim.state.time)
-            threshold = hand_back_gap(flight, spin, self.swing)
-            if clearance.min() <= threshold:  # a bound ran low: look again at where the points are
+            travel, lowest = step_travel(flight, spin), clearance.min()
+            threshold = travel_gap(travel, self.swing)
+            if lowest <= threshold:  # a bound ran low: look again at where the points are
                 shape = flight.points @ rotation_matrix(flight.attitude).T
                 clearance[:] = point_gaps(sim, sim.state.origin + flight.centre, shape)
-                if clearance.min() <= threshold:
+                lowest = clearance.min()
+                if lowest <= threshold:
                     flight.hand_back()
                     return False
         flight.write()
         self.written = None  # until refresh() has placed the bound points
         return True
 
+    def watched(self) -> tuple:
+        """The arrays :meth:`current` watches: the state's origin and integrated arrays, and the jets."""
+        s = self.sim.state
+        return (s.origin, *[getattr(s, name) for name in s._VECTOR_FIELDS], self.sim.core.jet_force)
+
     def current(self) -> bool:
         """True while the simulator's state, its jets and the state object are what :meth:`refresh` left."""
         if self.written is None:
             return False
-        sim, s = self.sim, self.sim.state
-        state, time, origin, vector, jets = self.written
-        return (s is state and s.time == time and np.array_equal(s.origin, origin)
-                and np.array_equal(s.to_vector(), vector) and np.array_equal(sim.core.jet_force, jets))
+        s = self.sim.state
+        state, time = self.written
+        return s is state and s.time == time and keep_or_match(self.kept, self.watched(), False)
 
     def refresh(self) -> None:
         """The simulator's right-hand side at the written state (energies, contacts) without the shell, whose
@@ -279,7 +324,8 @@ class Flight:
                  s.block_rate, s.spring, self.unqueried, core.spin, core.points, self.shell, core.blocks,
                  core.gravity, core.surface, core.contact, core.jets, *sim.work.outputs())
         sim.work.energies[1:3] = self.elastic
-        self.written = (s, s.time, s.origin.copy(), s.to_vector(), core.jet_force.copy())
+        keep_or_match(self.kept, self.watched(), True)
+        self.written = (s, s.time)
 
 
 def start_flight(sim) -> Flight | None:

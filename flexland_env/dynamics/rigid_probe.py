@@ -20,6 +20,10 @@ from .integrators import (CLEARANCE_SAFETY, EVENTS_FULL, NON_FINITE, OK, PENETRA
                           contact_centroid, events_list, record_event)
 from .frame import frame_acceleration
 from .model import cross_matrix, quaternion_multiply, rotation_matrix
+
+#: the model's cross-product matrix and quaternion product, compiled for :func:`write_rigid` (the same arithmetic).
+compiled_cross_matrix = njit(cache=True)(cross_matrix)
+compiled_quaternion_multiply = njit(cache=True)(quaternion_multiply)
 from .rigid import quaternion_to_matrix, rotate_quaternion
 
 
@@ -69,30 +73,23 @@ class RigidProbe:
         rigid = 0.5 * self.mass * velocity @ velocity + 0.5 * rate @ inertia @ rate
         self.removed = sim.ledger().kinetic - rigid  # vibration kinetic energy [J]
         self.radius = float(np.max(np.linalg.norm(self.points, axis=1)) + probe.contact_offset.max())
+        self._jet_arms = None  # jet_arms(), on first use
 
     def jet_arms(self) -> np.ndarray:
-        """Where each block's jet acts, relative to the centre of mass, frozen-shape frame (B,3) [m]."""
-        probe = self.sim.probe
-        return np.einsum("bk,bkj->bj", probe.jet_weight, self.points[probe.jet_point])
+        """Where each block's jet acts, relative to the centre of mass, frozen-shape frame (B,3) [m] (computed
+        once: the frozen shape does not change)."""
+        if self._jet_arms is None:
+            probe = self.sim.probe
+            self._jet_arms = np.einsum("bk,bkj->bj", probe.jet_weight, self.points[probe.jet_point])
+        return self._jet_arms
 
     def write(self, reset_springs: bool = True) -> None:
         """Write the rigidly moved probe into the simulator's state (springs reset unless told); the broad
         phase's clearances are left as they are (:meth:`hand_back` clears them)."""
-        sim = self.sim
-        s, probe = sim.state, sim.probe
-        rotation = rotation_matrix(self.attitude)
-        spin = np.array([0.0, 0.0, sim.asteroid.spin_rate])
-        w = rotation @ self.omega - spin  # rate relative to the rotating frame, body frame
-        cross = cross_matrix(w)  # r @ cross.T = w x r
-        arms = self.points @ rotation.T
-        s.position[:] = self.centre + arms
-        s.velocity[:] = self.velocity + arms @ cross.T
-        arms = self.blocks @ rotation.T
-        s.block_centre[:] = self.centre + arms
-        s.block_velocity[:] = self.velocity + arms @ cross.T
-        for b in range(probe.n_blocks):
-            s.block_attitude[b] = quaternion_multiply(self.attitude, self.block_attitude0[b])
-            s.block_rate[b] = rotation_matrix(s.block_attitude[b]).T @ (w + spin)
+        s = self.sim.state
+        write_rigid(self.centre, self.velocity, self.attitude, self.omega, self.points, self.blocks,
+                    self.block_attitude0, self.sim.asteroid.spin_rate, s.position, s.velocity, s.block_centre,
+                    s.block_velocity, s.block_attitude, s.block_rate)
         if reset_springs:
             s.spring[:] = 0.0
 
@@ -101,6 +98,36 @@ class RigidProbe:
         integrator: the broad phase's clearances are cleared (every point is queried at its next step)."""
         self.write(reset_springs)
         self.sim.work.clearance[:] = 0.0
+
+
+@njit(cache=True)
+def write_rigid(centre, velocity, attitude, omega, points, blocks, block_attitude0, spin, position, point_velocity,
+                block_centre, block_velocity, block_attitude, block_rate):
+    """The rigid motion of :class:`RigidProbe` written into the state's arrays, in place.
+
+    ``centre`` (3,) [m, relative to the origin], ``velocity`` (3,) [m/s], ``attitude`` (4,) frozen shape ->
+    body frame, ``omega`` (3,) absolute angular velocity in the shape frame [rad/s]; ``points`` (np,3) and
+    ``blocks`` (B,3) [m] the frozen shape about the centre of mass, ``block_attitude0`` (B,4) the blocks'
+    attitudes when it froze; ``spin`` [rad/s] the frame's. Written: the points' ``position`` (np,3) [m] and
+    ``point_velocity`` (np,3) [m/s] relative to the rotating frame, the blocks' centres, velocities,
+    attitudes and absolute rates in the block frame. (Matrix products as in NumPy, through BLAS.)
+    """
+    rotation = np.empty((3, 3))
+    quaternion_to_matrix(attitude, rotation)
+    frame = np.array([0.0, 0.0, spin])
+    w = rotation @ omega - frame  # rate relative to the rotating frame, body frame
+    cross = compiled_cross_matrix(w)  # r @ cross.T = w x r
+    arms = points @ rotation.T
+    position[:] = centre + arms
+    point_velocity[:] = velocity + arms @ cross.T
+    arms = blocks @ rotation.T
+    block_centre[:] = centre + arms
+    block_velocity[:] = velocity + arms @ cross.T
+    turn = np.empty((3, 3))
+    for b in range(block_attitude0.shape[0]):
+        block_attitude[b] = compiled_quaternion_multiply(attitude, block_attitude0[b])
+        quaternion_to_matrix(block_attitude[b], turn)
+        block_rate[b] = turn.T @ (w + frame)
 
 
 def rigid_scratch(n: int, batch: tuple = ()) -> tuple:

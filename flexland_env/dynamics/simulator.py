@@ -211,14 +211,14 @@ class Simulator:
                  core.blocks, core.gravity, core.surface, core.contact, core.jets, *self.work.outputs())
 
     def _ledger_now(self) -> EnergyLedger:
-        e, integrals = self.work.energies, self.state.integrals
-        contact_spring = float(e[5])
+        e, integrals = self.work.energies.tolist(), self.state.integrals.tolist()
+        contact_spring = e[5]
         return EnergyLedger(
-            time=self.state.time, kinetic=float(e[0]), membrane=float(e[1]), bending=float(e[2]),
-            gravitational=float(e[3]), centrifugal=float(e[4]), contact_spring=contact_spring,
-            material_dissipation=float(-integrals[DAMPING_WORK]),
-            collision_dissipation=float(-integrals[CONTACT_WORK] - contact_spring),
-            jet_work=float(integrals[JET_WORK]),
+            time=self.state.time, kinetic=e[0], membrane=e[1], bending=e[2],
+            gravitational=e[3], centrifugal=e[4], contact_spring=contact_spring,
+            material_dissipation=-integrals[DAMPING_WORK],
+            collision_dissipation=-integrals[CONTACT_WORK] - contact_spring,
+            jet_work=integrals[JET_WORK],
             initial_energy=getattr(self, "initial_energy", float("nan")),
             flight_freeze=self.flight_freeze,
         )
@@ -238,8 +238,8 @@ class Simulator:
         """Probe centre of mass [m] and its velocity [m/s], body frame."""
         s = self.state
         points, blocks = self._mass_shares
-        return (s.origin + points @ s.position + blocks @ s.block_centre,
-                points @ s.velocity + blocks @ s.block_velocity)
+        return (s.origin + points.dot(s.position) + blocks.dot(s.block_centre),
+                points.dot(s.velocity) + blocks.dot(s.block_velocity))
 
     @cached_property
     def _rim(self) -> tuple[np.ndarray, np.ndarray]:
@@ -258,18 +258,22 @@ class Simulator:
         x_i x x_j over the directed edges, where the interior ones cancel: the sum over the rim's edges.
         """
         start, end = self._rim
-        a, b = self.state.position[start].T, self.state.position[end].T
-        normal = np.array([a[1] @ b[2] - a[2] @ b[1], a[2] @ b[0] - a[0] @ b[2], a[0] @ b[1] - a[1] @ b[0]])
-        return normal / np.linalg.norm(normal)
+        a0, a1, a2 = self.state.position[start].T
+        b0, b1, b2 = self.state.position[end].T
+        normal = np.array([a1.dot(b2) - a2.dot(b1), a2.dot(b0) - a0.dot(b2), a0.dot(b1) - a1.dot(b0)])
+        return normal / math.sqrt(normal.dot(normal))
 
     def _record_sample(self) -> None:
         com, velocity = self.centre_of_mass()
-        point = np.empty(3)
+        point, normal, scratch = np.empty(3), np.empty(3), np.empty((3, 3))
         contacts = contact_centroid(self.state.origin, self.state.position, self.work.in_contact, point)
-        normal = self.asteroid.surface.query(com).normal[0]
+        if not math.isfinite(com[0] + com[1] + com[2]):
+            raise SimulationError(self.state.time, f"the probe's centre of mass is not finite: {com}")
+        surface = self.asteroid.surface
+        surface.kernel(com, surface.kernel_args, normal, *scratch)  # surface.query(com).normal[0], one point
         ledger = self._ledger_now()
         self._samples.append({
-            "time": self.state.time, "com": com, "com_speed": float(np.linalg.norm(velocity)),
+            "time": self.state.time, "com": com, "com_speed": math.sqrt(velocity.dot(velocity)),
             "contacts": contacts, "contact_point": point if contacts else com,
             "up_dot_normal": float(self.up_direction() @ normal),
             "kinetic": ledger.kinetic, "balance": ledger.balance,

@@ -51,10 +51,10 @@ from numba import literal_unroll, njit
 
 from .fields import anchor_gravity, gravity_at, needs_anchor
 from .forces import evaluate
-from .integrators import CLEARANCE_SAFETY
+from .integrators import CLEARANCE_SAFETY, NON_FINITE, OK, TOO_DEEP
 from .model import quaternion_from_matrix, quaternion_multiply, rotation_matrix
 from .rigid import quaternion_to_matrix
-from .rigid_probe import RigidContact, RigidProbe
+from .rigid_probe import RigidContact, RigidProbe, rigid_contact_steps, write_rigid
 
 #: the rigid step [s] in flight.
 FLIGHT_STEP = 0.02
@@ -100,6 +100,7 @@ def step_travel(flight: RigidProbe, spin: float) -> float:
     return travel_bound(flight.velocity, flight.omega, flight.attitude, spin, flight.radius)
 
 
+@njit(cache=True)
 def travel_gap(travel: float, swing: float = 0.0) -> float:
     """The hand-back gap [m] of a probe whose points may travel ``travel`` [m] in one flight step
     (:func:`step_travel`), with ``swing`` [m]: :func:`hand_back_gap`."""
@@ -220,6 +221,55 @@ def relax(sim, flight: RigidProbe) -> None:
     sim.flight_freeze += before - sim.ledger().mechanical
 
 
+#: what :func:`flight_steps` returns besides the failures of :func:`rigid_contact_steps`: at ``until`` on the
+#: path (the probe written), or a point's bound fell to the hand-back gap.
+REACHED, BOUND_LOW = 100, 101
+
+
+@njit(cache=True)
+def flight_steps(until, time, swing, origin, centre, velocity, attitude, omega, shape, blocks, block_attitude0,
+                 inertia, inverse_inertia, mass, radius, jet_force, jet_arms, springs, clearance, integrals, spin,
+                 points, surface, contact, gravity, work, events, contacts, position, point_velocity, block_centre,
+                 block_velocity, block_attitude, block_rate):
+    """The flight's rigid steps from ``time`` towards ``until`` [s] (:meth:`Flight.advance`), in place.
+
+    Steps of ``FLIGHT_STEP`` (the last one shortened to land on ``until``), as many at a time as
+    cannot take any point's broad-phase bound below the hand-back gap with ``swing`` [m] (half of
+    them: the speed may grow), through :func:`rigid_contact_steps` (its arguments, ``contacts`` its
+    ``contacts_before``); ``radius`` [m] the frozen shape's reach (:func:`travel_bound`). At ``until``
+    the rigidly moved probe is written into the state's arrays (:func:`write_rigid`, the springs
+    reset). Returns ``(status, steps, time, threshold, contacts, where, dt)``: ``REACHED``,
+    ``BOUND_LOW`` when a bound fell to the hand-back gap ``threshold`` [m] (nothing written), or
+    the failure of :func:`rigid_contact_steps` at point ``where`` with step ``dt`` [s]; ``steps``
+    done and the new ``time`` [s].
+    """
+    travel, lowest = travel_bound(velocity, omega, attitude, spin, radius), clearance.min()
+    done_total, threshold = 0, 0.0
+    while time < until - 1e-12:
+        room = 0.5 * (lowest - travel_gap(travel, swing))
+        steps = max(1, int(min(room / travel, 1e9))) if travel > 0.0 else 10 ** 9
+        steps = min(steps, int((until - time) / FLIGHT_STEP))  # whole steps only: never past until
+        n, dt = (steps, FLIGHT_STEP) if steps > 0 else (1, until - time)
+        while n > 0:
+            status, done, _, contacts, where = rigid_contact_steps(
+                n, dt, time, origin, centre, velocity, attitude, omega, shape, inertia, inverse_inertia, mass,
+                jet_force, jet_arms, springs, clearance, integrals, spin, points, surface, contact, gravity, work,
+                events, contacts)
+            done_total += done
+            time += done * dt
+            if status == NON_FINITE or status == TOO_DEEP:
+                return status, done_total, time, threshold, contacts, where, dt
+            n -= done
+        travel, lowest = travel_bound(velocity, omega, attitude, spin, radius), clearance.min()
+        threshold = travel_gap(travel, swing)
+        if lowest <= threshold:
+            return BOUND_LOW, done_total, time, threshold, contacts, -1, FLIGHT_STEP
+    write_rigid(centre, velocity, attitude, omega, shape, blocks, block_attitude0, spin, position, point_velocity,
+                block_centre, block_velocity, block_attitude, block_rate)
+    springs[:] = 0.0
+    return REACHED, done_total, time, threshold, contacts, -1, FLIGHT_STEP
+
+
 @njit(cache=True)
 def keep_or_match(kept, arrays, copy):
     """Copy the elements of the ``arrays`` (a tuple of float arrays) one after the other into ``kept`` (1-D)
@@ -272,31 +322,27 @@ class Flight:
     def advance(self, until: float) -> bool:
         """Fly towards ``until`` [s]; True when it got there on the path (the state written), False when a
         point came within the hand-back gap (the probe handed back to the full model at that time)."""
-        sim = self.sim
-        spin = sim.asteroid.spin_rate
-        flight, clearance = self.body, sim.work.clearance
-        travel, lowest = step_travel(flight, spin), clearance.min()
-        while sim.state.time < until - 1e-12:
-            # steps that cannot take any point's bound below the hand-back gap (half of them: the speed may grow)
-            room = 0.5 * (lowest - travel_gap(travel, self.swing))
-            steps = max(1, int(min(room / travel, 1e9))) if travel > 0.0 else 10 ** 9
-            steps = min(steps, int((until - sim.state.time) / FLIGHT_STEP))  # whole steps only: never past until
-            if steps > 0:
-                self.stepper.advance_body(flight, steps, FLIGHT_STEP)
-            else:
-                self.stepper.advance_body(flight, 1, until - sim.state.time)
-            travel, lowest = step_travel(flight, spin), clearance.min()
-            threshold = travel_gap(travel, self.swing)
-            if lowest <= threshold:  # a bound ran low: look again at where the points are
-                shape = flight.points @ rotation_matrix(flight.attitude).T
-                clearance[:] = point_gaps(sim, sim.state.origin + flight.centre, shape)
-                lowest = clearance.min()
-                if lowest <= threshold:
-                    flight.hand_back()
-                    return False
-        flight.write()
-        self.written = None  # until refresh() has placed the bound points
-        return True
+        sim, flight, stepper = self.sim, self.body, self.stepper
+        s, core, clearance = sim.state, sim.core, sim.work.clearance
+        while True:
+            status, done, s.time, threshold, stepper.contacts, where, dt = flight_steps(
+                until, s.time, self.swing, s.origin, flight.centre, flight.velocity, flight.attitude, flight.omega,
+                flight.points, flight.blocks, flight.block_attitude0, flight.inertia, flight.inverse_inertia,
+                flight.mass, flight.radius, core.jet_force, flight.jet_arms(), s.spring, clearance, s.integrals,
+                core.spin, stepper.points, core.surface, core.contact, core.gravity, stepper.scratch, sim.work.events,
+                stepper.contacts, s.position, s.velocity, s.block_centre, s.block_velocity, s.block_attitude,
+                s.block_rate)
+            stepper.steps += done
+            stepper.check(status, where, dt)
+            if status == REACHED:
+                self.written = None  # until refresh() has placed the bound points
+                return True
+            # a bound ran low: look again at where the points are
+            shape = flight.points @ rotation_matrix(flight.attitude).T
+            clearance[:] = point_gaps(sim, s.origin + flight.centre, shape)
+            if clearance.min() <= threshold:
+                flight.hand_back()
+                return False
 
     def watched(self) -> tuple:
         """The arrays :meth:`current` watches: the state's origin and integrated arrays, and the jets."""

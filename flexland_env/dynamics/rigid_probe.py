@@ -366,7 +366,7 @@ class RigidContact:
         self.steps = 0
         n = sim.probe.n_points
         self.points = self.contact_points(sim)
-        self._scratch = rigid_scratch(n)
+        self.scratch = rigid_scratch(n)
 
     @staticmethod
     def contact_points(sim) -> tuple:
@@ -396,15 +396,20 @@ class RigidContact:
                 n_steps, dt, state.time, state.origin, body.centre, body.velocity, body.attitude, body.omega,
                 body.points, body.inertia, body.inverse_inertia, body.mass, core.jet_force, jet_arms, state.spring,
                 work.clearance, state.integrals, core.spin, self.points, core.surface, core.contact, core.gravity,
-                self._scratch, work.events, self.contacts)
+                self.scratch, work.events, self.contacts)
             self.steps += done
             state.time += done * dt
             events += events_list(work.events, n_events)
-            if status == NON_FINITE:
-                raise SimulationError(state.time, f"non-finite rigid-probe state (dt = {dt:.3g} s above the "
-                                      "contact stability limit, or a force blew up)")
-            if status == TOO_DEEP:
-                raise SimulationError(state.time, f"point {where} is {self._scratch[6][where]:.3g} m inside the "
-                                      f"surface (limit {PENETRATION_LIMIT} m): the contact model has failed")
+            self.check(status, where, dt)
             n_steps -= done
         return events
+
+    def check(self, status: int, where: int, dt: float) -> None:
+        """Raise the :class:`SimulationError` of a failed :func:`rigid_contact_steps` (``status`` NON_FINITE, or
+        TOO_DEEP at point ``where``; ``dt`` [s] its step) at the state's time; nothing for the other codes."""
+        if status == NON_FINITE:
+            raise SimulationError(self.sim.state.time, f"non-finite rigid-probe state (dt = {dt:.3g} s above the "
+                                  "contact stability limit, or a force blew up)")
+        if status == TOO_DEEP:
+            raise SimulationError(self.sim.state.time, f"point {where} is {self.scratch[6][where]:.3g} m inside "
+                                  f"the surface (limit {PENETRATION_LIMIT} m): the contact model has failed")

@@ -227,10 +227,29 @@ REACHED, BOUND_LOW = 100, 101
 
 
 @njit(cache=True)
+def flight_rhs(origin, centre, position, velocity, block_centre, block_velocity, block_attitude, block_rate, springs,
+               rhs, outputs, elastic):
+    """:meth:`Flight.refresh`'s right-hand side at the state (the arrays of :class:`State`, ``centre`` (3,) the
+    frozen probe's centre of mass [m, relative to ``origin``], where the anchored gravity is re-anchored when it
+    must be): :func:`evaluate` with ``rhs`` its arguments after the state's (clearances, spin, points, the frozen
+    shell, blocks, gravity, surface, contact, jets) into ``outputs`` (:meth:`Workspace.outputs`), then the
+    membrane and bending energies [J] set to ``elastic`` (2,), the frozen shape's."""
+    gravity = rhs[5]
+    x = origin + centre
+    if needs_anchor(gravity[0], x, gravity[2]):
+        anchor_gravity(x, gravity[1], gravity[2])
+    evaluate(origin, position, velocity, block_centre, block_velocity, block_attitude, block_rate, springs, *rhs,
+             *outputs)
+    energies = outputs[7]
+    energies[1] = elastic[0]
+    energies[2] = elastic[1]
+
+
+@njit(cache=True)
 def flight_steps(until, time, swing, origin, centre, velocity, attitude, omega, shape, blocks, block_attitude0,
                  inertia, inverse_inertia, mass, radius, jet_force, jet_arms, springs, clearance, integrals, spin,
                  points, surface, contact, gravity, work, events, contacts, position, point_velocity, block_centre,
-                 block_velocity, block_attitude, block_rate):
+                 block_velocity, block_attitude, block_rate, rhs, outputs, elastic):
     """The flight's rigid steps from ``time`` towards ``until`` [s] (:meth:`Flight.advance`), in place.
 
     Steps of ``FLIGHT_STEP`` (the last one shortened to land on ``until``), as many at a time as
@@ -238,7 +257,8 @@ def flight_steps(until, time, swing, origin, centre, velocity, attitude, omega, 
     them: the speed may grow), through :func:`rigid_contact_steps` (its arguments, ``contacts`` its
     ``contacts_before``); ``radius`` [m] the frozen shape's reach (:func:`travel_bound`). At ``until``
     the rigidly moved probe is written into the state's arrays (:func:`write_rigid`, the springs
-    reset). Returns ``(status, steps, time, threshold, contacts, where, dt)``: ``REACHED``,
+    reset) and the right-hand side refreshed there (:func:`flight_rhs` with ``rhs``, ``outputs``,
+    ``elastic``). Returns ``(status, steps, time, threshold, contacts, where, dt)``: ``REACHED``,
     ``BOUND_LOW`` when a bound fell to the hand-back gap ``threshold`` [m] (nothing written), or
     the failure of :func:`rigid_contact_steps` at point ``where`` with step ``dt`` [s]; ``steps``
     done and the new ``time`` [s].
@@ -267,6 +287,8 @@ def flight_steps(until, time, swing, origin, centre, velocity, attitude, omega, 
     write_rigid(centre, velocity, attitude, omega, shape, blocks, block_attitude0, spin, position, point_velocity,
                 block_centre, block_velocity, block_attitude, block_rate)
     springs[:] = 0.0
+    flight_rhs(origin, centre, position, point_velocity, block_centre, block_velocity, block_attitude, block_rate,
+               springs, rhs, outputs, elastic)
     return REACHED, done_total, time, threshold, contacts, -1, FLIGHT_STEP
 
 
@@ -284,9 +306,11 @@ def keep_or_match(kept, arrays, copy):
         if copy:
             kept[start:start + n] = flat
         else:
+            differ = 0  # counted without an early exit, which would keep the loop from vectorising
             for i in range(n):
-                if kept[start + i] != flat[i]:
-                    return False
+                differ += kept[start + i] != flat[i]
+            if differ:
+                return False
         start += n
     return start == kept.shape[0]
 
@@ -313,11 +337,15 @@ class Flight:
         self.sim, self.body, self.swing = sim, body, swing
         self.stepper = RigidContact(sim, FLIGHT_STEP)  # the rigid rung's loop; no point is near the surface here
         energies = sim.work.energies
-        self.elastic = (float(energies[1]), float(energies[2]))  # membrane, bending of the frozen shape [J]
-        self.shell = frozen_shell(sim.core.shell)
-        self.unqueried = np.full(sim.probe.n_points, np.inf)  # clearances that rule every point out
-        self.written = None  # (state object, time) that refresh() left, None after advance()
-        self.kept = np.empty(sum(a.size for a in self.watched()))  # the copy of the watched arrays refresh() took
+        self.elastic = energies[1:3].copy()  # membrane, bending of the frozen shape [J]
+        core = sim.core
+        unqueried = np.full(sim.probe.n_points, np.inf)  # clearances that rule every point out
+        # evaluate()'s arguments after the state's, the shell left out (frozen_shell), and its outputs
+        self.rhs = (unqueried, core.spin, core.points, frozen_shell(core.shell), core.blocks, core.gravity,
+                    core.surface, core.contact, core.jets)
+        self.outputs = sim.work.outputs()
+        self.written = None  # (state object, time) at the last refresh, None until then
+        self.kept = np.empty(sum(a.size for a in self.watched()))  # the copy of the watched arrays then
 
     def advance(self, until: float) -> bool:
         """Fly towards ``until`` [s]; True when it got there on the path (the state written), False when a
@@ -331,11 +359,11 @@ class Flight:
                 flight.mass, flight.radius, core.jet_force, flight.jet_arms(), s.spring, clearance, s.integrals,
                 core.spin, stepper.points, core.surface, core.contact, core.gravity, stepper.scratch, sim.work.events,
                 stepper.contacts, s.position, s.velocity, s.block_centre, s.block_velocity, s.block_attitude,
-                s.block_rate)
+                s.block_rate, self.rhs, self.outputs, self.elastic)
             stepper.steps += done
             stepper.check(status, where, dt)
-            if status == REACHED:
-                self.written = None  # until refresh() has placed the bound points
+            if status == REACHED:  # and refreshed
+                self.keep()
                 return True
             # a bound ran low: look again at where the points are
             shape = flight.points @ rotation_matrix(flight.attitude).T
@@ -359,19 +387,20 @@ class Flight:
 
     def refresh(self) -> None:
         """The simulator's right-hand side at the written state (energies, contacts) without the shell, whose
-        elastic energy is the frozen shape's; no point is queried (none is near the surface on the path)."""
-        sim = self.sim
-        s, core = sim.state, sim.core
-        g_code, poly, field = core.gravity
-        centre = s.origin + self.body.centre
-        if needs_anchor(g_code, centre, field):
-            anchor_gravity(centre, poly, field)
-        evaluate(s.origin, s.position, s.velocity, s.block_centre, s.block_velocity, s.block_attitude,
-                 s.block_rate, s.spring, self.unqueried, core.spin, core.points, self.shell, core.blocks,
-                 core.gravity, core.surface, core.contact, core.jets, *sim.work.outputs())
-        sim.work.energies[1:3] = self.elastic
+        elastic energy is the frozen shape's; no point is queried (none is near the surface on the path).
+        :meth:`advance` computes it when it reaches its ``until`` (in the same compiled call); here it is computed
+        again only when the state object or its time changed since."""
+        s = self.sim.state
+        if self.written is not None and self.written[0] is s and self.written[1] == s.time:
+            return
+        flight_rhs(s.origin, self.body.centre, s.position, s.velocity, s.block_centre, s.block_velocity,
+                   s.block_attitude, s.block_rate, s.spring, self.rhs, self.outputs, self.elastic)
+        self.keep()
+
+    def keep(self) -> None:
+        """Take the copy of the refreshed state that :meth:`current` compares with."""
         keep_or_match(self.kept, self.watched(), True)
-        self.written = (s, s.time)
+        self.written = (self.sim.state, self.sim.state.time)
 
 
 def start_flight(sim) -> Flight | None:

@@ -275,7 +275,7 @@ class Simulator:
         self._samples.append({
             "time": self.state.time, "com": com, "com_speed": math.sqrt(velocity.dot(velocity)),
             "contacts": contacts, "contact_point": point if contacts else com,
-            "up_dot_normal": float(self.up_direction() @ normal),
+            "up_dot_normal": float(self.up_direction().dot(normal)),
             "kinetic": ledger.kinetic, "balance": ledger.balance,
             "material_dissipation": ledger.material_dissipation,
             "collision_dissipation": ledger.collision_dissipation,

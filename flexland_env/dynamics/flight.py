@@ -247,15 +247,16 @@ def flight_rhs(origin, centre, position, velocity, block_centre, block_velocity,
 
 @njit(cache=True)
 def flight_steps(until, time, swing, origin, centre, velocity, attitude, omega, shape, blocks, block_attitude0,
-                 inertia, inverse_inertia, mass, radius, jet_force, jet_arms, springs, clearance, integrals, spin,
-                 points, surface, contact, gravity, work, events, contacts, position, point_velocity, block_centre,
-                 block_velocity, block_attitude, block_rate, rhs, outputs, elastic):
+                 inertia, inverse_inertia, mass, radius, jet_arms, springs, clearance, integrals, points, work, events,
+                 contacts, position, point_velocity, block_centre, block_velocity, block_attitude, block_rate, rhs,
+                 outputs, elastic):
     """The flight's rigid steps from ``time`` towards ``until`` [s] (:meth:`Flight.advance`), in place.
 
     Steps of ``FLIGHT_STEP`` (the last one shortened to land on ``until``), as many at a time as
     cannot take any point's broad-phase bound below the hand-back gap with ``swing`` [m] (half of
     them: the speed may grow), through :func:`rigid_contact_steps` (its arguments, ``contacts`` its
-    ``contacts_before``); ``radius`` [m] the frozen shape's reach (:func:`travel_bound`). At ``until``
+    ``contacts_before``; the spin, gravity, surface, contact and jet forces those in ``rhs``); ``radius`` [m] the
+    frozen shape's reach (:func:`travel_bound`). At ``until``
     the rigidly moved probe is written into the state's arrays (:func:`write_rigid`, the springs
     reset) and the right-hand side refreshed there (:func:`flight_rhs` with ``rhs``, ``outputs``,
     ``elastic``). Returns ``(status, steps, time, threshold, contacts, where, dt)``: ``REACHED``,
@@ -263,6 +264,7 @@ def flight_steps(until, time, swing, origin, centre, velocity, attitude, omega, 
     the failure of :func:`rigid_contact_steps` at point ``where`` with step ``dt`` [s]; ``steps``
     done and the new ``time`` [s].
     """
+    spin, gravity, surface, contact, jet_force = rhs[1], rhs[5], rhs[6], rhs[7], rhs[8][0]
     travel, lowest = travel_bound(velocity, omega, attitude, spin, radius), clearance.min()
     done_total, threshold = 0, 0.0
     while time < until - 1e-12:
@@ -351,15 +353,14 @@ class Flight:
         """Fly towards ``until`` [s]; True when it got there on the path (the state written), False when a
         point came within the hand-back gap (the probe handed back to the full model at that time)."""
         sim, flight, stepper = self.sim, self.body, self.stepper
-        s, core, clearance = sim.state, sim.core, sim.work.clearance
+        s, clearance = sim.state, sim.work.clearance
         while True:
             status, done, s.time, threshold, stepper.contacts, where, dt = flight_steps(
                 until, s.time, self.swing, s.origin, flight.centre, flight.velocity, flight.attitude, flight.omega,
                 flight.points, flight.blocks, flight.block_attitude0, flight.inertia, flight.inverse_inertia,
-                flight.mass, flight.radius, core.jet_force, flight.jet_arms(), s.spring, clearance, s.integrals,
-                core.spin, stepper.points, core.surface, core.contact, core.gravity, stepper.scratch, sim.work.events,
-                stepper.contacts, s.position, s.velocity, s.block_centre, s.block_velocity, s.block_attitude,
-                s.block_rate, self.rhs, self.outputs, self.elastic)
+                flight.mass, flight.radius, flight.jet_arms(), s.spring, clearance, s.integrals, stepper.points,
+                stepper.scratch, sim.work.events, stepper.contacts, s.position, s.velocity, s.block_centre,
+                s.block_velocity, s.block_attitude, s.block_rate, self.rhs, self.outputs, self.elastic)
             stepper.steps += done
             stepper.check(status, where, dt)
             if status == REACHED:  # and refreshed

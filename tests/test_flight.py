@@ -224,3 +224,96 @@ def test_the_up_direction_from_the_rim_is_the_triangles_mean_normal():
     normal = np.cross(x[tri[:, 1]] - x[tri[:, 0]], x[tri[:, 2]] - x[tri[:, 0]]).sum(axis=0)
     np.testing.assert_allclose(sim.up_direction(), normal / np.linalg.norm(normal), rtol=0.0, atol=1e-13)
     assert len(sim._rim[0]) < len(tri) / 2  # the rim only
+
+
+def on_the_path() -> Simulator:
+    """The probe of ``HIGH`` two samples into a kept flight."""
+    sim = Simulator(load_scene(None, HIGH))
+    sim.advance(0.1)
+    sim.advance(0.2)
+    assert sim.flight is not None and sim.flight.current()
+    return sim
+
+
+@pytest.mark.parametrize("field", ["origin", "position", "velocity", "block_centre", "block_velocity",
+                                   "block_attitude", "block_rate", "spring", "integrals"])
+def test_one_element_written_by_a_caller_ends_the_kept_flight(field):
+    """A single element of any state array changed in place (by a tiny step, or to NaN) is seen; the same
+    value written back is not."""
+    sim = on_the_path()
+    array = getattr(sim.state, field).reshape(-1)
+    index = array.size // 2
+    value = array[index]
+    array[index] = value
+    assert sim.flight.current()
+    array[index] = np.nextafter(value, np.inf)
+    assert not sim.flight.current()
+    array[index] = np.nan
+    assert not sim.flight.current()
+    array[index] = value
+    assert sim.flight.current()
+    sim.state.time += 1e-9
+    assert not sim.flight.current()
+
+
+def test_a_jet_or_a_new_state_object_ends_the_kept_flight():
+    sim = on_the_path()
+    sim.core.jet_force[0, 2] = 1e-12
+    assert not sim.flight.current()
+    sim.core.jet_force[:] = 0.0
+    assert sim.flight.current()
+    sim.state = sim.state.copy()
+    assert not sim.flight.current()
+
+
+def test_refresh_recomputes_the_right_hand_side_of_a_state_it_did_not_write():
+    """After advance the right-hand side is there (refresh has nothing to do); for a copy of the state put in
+    its place, refresh computes it again: the same energies, from zeroed outputs."""
+    sim = on_the_path()
+    energies, acc = sim.work.energies.copy(), sim.work.acc.copy()
+    sim.work.energies[:] = 0.0
+    sim.flight.refresh()
+    assert np.all(sim.work.energies == 0.0)
+    sim.state = sim.state.copy()
+    sim.work.acc[:] = 0.0
+    sim.flight.refresh()
+    np.testing.assert_array_equal(sim.work.energies, energies)
+    np.testing.assert_array_equal(sim.work.acc, acc)
+    assert sim.flight.current()
+
+
+def test_the_compiled_rigid_write_is_the_rigid_motion():
+    """RigidProbe.write against the rigid motion written out with NumPy and SciPy's rotations: positions
+    c + R p, velocities v + w x (R p), block attitudes q * q0_b, block rates R_b^T (w + Omega)."""
+    sim = vibrating()
+    body = RigidProbe(sim)
+    rng = np.random.default_rng(7)
+    body.attitude[:] = Rotation.random(random_state=rng).as_quat(scalar_first=True)
+    body.omega[:] = rng.normal(size=3) * 0.1
+    body.velocity[:] = rng.normal(size=3) * 0.1
+    body.centre[:] += rng.normal(size=3)
+    body.write()
+    s, spin = sim.state, np.array([0.0, 0.0, sim.asteroid.spin_rate])
+    turn = Rotation.from_quat(body.attitude, scalar_first=True)
+    w = turn.apply(body.omega) - spin
+    np.testing.assert_allclose(s.position, body.centre + turn.apply(body.points), rtol=0.0, atol=1e-14)
+    np.testing.assert_allclose(s.velocity, body.velocity + np.cross(w, turn.apply(body.points)), rtol=0.0,
+                               atol=1e-14)
+    np.testing.assert_allclose(s.block_centre, body.centre + turn.apply(body.blocks), rtol=0.0, atol=1e-14)
+    np.testing.assert_allclose(s.block_velocity, body.velocity + np.cross(w, turn.apply(body.blocks)), rtol=0.0,
+                               atol=1e-14)
+    for b in range(sim.probe.n_blocks):
+        block = turn * Rotation.from_quat(body.block_attitude0[b], scalar_first=True)
+        np.testing.assert_allclose(s.block_attitude[b], block.as_quat(scalar_first=True, canonical=False),
+                                   rtol=0.0, atol=1e-14)
+        np.testing.assert_allclose(s.block_rate[b], block.inv().apply(w + spin), rtol=0.0, atol=1e-14)
+    assert np.all(s.spring == 0.0)
+
+
+def test_a_non_finite_flight_stops_with_a_simulation_error():
+    from flexland_env.dynamics.integrators import SimulationError
+
+    sim = on_the_path()
+    sim.flight.body.velocity[0] = np.nan
+    with pytest.raises(SimulationError, match="non-finite rigid-probe state"):
+        sim.flight.advance(0.3)

@@ -33,7 +33,7 @@ from .metrics import LandingMetrics, landing_metrics
 from .model import ProbeModel, build_probe_model, quaternion_multiply, rotation_matrix
 from .rigid_probe import RigidContact
 from .stability import implicit_time_step, rigid_time_step, stable_time_step
-from .state import CONTACT_WORK, DAMPING_WORK, JET_WORK, State
+from .state import CONTACT_WORK, DAMPING_WORK, JET_WORK, State, mass_centre
 
 __all__ = ["SimulationError", "Simulator"]
 
@@ -238,8 +238,7 @@ class Simulator:
         """Probe centre of mass [m] and its velocity [m/s], body frame."""
         s = self.state
         points, blocks = self._mass_shares
-        return (s.origin + points.dot(s.position) + blocks.dot(s.block_centre),
-                points.dot(s.velocity) + blocks.dot(s.block_velocity))
+        return mass_centre(s.origin, points, blocks, s.position, s.velocity, s.block_centre, s.block_velocity)
 
     @cached_property
     def _rim(self) -> tuple[np.ndarray, np.ndarray]:

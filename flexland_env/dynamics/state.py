@@ -13,9 +13,19 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
+from numba import njit
 
 #: indices into ``State.integrals``.
 DAMPING_WORK, CONTACT_WORK, JET_WORK = 0, 1, 2
+
+
+@njit(cache=True)
+def mass_centre(origin, point_share, block_share, position, velocity, block_centre, block_velocity):
+    """The centre of mass [m, body frame] and its velocity [m/s] of a state's points and blocks: ``origin`` (3,)
+    plus the ``point_share`` (np,) and ``block_share`` (B,) weighted sums (the shares of the total mass) of the
+    positions (np,3), (B,3) relative to it, and of the velocities. (Matrix products as in NumPy, through BLAS.)"""
+    return (origin + np.dot(point_share, position) + np.dot(block_share, block_centre),
+            np.dot(point_share, velocity) + np.dot(block_share, block_velocity))
 
 
 @dataclasses.dataclass

@@ -184,24 +184,35 @@ def rigid_step(dt, origin, centre, velocity, attitude, omega, shape, inertia, in
     # others' clearance falls by a bound of their travel, (|v| + |w| |r|) dt, the placed ones' by their own
     speed_centre = math.sqrt(velocity[0] ** 2 + velocity[1] ** 2 + velocity[2] ** 2)
     rate_old = math.sqrt(w_old[0] ** 2 + w_old[1] ** 2 + w_old[2] ** 2)
+    queried = False
     for i in range(n_points):
         placed[i] = clearance[i] <= 0.0
         if not placed[i]:
             continue
+        queried = True
         for k in range(3):
             arm[k] = rotation[k, 0] * shape[i, 0] + rotation[k, 1] * shape[i, 1] + rotation[k, 2] * shape[i, 2]
             pos[i, k] = centre[k] + arm[k]
         vel[i, 0] = velocity[0] + w_old[1] * arm[2] - w_old[2] * arm[1]
         vel[i, 1] = velocity[1] + w_old[2] * arm[0] - w_old[0] * arm[2]
         vel[i, 2] = velocity[2] + w_old[0] * arm[1] - w_old[1] * arm[0]
-    # which points press; then their share of the mass; then the forces
-    query_contacts(origin, pos, clearance, points, surface, depth, normals, radii)
-    for i in range(n_points):
-        in_contact[i] = 1 if depth[i] > 0.0 else 0
+    # which points press; then their share of the mass; then the forces (with no point placed, none presses:
+    # what the queries and contact_forces would write is written at once)
+    if queried:
+        query_contacts(origin, pos, clearance, points, surface, depth, normals, radii)
+        for i in range(n_points):
+            in_contact[i] = 1 if depth[i] > 0.0 else 0
+    else:
+        in_contact[:] = 0
     share_mass(mass, in_contact, contact_offset, e_star, contact_mass)
     force[:, :] = 0.0
-    contact_forces(vel, springs, points, contact, depth, normals, radii, force, spring_out, spring_rate, in_contact,
-                   penetration)
+    if queried:
+        contact_forces(vel, springs, points, contact, depth, normals, radii, force, spring_out, spring_rate,
+                       in_contact, penetration)
+    else:
+        penetration[:] = 0.0
+        spring_out[:, :] = 0.0
+        spring_rate[:, :] = 0.0
     if g_code == POLYHEDRON:
         gravity_at(g_code, x, poly, field, g)
     else:  # without handing the polyhedron's arrays over at every step

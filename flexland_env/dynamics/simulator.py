@@ -257,8 +257,8 @@ class Simulator:
         x_i x x_j over the directed edges, where the interior ones cancel: the sum over the rim's edges.
         """
         start, end = self._rim
-        a0, a1, a2 = self.state.position[start].T
-        b0, b1, b2 = self.state.position[end].T
+        a0, a1, a2 = self.state.position.take(start, axis=0).T
+        b0, b1, b2 = self.state.position.take(end, axis=0).T
         normal = np.array([a1.dot(b2) - a2.dot(b1), a2.dot(b0) - a0.dot(b2), a0.dot(b1) - a1.dot(b0)])
         return normal / math.sqrt(normal.dot(normal))
 

@@ -330,9 +330,9 @@ class Flight:
     state (so every reader sees it) and a copy of it is kept; the next call goes on with
     the same frozen probe, its broad-phase clearances and its swing only while the state, the
     jets and the state object are exactly what the flight left (:meth:`current`), else the
-    path starts afresh from the state (:func:`start_flight`). At the end of a call on the path
-    the simulator's right-hand side is refreshed by :meth:`refresh`, without the shell, which
-    also takes the copy of the state.
+    path starts afresh from the state (:func:`start_flight`). A call's steps, hand-back checks,
+    write and right-hand side (without the shell, :meth:`refresh`) run in one compiled call
+    (:func:`flight_steps`); then the copy of the state is taken (:meth:`keep`).
     """
 
     def __init__(self, sim, body: RigidProbe, swing: float):
@@ -350,8 +350,9 @@ class Flight:
         self.kept = np.empty(sum(a.size for a in self.watched()))  # the copy of the watched arrays then
 
     def advance(self, until: float) -> bool:
-        """Fly towards ``until`` [s]; True when it got there on the path (the state written), False when a
-        point came within the hand-back gap (the probe handed back to the full model at that time)."""
+        """Fly towards ``until`` [s]; True when it got there on the path (the state written, its right-hand side
+        refreshed and kept), False when a point came within the hand-back gap (the probe handed back to the full
+        model at that time)."""
         sim, flight, stepper = self.sim, self.body, self.stepper
         s, clearance = sim.state, sim.work.clearance
         while True:
@@ -379,7 +380,7 @@ class Flight:
         return (s.origin, *[getattr(s, name) for name in s._VECTOR_FIELDS], self.sim.core.jet_force)
 
     def current(self) -> bool:
-        """True while the simulator's state, its jets and the state object are what :meth:`refresh` left."""
+        """True while the simulator's state, its jets and the state object are what the last refresh left."""
         if self.written is None:
             return False
         s = self.sim.state

@@ -20,11 +20,11 @@ from .integrators import (CLEARANCE_SAFETY, EVENTS_FULL, NON_FINITE, OK, PENETRA
                           contact_centroid, events_list, record_event)
 from .frame import frame_acceleration
 from .model import cross_matrix, quaternion_multiply, rotation_matrix
+from .rigid import quaternion_to_matrix, rotate_quaternion
 
 #: the model's cross-product matrix and quaternion product, compiled for :func:`write_rigid` (the same arithmetic).
 compiled_cross_matrix = njit(cache=True)(cross_matrix)
 compiled_quaternion_multiply = njit(cache=True)(quaternion_multiply)
-from .rigid import quaternion_to_matrix, rotate_quaternion
 
 
 class RigidProbe:

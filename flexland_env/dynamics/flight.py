@@ -47,12 +47,14 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import literal_unroll, njit
 
 from .fields import anchor_gravity, gravity_at, needs_anchor
 from .forces import evaluate
-from .integrators import CLEARANCE_SAFETY
+from .integrators import CLEARANCE_SAFETY, NON_FINITE, OK, TOO_DEEP
 from .model import quaternion_from_matrix, quaternion_multiply, rotation_matrix
-from .rigid_probe import RigidContact, RigidProbe
+from .rigid import quaternion_to_matrix
+from .rigid_probe import RigidContact, RigidProbe, rigid_contact_steps, write_rigid
 
 #: the rigid step [s] in flight.
 FLIGHT_STEP = 0.02
@@ -81,18 +83,34 @@ def point_gaps(sim, origin, positions) -> np.ndarray:
     return gaps
 
 
+@njit(cache=True)
+def travel_bound(velocity, omega, attitude, spin, radius):
+    """:func:`step_travel` [m] of a rigid probe: centre-of-mass ``velocity`` (3,) [m/s], absolute angular
+    velocity ``omega`` (3,) [rad/s, shape frame], ``attitude`` (4,), frame ``spin`` [rad/s], ``radius`` [m]."""
+    rotation = np.empty((3, 3))
+    quaternion_to_matrix(attitude, rotation)
+    rate = omega - spin * rotation[2]  # omega - R^T Omega
+    reach = math.sqrt(np.dot(velocity, velocity)) + math.sqrt(np.dot(rate, rate)) * radius
+    return CLEARANCE_SAFETY * reach * FLIGHT_STEP
+
+
 def step_travel(flight: RigidProbe, spin: float) -> float:
     """How far [m] a point may get towards the surface in one flight step, as the broad phase counts it
     (``CLEARANCE_SAFETY`` times its speed bound |v| + |w| r)."""
-    rate = flight.omega - spin * rotation_matrix(flight.attitude)[2]  # omega - R^T Omega
-    reach = math.sqrt(flight.velocity @ flight.velocity) + math.sqrt(rate @ rate) * flight.radius
-    return CLEARANCE_SAFETY * reach * FLIGHT_STEP
+    return travel_bound(flight.velocity, flight.omega, flight.attitude, spin, flight.radius)
+
+
+@njit(cache=True)
+def travel_gap(travel: float, swing: float = 0.0) -> float:
+    """The hand-back gap [m] of a probe whose points may travel ``travel`` [m] in one flight step
+    (:func:`step_travel`), with ``swing`` [m]: :func:`hand_back_gap`."""
+    return HAND_BACK_STEPS * travel + GAP_MARGIN + swing
 
 
 def hand_back_gap(flight: RigidProbe, spin: float, swing: float = 0.0) -> float:
     """The gap [m] below which a point may reach the surface within ``HAND_BACK_STEPS`` flight steps, or
     within ``swing`` [m] of it (:func:`vibration_amplitude`)."""
-    return HAND_BACK_STEPS * step_travel(flight, spin) + GAP_MARGIN + swing
+    return travel_gap(step_travel(flight, spin), swing)
 
 
 def lowest_frequency(sim) -> float:
@@ -203,6 +221,102 @@ def relax(sim, flight: RigidProbe) -> None:
     sim.flight_freeze += before - sim.ledger().mechanical
 
 
+#: what :func:`flight_steps` returns besides the failures of :func:`rigid_contact_steps`: at ``until`` on the
+#: path (the probe written), or a point's bound fell to the hand-back gap.
+REACHED, BOUND_LOW = 100, 101
+
+
+@njit(cache=True)
+def flight_rhs(origin, centre, position, velocity, block_centre, block_velocity, block_attitude, block_rate, springs,
+               rhs, outputs, elastic):
+    """:meth:`Flight.refresh`'s right-hand side at the state (the arrays of :class:`State`, ``centre`` (3,) the
+    frozen probe's centre of mass [m, relative to ``origin``], where the anchored gravity is re-anchored when it
+    must be): :func:`evaluate` with ``rhs`` its arguments after the state's (clearances, spin, points, the frozen
+    shell, blocks, gravity, surface, contact, jets) into ``outputs`` (:meth:`Workspace.outputs`), then the
+    membrane and bending energies [J] set to ``elastic`` (2,), the frozen shape's."""
+    gravity = rhs[5]
+    x = origin + centre
+    if needs_anchor(gravity[0], x, gravity[2]):
+        anchor_gravity(x, gravity[1], gravity[2])
+    evaluate(origin, position, velocity, block_centre, block_velocity, block_attitude, block_rate, springs, *rhs,
+             *outputs)
+    energies = outputs[7]
+    energies[1] = elastic[0]
+    energies[2] = elastic[1]
+
+
+@njit(cache=True)
+def flight_steps(until, time, swing, origin, centre, velocity, attitude, omega, shape, blocks, block_attitude0,
+                 inertia, inverse_inertia, mass, radius, jet_arms, springs, clearance, integrals, points, work, events,
+                 contacts, position, point_velocity, block_centre, block_velocity, block_attitude, block_rate, rhs,
+                 outputs, elastic):
+    """The flight's rigid steps from ``time`` towards ``until`` [s] (:meth:`Flight.advance`), in place.
+
+    Steps of ``FLIGHT_STEP`` (the last one shortened to land on ``until``), as many at a time as
+    cannot take any point's broad-phase bound below the hand-back gap with ``swing`` [m] (half of
+    them: the speed may grow), through :func:`rigid_contact_steps` (its arguments, ``contacts`` its
+    ``contacts_before``; the spin, gravity, surface, contact and jet forces those in ``rhs``); ``radius`` [m] the
+    frozen shape's reach (:func:`travel_bound`). At ``until``
+    the rigidly moved probe is written into the state's arrays (:func:`write_rigid`, the springs
+    reset) and the right-hand side refreshed there (:func:`flight_rhs` with ``rhs``, ``outputs``,
+    ``elastic``). Returns ``(status, steps, time, threshold, contacts, where, dt)``: ``REACHED``,
+    ``BOUND_LOW`` when a bound fell to the hand-back gap ``threshold`` [m] (nothing written), or
+    the failure of :func:`rigid_contact_steps` at point ``where`` with step ``dt`` [s]; ``steps``
+    done and the new ``time`` [s].
+    """
+    spin, gravity, surface, contact, jet_force = rhs[1], rhs[5], rhs[6], rhs[7], rhs[8][0]
+    travel, lowest = travel_bound(velocity, omega, attitude, spin, radius), clearance.min()
+    done_total, threshold = 0, 0.0
+    while time < until - 1e-12:
+        room = 0.5 * (lowest - travel_gap(travel, swing))
+        steps = max(1, int(min(room / travel, 1e9))) if travel > 0.0 else 10 ** 9
+        steps = min(steps, int((until - time) / FLIGHT_STEP))  # whole steps only: never past until
+        n, dt = (steps, FLIGHT_STEP) if steps > 0 else (1, until - time)
+        while n > 0:
+            status, done, _, contacts, where = rigid_contact_steps(
+                n, dt, time, origin, centre, velocity, attitude, omega, shape, inertia, inverse_inertia, mass,
+                jet_force, jet_arms, springs, clearance, integrals, spin, points, surface, contact, gravity, work,
+                events, contacts)
+            done_total += done
+            time += done * dt
+            if status == NON_FINITE or status == TOO_DEEP:
+                return status, done_total, time, threshold, contacts, where, dt
+            n -= done
+        travel, lowest = travel_bound(velocity, omega, attitude, spin, radius), clearance.min()
+        threshold = travel_gap(travel, swing)
+        if lowest <= threshold:
+            return BOUND_LOW, done_total, time, threshold, contacts, -1, FLIGHT_STEP
+    write_rigid(centre, velocity, attitude, omega, shape, blocks, block_attitude0, spin, position, point_velocity,
+                block_centre, block_velocity, block_attitude, block_rate)
+    springs[:] = 0.0
+    flight_rhs(origin, centre, position, point_velocity, block_centre, block_velocity, block_attitude, block_rate,
+               springs, rhs, outputs, elastic)
+    return REACHED, done_total, time, threshold, contacts, -1, FLIGHT_STEP
+
+
+@njit(cache=True)
+def keep_or_match(kept, arrays, copy):
+    """Copy the elements of the ``arrays`` (a tuple of float arrays) one after the other into ``kept`` (1-D)
+    when ``copy``, else compare them with it: True when every element equals its copy (as
+    ``np.array_equal``: a NaN never does) and the sizes add up to ``kept``'s."""
+    start = 0
+    for a in literal_unroll(arrays):
+        flat = a.ravel()
+        n = flat.shape[0]
+        if start + n > kept.shape[0]:
+            return False
+        if copy:
+            kept[start:start + n] = flat
+        else:
+            differ = 0  # counted without an early exit, which would keep the loop from vectorising
+            for i in range(n):
+                differ += kept[start + i] != flat[i]
+            if differ:
+                return False
+        start += n
+    return start == kept.shape[0]
+
+
 def frozen_shell(shell: tuple) -> tuple:
     """``shell`` (the core's tuple) without triangles and hinges: :func:`evaluate` then leaves out the shell's
     internal forces and energies, which a rigid motion of the frozen shape does not change."""
@@ -216,70 +330,79 @@ class Flight:
     state (so every reader sees it) and a copy of it is kept; the next call goes on with
     the same frozen probe, its broad-phase clearances and its swing only while the state, the
     jets and the state object are exactly what the flight left (:meth:`current`), else the
-    path starts afresh from the state (:func:`start_flight`). At the end of a call on the path
-    the simulator's right-hand side is refreshed by :meth:`refresh`, without the shell, which
-    also takes the copy of the state.
+    path starts afresh from the state (:func:`start_flight`). A call's steps, hand-back checks,
+    write and right-hand side (without the shell, :meth:`refresh`) run in one compiled call
+    (:func:`flight_steps`); then the copy of the state is taken (:meth:`keep`).
     """
 
     def __init__(self, sim, body: RigidProbe, swing: float):
         self.sim, self.body, self.swing = sim, body, swing
         self.stepper = RigidContact(sim, FLIGHT_STEP)  # the rigid rung's loop; no point is near the surface here
         energies = sim.work.energies
-        self.elastic = (float(energies[1]), float(energies[2]))  # membrane, bending of the frozen shape [J]
-        self.shell = frozen_shell(sim.core.shell)
-        self.unqueried = np.full(sim.probe.n_points, np.inf)  # clearances that rule every point out
-        self.written = None
+        self.elastic = energies[1:3].copy()  # membrane, bending of the frozen shape [J]
+        core = sim.core
+        unqueried = np.full(sim.probe.n_points, np.inf)  # clearances that rule every point out
+        # evaluate()'s arguments after the state's, the shell left out (frozen_shell), and its outputs
+        self.rhs = (unqueried, core.spin, core.points, frozen_shell(core.shell), core.blocks, core.gravity,
+                    core.surface, core.contact, core.jets)
+        self.outputs = sim.work.outputs()
+        self.written = None  # (state object, time) at the last refresh, None until then
+        self.kept = np.empty(sum(a.size for a in self.watched()))  # the copy of the watched arrays then
 
     def advance(self, until: float) -> bool:
-        """Fly towards ``until`` [s]; True when it got there on the path (the state written), False when a
-        point came within the hand-back gap (the probe handed back to the full model at that time)."""
-        sim = self.sim
-        spin = sim.asteroid.spin_rate
-        flight, clearance = self.body, sim.work.clearance
-        while sim.state.time < until - 1e-12:
-            # steps that cannot take any point's bound below the hand-back gap (half of them: the speed may grow)
-            travel = step_travel(flight, spin)
-            room = 0.5 * (clearance.min() - hand_back_gap(flight, spin, self.swing))
-            steps = max(1, int(min(room / travel, 1e9))) if travel > 0.0 else 10 ** 9
-            steps = min(steps, int((until - sim.state.time) / FLIGHT_STEP))  # whole steps only: never past until
-            if steps > 0:
-                self.stepper.advance_body(flight, steps, FLIGHT_STEP)
-            else:
-                self.stepper.advance_body(flight, 1, until - sim.state.time)
-            threshold = hand_back_gap(flight, spin, self.swing)
-            if clearance.min() <= threshold:  # a bound ran low: look again at where the points are
-                shape = flight.points @ rotation_matrix(flight.attitude).T
-                clearance[:] = point_gaps(sim, sim.state.origin + flight.centre, shape)
-                if clearance.min() <= threshold:
-                    flight.hand_back()
-                    return False
-        flight.write()
-        self.written = None  # until refresh() has placed the bound points
-        return True
+        """Fly towards ``until`` [s]; True when it got there on the path (the state written, its right-hand side
+        refreshed and kept), False when a point came within the hand-back gap (the probe handed back to the full
+        model at that time)."""
+        sim, flight, stepper = self.sim, self.body, self.stepper
+        s, clearance = sim.state, sim.work.clearance
+        while True:
+            status, done, s.time, threshold, stepper.contacts, where, dt = flight_steps(
+                until, s.time, self.swing, s.origin, flight.centre, flight.velocity, flight.attitude, flight.omega,
+                flight.points, flight.blocks, flight.block_attitude0, flight.inertia, flight.inverse_inertia,
+                flight.mass, flight.radius, flight.jet_arms(), s.spring, clearance, s.integrals, stepper.points,
+                stepper.scratch, sim.work.events, stepper.contacts, s.position, s.velocity, s.block_centre,
+                s.block_velocity, s.block_attitude, s.block_rate, self.rhs, self.outputs, self.elastic)
+            stepper.steps += done
+            stepper.check(status, where, dt)
+            if status == REACHED:  # and refreshed
+                self.keep()
+                return True
+            # a bound ran low: look again at where the points are
+            shape = flight.points @ rotation_matrix(flight.attitude).T
+            clearance[:] = point_gaps(sim, s.origin + flight.centre, shape)
+            if clearance.min() <= threshold:
+                flight.hand_back()
+                return False
+
+    def watched(self) -> tuple:
+        """The arrays :meth:`current` watches: the state's origin and integrated arrays, and the jets."""
+        s = self.sim.state
+        return (s.origin, *[getattr(s, name) for name in s._VECTOR_FIELDS], self.sim.core.jet_force)
 
     def current(self) -> bool:
-        """True while the simulator's state, its jets and the state object are what :meth:`refresh` left."""
+        """True while the simulator's state, its jets and the state object are what the last refresh left."""
         if self.written is None:
             return False
-        sim, s = self.sim, self.sim.state
-        state, time, origin, vector, jets = self.written
-        return (s is state and s.time == time and np.array_equal(s.origin, origin)
-                and np.array_equal(s.to_vector(), vector) and np.array_equal(sim.core.jet_force, jets))
+        s = self.sim.state
+        state, time = self.written
+        return s is state and s.time == time and keep_or_match(self.kept, self.watched(), False)
 
     def refresh(self) -> None:
         """The simulator's right-hand side at the written state (energies, contacts) without the shell, whose
-        elastic energy is the frozen shape's; no point is queried (none is near the surface on the path)."""
-        sim = self.sim
-        s, core = sim.state, sim.core
-        g_code, poly, field = core.gravity
-        centre = s.origin + self.body.centre
-        if needs_anchor(g_code, centre, field):
-            anchor_gravity(centre, poly, field)
-        evaluate(s.origin, s.position, s.velocity, s.block_centre, s.block_velocity, s.block_attitude,
-                 s.block_rate, s.spring, self.unqueried, core.spin, core.points, self.shell, core.blocks,
-                 core.gravity, core.surface, core.contact, core.jets, *sim.work.outputs())
-        sim.work.energies[1:3] = self.elastic
-        self.written = (s, s.time, s.origin.copy(), s.to_vector(), core.jet_force.copy())
+        elastic energy is the frozen shape's; no point is queried (none is near the surface on the path).
+        :meth:`advance` computes it when it reaches its ``until`` (in the same compiled call); here it is computed
+        again only when the state object or its time changed since."""
+        s = self.sim.state
+        if self.written is not None and self.written[0] is s and self.written[1] == s.time:
+            return
+        flight_rhs(s.origin, self.body.centre, s.position, s.velocity, s.block_centre, s.block_velocity,
+                   s.block_attitude, s.block_rate, s.spring, self.rhs, self.outputs, self.elastic)
+        self.keep()
+
+    def keep(self) -> None:
+        """Take the copy of the refreshed state that :meth:`current` compares with."""
+        keep_or_match(self.kept, self.watched(), True)
+        self.written = (self.sim.state, self.sim.state.time)
 
 
 def start_flight(sim) -> Flight | None:

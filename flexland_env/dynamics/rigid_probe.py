@@ -22,6 +22,10 @@ from .frame import frame_acceleration
 from .model import cross_matrix, quaternion_multiply, rotation_matrix
 from .rigid import quaternion_to_matrix, rotate_quaternion
 
+#: the model's cross-product matrix and quaternion product, compiled for :func:`write_rigid` (the same arithmetic).
+compiled_cross_matrix = njit(cache=True)(cross_matrix)
+compiled_quaternion_multiply = njit(cache=True)(quaternion_multiply)
+
 
 class RigidProbe:
     """The probe frozen into a rigid body: its shape relative to the centre of mass, pose and rates.
@@ -69,30 +73,23 @@ class RigidProbe:
         rigid = 0.5 * self.mass * velocity @ velocity + 0.5 * rate @ inertia @ rate
         self.removed = sim.ledger().kinetic - rigid  # vibration kinetic energy [J]
         self.radius = float(np.max(np.linalg.norm(self.points, axis=1)) + probe.contact_offset.max())
+        self._jet_arms = None  # jet_arms(), on first use
 
     def jet_arms(self) -> np.ndarray:
-        """Where each block's jet acts, relative to the centre of mass, frozen-shape frame (B,3) [m]."""
-        probe = self.sim.probe
-        return np.einsum("bk,bkj->bj", probe.jet_weight, self.points[probe.jet_point])
+        """Where each block's jet acts, relative to the centre of mass, frozen-shape frame (B,3) [m] (computed
+        once: the frozen shape does not change)."""
+        if self._jet_arms is None:
+            probe = self.sim.probe
+            self._jet_arms = np.einsum("bk,bkj->bj", probe.jet_weight, self.points[probe.jet_point])
+        return self._jet_arms
 
     def write(self, reset_springs: bool = True) -> None:
         """Write the rigidly moved probe into the simulator's state (springs reset unless told); the broad
         phase's clearances are left as they are (:meth:`hand_back` clears them)."""
-        sim = self.sim
-        s, probe = sim.state, sim.probe
-        rotation = rotation_matrix(self.attitude)
-        spin = np.array([0.0, 0.0, sim.asteroid.spin_rate])
-        w = rotation @ self.omega - spin  # rate relative to the rotating frame, body frame
-        cross = cross_matrix(w)  # r @ cross.T = w x r
-        arms = self.points @ rotation.T
-        s.position[:] = self.centre + arms
-        s.velocity[:] = self.velocity + arms @ cross.T
-        arms = self.blocks @ rotation.T
-        s.block_centre[:] = self.centre + arms
-        s.block_velocity[:] = self.velocity + arms @ cross.T
-        for b in range(probe.n_blocks):
-            s.block_attitude[b] = quaternion_multiply(self.attitude, self.block_attitude0[b])
-            s.block_rate[b] = rotation_matrix(s.block_attitude[b]).T @ (w + spin)
+        s = self.sim.state
+        write_rigid(self.centre, self.velocity, self.attitude, self.omega, self.points, self.blocks,
+                    self.block_attitude0, self.sim.asteroid.spin_rate, s.position, s.velocity, s.block_centre,
+                    s.block_velocity, s.block_attitude, s.block_rate)
         if reset_springs:
             s.spring[:] = 0.0
 
@@ -101,6 +98,36 @@ class RigidProbe:
         integrator: the broad phase's clearances are cleared (every point is queried at its next step)."""
         self.write(reset_springs)
         self.sim.work.clearance[:] = 0.0
+
+
+@njit(cache=True)
+def write_rigid(centre, velocity, attitude, omega, points, blocks, block_attitude0, spin, position, point_velocity,
+                block_centre, block_velocity, block_attitude, block_rate):
+    """The rigid motion of :class:`RigidProbe` written into the state's arrays, in place.
+
+    ``centre`` (3,) [m, relative to the origin], ``velocity`` (3,) [m/s], ``attitude`` (4,) frozen shape ->
+    body frame, ``omega`` (3,) absolute angular velocity in the shape frame [rad/s]; ``points`` (np,3) and
+    ``blocks`` (B,3) [m] the frozen shape about the centre of mass, ``block_attitude0`` (B,4) the blocks'
+    attitudes when it froze; ``spin`` [rad/s] the frame's. Written: the points' ``position`` (np,3) [m] and
+    ``point_velocity`` (np,3) [m/s] relative to the rotating frame, the blocks' centres, velocities,
+    attitudes and absolute rates in the block frame. (Matrix products as in NumPy, through BLAS.)
+    """
+    rotation = np.empty((3, 3))
+    quaternion_to_matrix(attitude, rotation)
+    frame = np.array([0.0, 0.0, spin])
+    w = rotation @ omega - frame  # rate relative to the rotating frame, body frame
+    cross = compiled_cross_matrix(w)  # r @ cross.T = w x r
+    arms = points @ rotation.T
+    position[:] = centre + arms
+    point_velocity[:] = velocity + arms @ cross.T
+    arms = blocks @ rotation.T
+    block_centre[:] = centre + arms
+    block_velocity[:] = velocity + arms @ cross.T
+    turn = np.empty((3, 3))
+    for b in range(block_attitude0.shape[0]):
+        block_attitude[b] = compiled_quaternion_multiply(attitude, block_attitude0[b])
+        quaternion_to_matrix(block_attitude[b], turn)
+        block_rate[b] = turn.T @ (w + frame)
 
 
 def rigid_scratch(n: int, batch: tuple = ()) -> tuple:
@@ -157,24 +184,35 @@ def rigid_step(dt, origin, centre, velocity, attitude, omega, shape, inertia, in
     # others' clearance falls by a bound of their travel, (|v| + |w| |r|) dt, the placed ones' by their own
     speed_centre = math.sqrt(velocity[0] ** 2 + velocity[1] ** 2 + velocity[2] ** 2)
     rate_old = math.sqrt(w_old[0] ** 2 + w_old[1] ** 2 + w_old[2] ** 2)
+    queried = False
     for i in range(n_points):
         placed[i] = clearance[i] <= 0.0
         if not placed[i]:
             continue
+        queried = True
         for k in range(3):
             arm[k] = rotation[k, 0] * shape[i, 0] + rotation[k, 1] * shape[i, 1] + rotation[k, 2] * shape[i, 2]
             pos[i, k] = centre[k] + arm[k]
         vel[i, 0] = velocity[0] + w_old[1] * arm[2] - w_old[2] * arm[1]
         vel[i, 1] = velocity[1] + w_old[2] * arm[0] - w_old[0] * arm[2]
         vel[i, 2] = velocity[2] + w_old[0] * arm[1] - w_old[1] * arm[0]
-    # which points press; then their share of the mass; then the forces
-    query_contacts(origin, pos, clearance, points, surface, depth, normals, radii)
-    for i in range(n_points):
-        in_contact[i] = 1 if depth[i] > 0.0 else 0
+    # which points press; then their share of the mass; then the forces (with no point placed, none presses:
+    # what the queries and contact_forces would write is written at once)
+    if queried:
+        query_contacts(origin, pos, clearance, points, surface, depth, normals, radii)
+        for i in range(n_points):
+            in_contact[i] = 1 if depth[i] > 0.0 else 0
+    else:
+        in_contact[:] = 0
     share_mass(mass, in_contact, contact_offset, e_star, contact_mass)
     force[:, :] = 0.0
-    contact_forces(vel, springs, points, contact, depth, normals, radii, force, spring_out, spring_rate, in_contact,
-                   penetration)
+    if queried:
+        contact_forces(vel, springs, points, contact, depth, normals, radii, force, spring_out, spring_rate,
+                       in_contact, penetration)
+    else:
+        penetration[:] = 0.0
+        spring_out[:, :] = 0.0
+        spring_rate[:, :] = 0.0
     if g_code == POLYHEDRON:
         gravity_at(g_code, x, poly, field, g)
     else:  # without handing the polyhedron's arrays over at every step
@@ -339,7 +377,7 @@ class RigidContact:
         self.steps = 0
         n = sim.probe.n_points
         self.points = self.contact_points(sim)
-        self._scratch = rigid_scratch(n)
+        self.scratch = rigid_scratch(n)
 
     @staticmethod
     def contact_points(sim) -> tuple:
@@ -369,15 +407,20 @@ class RigidContact:
                 n_steps, dt, state.time, state.origin, body.centre, body.velocity, body.attitude, body.omega,
                 body.points, body.inertia, body.inverse_inertia, body.mass, core.jet_force, jet_arms, state.spring,
                 work.clearance, state.integrals, core.spin, self.points, core.surface, core.contact, core.gravity,
-                self._scratch, work.events, self.contacts)
+                self.scratch, work.events, self.contacts)
             self.steps += done
             state.time += done * dt
             events += events_list(work.events, n_events)
-            if status == NON_FINITE:
-                raise SimulationError(state.time, f"non-finite rigid-probe state (dt = {dt:.3g} s above the "
-                                      "contact stability limit, or a force blew up)")
-            if status == TOO_DEEP:
-                raise SimulationError(state.time, f"point {where} is {self._scratch[6][where]:.3g} m inside the "
-                                      f"surface (limit {PENETRATION_LIMIT} m): the contact model has failed")
+            self.check(status, where, dt)
             n_steps -= done
         return events
+
+    def check(self, status: int, where: int, dt: float) -> None:
+        """Raise the :class:`SimulationError` of a failed :func:`rigid_contact_steps` (``status`` NON_FINITE, or
+        TOO_DEEP at point ``where``; ``dt`` [s] its step) at the state's time; nothing for the other codes."""
+        if status == NON_FINITE:
+            raise SimulationError(self.sim.state.time, f"non-finite rigid-probe state (dt = {dt:.3g} s above the "
+                                  "contact stability limit, or a force blew up)")
+        if status == TOO_DEEP:
+            raise SimulationError(self.sim.state.time, f"point {where} is {self.scratch[6][where]:.3g} m inside "
+                                  f"the surface (limit {PENETRATION_LIMIT} m): the contact model has failed")

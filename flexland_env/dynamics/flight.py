@@ -51,7 +51,7 @@ from numba import literal_unroll, njit
 
 from .fields import anchor_gravity, gravity_at, needs_anchor
 from .forces import evaluate
-from .integrators import CLEARANCE_SAFETY, NON_FINITE, OK, TOO_DEEP
+from .integrators import CLEARANCE_SAFETY, NON_FINITE, TOO_DEEP
 from .model import quaternion_from_matrix, quaternion_multiply, rotation_matrix
 from .rigid import quaternion_to_matrix
 from .rigid_probe import RigidContact, RigidProbe, rigid_contact_steps, write_rigid

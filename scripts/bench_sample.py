@@ -1,8 +1,8 @@
 #!/usr/bin/env python
 """Per-sample CPU cost of ``Simulator.advance`` on the fast path in flight, one JSON object out.
 
-    python scripts/_bench_sample.py [--config SCENE] [--start S] [--samples N] [--profile]
-    python scripts/_bench_sample.py --compare PATH_A PATH_B [--rounds K]
+    python scripts/bench_sample.py [--config SCENE] [--start S] [--samples N] [--profile]
+    python scripts/bench_sample.py --compare PATH_A PATH_B [--rounds K]
 
 Runs the scene to ``--start`` seconds (the numba kernels warm, the probe on the path after the
 paper landing's lift-off), then times ``sim.advance(t + interval)`` for ``--samples`` samples

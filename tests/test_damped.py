@@ -51,7 +51,7 @@ def test_one_damped_mode_follows_the_schemes_amplification_matrix(mode, zeta, om
     start = modal_coordinates(sim, shape, rest)
     start[0] *= omega[mode]
     h = omega_h / omega[mode]
-    stepper = DampedKick(sim, h, 1e-12, 30)
+    stepper = DampedKick(sim, h, 1e-12)
     n_steps = 6
     stepper.advance(sim.state, n_steps * h)
     end = modal_coordinates(sim, shape, rest)

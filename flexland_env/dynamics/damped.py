@@ -101,16 +101,15 @@ class DampedKick(Implicit):
     """Kick-drift steps of ``dt`` [s] with the shell's damping by backward Euler (module docstring).
 
     Args:
-        sim: the simulator; dt: the step [s]; newton_tol [m/s] and newton_max_iterations: of the damping
-        stage's solve (linear: a fresh matrix solves it in one iteration).
+        sim: the simulator; dt: the step [s]; newton_tol [m/s]: the damping stage's residual as a velocity
+        (or ``STAGE_RTOL`` of the largest rate, if larger). ``max_iterations`` is ``REFACTOR_CG_ITERATIONS``.
     """
 
     name = "damped_kick"
 
-    def __init__(self, sim, dt: float, newton_tol: float, newton_max_iterations: int):
-        super().__init__(sim, dt, dt, 1.0, newton_tol, newton_max_iterations)
+    def __init__(self, sim, dt: float, newton_tol: float):
+        super().__init__(sim, dt, dt, 1.0, newton_tol, REFACTOR_CG_ITERATIONS)
         self.external_shell = _undamped_shell(self.core.shell)
-        self.residual = damping_residual
         self._speed = 0.0  # the largest start rate of the step being solved, for the round-off floor
         self._generalised_product = np.zeros(self.n_gen)
         n = sim.probe.n_points
@@ -147,7 +146,7 @@ class DampedKick(Implicit):
 
     def _solve(self, state: State, u, u_start, h, pos0, bc0, bq0, rot0) -> float:
         """The damping stage's linear system by conjugate gradients, preconditioned with the last factorised
-        ``M + h' J^T C J`` (refactorised when it needs more than ``REFACTOR_CG_ITERATIONS``); ``u`` in place;
+        ``M + h' J^T C J`` (refactorised when it needs more than ``max_iterations``); ``u`` in place;
         returns the dissipated power [W] at the solution.
 
         The system is ``R(u) = 0``, ``R`` :func:`damping_residual` (affine in ``u``: the frame's rotation
@@ -171,7 +170,7 @@ class DampedKick(Implicit):
             r = -self._residual
             z = self.factors.solve(r)
             p, rz = z.copy(), r @ z
-            for iterations in range(REFACTOR_CG_ITERATIONS + 1):
+            for iterations in range(self.max_iterations + 1):
                 if scaled_residual_norm(r, self.mass, tolerance) <= 1.0:
                     self.newton_iterations += iterations
                     _, power = damping_residual(u, u_start, h, self.mass, pos0, bc0, bq0, rot0, free, block_of,
@@ -186,9 +185,9 @@ class DampedKick(Implicit):
                 z = self.factors.solve(r)
                 rz, rz_old = r @ z, rz
                 p = z + (rz / rz_old) * p
-            self.newton_iterations += REFACTOR_CG_ITERATIONS + 1
+            self.newton_iterations += self.max_iterations + 1
             if fresh:
-                raise SimulationError(state.time, f"the damping stage did not converge in {REFACTOR_CG_ITERATIONS + 1} "
+                raise SimulationError(state.time, f"the damping stage did not converge in {self.max_iterations + 1} "
                                       f"conjugate-gradient iterations with a fresh preconditioner (residual "
                                       f"{scaled_residual_norm(r, self.mass, tolerance):.3g} times its "
                                       f"tolerance: newton_tol = {self.newton_tol:.3g} m/s, {STAGE_RTOL:.0e} of the "

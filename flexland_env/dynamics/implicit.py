@@ -117,7 +117,6 @@ class Implicit:
                                                     for m, i in zip(probe.block_mass, probe.block_inertia)])
                                     if nb else np.zeros(0)])
         self.external_shell = _empty_shell(self.core.shell)  # what the kick evaluates of the shell: nothing
-        self.residual = internal_residual  # the implicit part's residual kernel
         self.contact_point = probe.contact_offset >= 0
         s = probe.shell
         n, nt, nh = probe.n_points, len(s.triangles), len(s.hinges)
@@ -319,12 +318,12 @@ class Implicit:
         if self.factors is not None:
             self._factors[h] = (self.factors, self._tolerance)  # the most recently used last
         else:
-            self.residual(u, u_start, theta_h, self.mass, pos0, bc0, bq0, rot0, *args)
+            internal_residual(u, u_start, theta_h, self.mass, pos0, bc0, bq0, rot0, *args)
             self._factorise(h)
             fresh = True
         iterations, previous = 0, math.inf
         while True:
-            _, power = self.residual(u, u_start, theta_h, self.mass, pos0, bc0, bq0, rot0, *args)
+            _, power = internal_residual(u, u_start, theta_h, self.mass, pos0, bc0, bq0, rot0, *args)
             norm = scaled_residual_norm(self._residual, self.mass, self._tolerance)
             if norm <= 1.0:
                 break
@@ -336,7 +335,7 @@ class Implicit:
                                           f"newton_tol = {self.newton_tol:.3g} m/s or the round-off floor; "
                                           f"dt = {h:.3g} s): the step is too large for this deformation")
                 u[:] = guess  # a stale matrix: refresh it at the first guess and start again
-                self.residual(u, u_start, theta_h, self.mass, pos0, bc0, bq0, rot0, *args)
+                internal_residual(u, u_start, theta_h, self.mass, pos0, bc0, bq0, rot0, *args)
                 self._factorise(h)
                 fresh, iterations, previous = True, 0, math.inf
                 continue

@@ -153,7 +153,7 @@ class Simulator:
             return None
         step = config.free_dt if config.unsafe else min(config.free_dt, config.safety * self.stability["free"],
                                                          FREE_OMEGA_H / self.stability["omega_shell"])
-        return DampedKick(self, step, config.newton_tol, config.newton_max_iterations) \
+        return DampedKick(self, step, config.newton_tol) \
             if step >= FREE_STEP_RATIO * dt else None
 
     def _limits_text(self) -> str:

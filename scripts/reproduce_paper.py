@@ -63,6 +63,10 @@ from flexland_env.recording.geometry import fit_rotation
 
 ROOT = Path(__file__).resolve().parents[1]
 RADAR_MODEL = ROOT.parent / "shared" / "data" / "bennu" / "bennu_radar_nolan2013.obj"
+#: every run keeps kick-drift's step throughout (the scenes' damped kick clear of the surface off): the figures
+#: in docs/PAPER.md were made so, and the damped kick's energy error on these landings (3e-3 of the energy
+#: dissipated, docs/SPEED_ACCURACY.md "Damped kick") is above the 1e-3 balance this reproduction is held to.
+KICK_DRIFT = {"integrator.free_dt": None}
 #: the four materials of Fig. 13 and their scene files.
 MATERIALS = {
     "silicone_rubber": ("configs/paper_silicone.yaml", 1.0e6),
@@ -376,7 +380,7 @@ def run_dome(quick: bool, body: dict, cache: RunCache, recording: Path | None, o
 
     A run is computed again when ``recording`` [.rrd] is asked for and absent (it is not cached).
     """
-    overrides = {**body, **({"probe.edge_length": QUICK_EDGE} if quick else {})}
+    overrides = {**body, **KICK_DRIFT, **({"probe.edge_length": QUICK_EDGE} if quick else {})}
     run_id = cache.run_id("dome", DOME_SCENE, {**overrides, "start": "approach"})
     cached = cache.get(run_id, ("series", "snapshots"))
     if cached is None or (recording is not None and not recording.is_file()):
@@ -401,7 +405,7 @@ def write_fig11(dome: dict, body_label: str, out: Path, prefix: str) -> None:
 def sweep_plan(quick: bool, body: dict) -> list[tuple[str, str, dict, str]]:
     """Fig. 12's runs as (label, scene file, overrides, role): the material scenes at their moduli, else
     silicone's; role "sweep", or "check" for the full path's cross-checks of the implicit scheme."""
-    common = {**body, **({"probe.edge_length": QUICK_EDGE} if quick else {})}
+    common = {**body, **KICK_DRIFT, **({"probe.edge_length": QUICK_EDGE} if quick else {})}
     plan = []
     for modulus in SWEEP_QUICK if quick else SWEEP_FULL:
         named = [name for name, (_, e) in MATERIALS.items() if e == modulus]

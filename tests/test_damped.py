@@ -59,6 +59,16 @@ def test_one_damped_mode_follows_the_schemes_amplification_matrix(mode, zeta, om
     expected = np.linalg.matrix_power(scheme_matrix(omega_h, zeta), n_steps) @ start
     assert omega_h > damped_limit(1.0, zeta), "beyond kick-drift's limit"
     assert np.allclose(end, expected, rtol=2e-3, atol=2e-3 * np.abs(start).max()), (end, expected)
+    # the ledger's scheme dissipation is the stage's kinetic energy beyond the mode's own dissipation, |v1 - v*|^2 / 2
+    # (mass-normalised), summed over the steps of the same recurrence: a sum of squared velocity changes of states
+    # that match the recurrence to 2e-3 of their largest entry, so to about 1e-2
+    state, numerical = start.copy(), 0.0
+    for _ in range(n_steps):
+        kicked = state[1] - omega_h * state[0]
+        damped = kicked / (1.0 + 2.0 * zeta * omega_h)
+        numerical += 0.5 * (kicked - damped) ** 2
+        state = np.array([state[0] + omega_h * damped, damped])
+    assert sim.scheme_dissipation == pytest.approx(numerical, rel=1e-2)
     growth = np.abs(np.linalg.eigvals(scheme_matrix(omega_h, zeta))).max()
     assert (growth < 1.0) == (omega_h < damped_kick_limit(1.0, zeta))
 
@@ -86,7 +96,10 @@ def test_the_damped_kick_follows_kick_drift_in_a_tumbling_free_flight_and_conver
     assert 0.7 < order < 1.5, points
     assert dissipation[2] < dissipation[1] < dissipation[0] < 0.3 * expected.material_dissipation, dissipation
     assert dissipation[2] < 0.01 * expected.material_dissipation
-    assert balance[2] < balance[1] < balance[0] < 0.3 * expected.material_dissipation, balance
+    # the balance (the scheme's numerical dissipation counted apart) is the straight drift's error on the turning
+    # chassis, about h^2.5 (docs/SPEED_ACCURACY.md, "Damped kick"): at least 3 times smaller per halved step
+    assert balance[0] > 3 * balance[1] > 9 * balance[2], balance
+    assert balance[2] < 0.02 * expected.material_dissipation, balance
 
 
 def test_near_the_surface_the_steps_are_kick_drifts_and_the_drop_rebounds_as_with_kick_drift_alone():

@@ -31,9 +31,10 @@ the implicit scheme's ``dt``), and kick-drift's ``dt`` otherwise
 (:class:`flexland_env.dynamics.integrators.SymplecticEuler`).
 
 Ledger: the kick's work as in kick-drift; the damping work is ``h F_damp(x0, u) . u`` (the
-material's dissipation function over the step), so the stage's remaining kinetic-energy loss,
-``|u - u*|_M^2 / 2`` per step, is the scheme's numerical dissipation and shows in the ledger's
-balance (measured in ``tests/test_damped.py`` and ``docs/SPEED_ACCURACY.md``).
+material's dissipation function over the step), and the stage's remaining kinetic-energy loss
+(``|u - u*|_M^2 / 2`` per step for the linear stage) is the scheme's numerical dissipation, counted
+apart as the ledger's ``scheme_dissipation`` so that it is never taken for the material's
+(measured in ``tests/test_damped.py`` and ``docs/SPEED_ACCURACY.md``).
 """
 
 from __future__ import annotations
@@ -109,6 +110,7 @@ class DampedKick(Implicit):
 
     def __init__(self, sim, dt: float, newton_tol: float):
         super().__init__(sim, dt, dt, 1.0, newton_tol, REFACTOR_CG_ITERATIONS)
+        self.sim = sim  # its ledger's scheme_dissipation [J] gets the stage's numerical dissipation
         self.external_shell = _undamped_shell(self.core.shell)
         self._speed = 0.0  # the largest start rate of the step being solved, for the round-off floor
         self._generalised_product = np.zeros(self.n_gen)
@@ -128,6 +130,15 @@ class DampedKick(Implicit):
             query_contacts(state.origin, state.position, clearance, self.core.points, self.core.surface, self._depth,
                            self._normals, self._radii)
         return super().near_surface(state)
+
+    def _kinetic(self, u: np.ndarray, rotations: np.ndarray) -> float:
+        """Kinetic energy [J] of the generalised velocities ``u`` relative to the rotating frame, as the ledger
+        counts it (a block's rotation relative to the frame's spin R^T Omega, ``rotations`` its attitudes)."""
+        relative = u.copy()
+        nf = len(self.free)
+        for b in range(len(rotations)):
+            relative[3 * nf + 6 * b + 3:3 * nf + 6 * b + 6] -= rotations[b, 2] * self.core.spin
+        return 0.5 * float(self.mass @ (relative * relative))
 
     def _factors_of(self, matrix: sp.csc_matrix) -> BandedCholesky:
         try:
@@ -175,6 +186,7 @@ class DampedKick(Implicit):
                     self.newton_iterations += iterations
                     _, power = damping_residual(u, u_start, h, self.mass, pos0, bc0, bq0, rot0, free, block_of,
                                                 offset, core.spin, *stage, self._residual)
+                    self.sim.scheme_dissipation += self._kinetic(u_start, rot0) - self._kinetic(u, rot0) - h * power
                     return power
                 damping_residual(p, no_rate, h, self.mass, pos0, bc0, bq0, rot0, free, block_of, offset, 0.0,
                                  *stage, self._generalised_product)

@@ -4,13 +4,15 @@ Mechanical energy E = kinetic (relative to the rotating frame) + membrane + bend
 gravitational + centrifugal + contact springs. The Jacobi integral of a uniformly rotating
 frame makes E change only by what the non-conservative forces do:
 
-    E(t) - E(0) = W_jets - D_material - D_collision - D_flight
+    E(t) - E(0) = W_jets - D_material - D_collision - D_flight - D_scheme
 
 with D_material the Kelvin-Voigt dissipation (integrated power, >= 0) and D_collision the
 energy the contact forces took out: minus their work, minus the change of the energy stored
 in the contact springs (normal damping and friction, and the spring energy lost when a point
 leaves while still pressed), and D_flight the vibration kinetic energy the fast path in flight
-removed when it froze the probe's shape (:mod:`flexland_env.dynamics.flight`). ``balance`` is
+removed when it froze the probe's shape (:mod:`flexland_env.dynamics.flight`), and D_scheme the kinetic
+energy the damped kick's backward-Euler damping stage took beyond the material's own dissipation
+function, its numerical dissipation (:mod:`flexland_env.dynamics.damped`). ``balance`` is
 the left side minus the right side; it is the integration error and must stay within the
 integrator's tolerance.
 """
@@ -36,6 +38,7 @@ class EnergyLedger:
     jet_work: float
     initial_energy: float
     flight_freeze: float = 0.0
+    scheme_dissipation: float = 0.0
 
     @property
     def mechanical(self) -> float:
@@ -45,9 +48,10 @@ class EnergyLedger:
 
     @property
     def balance(self) -> float:
-        """E(t) - E(0) - (W_jets - D_material - D_collision - D_flight) [J]: zero for exact integration."""
+        """E(t) - E(0) - (W_jets - D_material - D_collision - D_flight - D_scheme) [J]: zero for exact integration."""
         return (self.mechanical - self.initial_energy
-                - (self.jet_work - self.material_dissipation - self.collision_dissipation - self.flight_freeze))
+                - (self.jet_work - self.material_dissipation - self.collision_dissipation - self.flight_freeze
+                   - self.scheme_dissipation))
 
     def as_dict(self) -> dict:
         out = dataclasses.asdict(self)

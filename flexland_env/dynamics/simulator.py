@@ -124,6 +124,7 @@ class Simulator:
             anchor_gravity(self.centre_of_mass()[0], poly, field)
         self.events: list = []
         self.flight_freeze = 0.0  # vibration energy removed by the fast path [J]
+        self.scheme_dissipation = 0.0  # the damped kick's numerical dissipation [J]
         self.flight_time = 0.0  # simulated seconds spent on the fast path
         self._samples: list[dict] = []
         self._refresh()
@@ -235,7 +236,7 @@ class Simulator:
             collision_dissipation=-integrals[CONTACT_WORK] - contact_spring,
             jet_work=integrals[JET_WORK],
             initial_energy=getattr(self, "initial_energy", float("nan")),
-            flight_freeze=self.flight_freeze,
+            flight_freeze=self.flight_freeze, scheme_dissipation=self.scheme_dissipation,
         )
 
     def ledger(self) -> EnergyLedger:

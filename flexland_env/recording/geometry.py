@@ -17,7 +17,7 @@ from scipy.spatial.transform import Rotation
 
 #: ledger terms logged as the series of ``scalars/energy`` [J] (:mod:`flexland_env.dynamics.ledger`).
 LEDGER_TERMS = ("kinetic", "membrane", "bending", "gravitational", "centrifugal", "contact_spring",
-                "material_dissipation", "collision_dissipation", "jet_work", "flight_freeze", "mechanical",
+                "material_dissipation", "collision_dissipation", "jet_work", "flight_freeze", "scheme_dissipation", "mechanical",
                 "balance")
 
 

@@ -104,23 +104,34 @@ def test_the_damped_kick_follows_kick_drift_in_a_tumbling_free_flight_and_conver
 
 def test_near_the_surface_the_steps_are_kick_drifts_and_the_drop_rebounds_as_with_kick_drift_alone():
     # a drop onto a plane: damped kicks in the air, kick-drift from where a point could reach the surface within
-    # a damped step, through the contact spells, damped kicks again after each lift-off. Kick-drift's own step
-    # error here (safety 0.5 against 0.25) is 0.2 ms in the lift-off times and up to 2% in the energies at the
-    # events; the damped kicks in flight may add to the first no more than 1 ms, converging with their step,
-    # and to the second no more than 1%
+    # a damped step, through the contact spells and for SETTLE_LOSS_TIMES loss times after each, damped kicks
+    # again then. Kick-drift's own step error here (safety 0.5 against 0.25) is 0.2 ms in the lift-off times and up
+    # to 2% in the energies at the events; the damped kicks in flight may add to the first no more than 1 ms,
+    # converging with their step, and to the second no more than 1% (to the end energy no more than kick-drift's
+    # own step error)
     scene = {**COARSE, **flat_drop(COARSE, 0.04, 0.3, 0.05)}
     reference = Simulator(load_scene(None, scene))
     reference.run(0.25)
+    finer = Simulator(load_scene(None, {**scene, "integrator.safety": 0.25}))
+    finer.run(0.25)
+    own_error = abs(finer.ledger().kinetic - reference.ledger().kinetic)  # kick-drift's own, in the end energy: 1.3%
     last_lift_off = []
     for step in (5e-3, 1e-3):
         sim = Simulator(load_scene(None, {**scene, "integrator.free_dt": step}))
+        free, kicks = sim.integrator.free, []
+        advance = free.advance
+        free.advance = lambda state, until: kicks.append(state.time) or advance(state, until)
         sim.run(0.25)
         assert len(sim.events) == len(reference.events) == 4
-        assert sim.integrator.free.steps > 10 and 0 < sim.integrator.steps < 0.5 * reference.integrator.steps
+        assert len(kicks) == free.steps > 10 and 0 < sim.integrator.steps < reference.integrator.steps
         for (kind, time, _, kinetic), (kind_r, time_r, _, kinetic_r) in zip(sim.events, reference.events):
             assert kind == kind_r and time == pytest.approx(time_r, abs=1e-3)
             assert kinetic == pytest.approx(kinetic_r, rel=0.01)
-        assert sim.ledger().kinetic == pytest.approx(reference.ledger().kinetic, rel=0.01)
+        spells = [(sim.events[i][1], sim.events[i + 1][1]) for i in (0, 2)]
+        assert free.settle == pytest.approx(3.0 * sim.probe.shell.tri_loss_time.max())
+        for start, end in spells:  # no damped kick starts in a spell or within the settling time after it
+            assert not any(start - step <= t < end + free.settle - 1e-3 for t in kicks), (start, end, kicks)
+        assert abs(sim.ledger().kinetic - reference.ledger().kinetic) < own_error
         last_lift_off.append(abs(sim.events[-1][1] - reference.events[-1][1]))
     assert last_lift_off[1] < last_lift_off[0]
 

@@ -27,7 +27,9 @@ wrong (``docs/SPEED_ACCURACY.md``, "Damping-limited step").
 
 Contact stays explicit and its springs are stiff: the integrator takes these steps only while no
 point is in contact and none can reach the surface within the step (the broad phase's bound, as
-the implicit scheme's ``dt``), and kick-drift's ``dt`` otherwise
+the implicit scheme's ``dt``), and none has touched it for ``SETTLE_LOSS_TIMES`` loss times (the
+mesh modes a contact rings are overdamped; while they hold energy, the long elastic kicks add to it),
+and kick-drift's ``dt`` otherwise
 (:class:`flexland_env.dynamics.integrators.SymplecticEuler`).
 
 Ledger: the kick's work as in kick-drift; the damping work is ``h F_damp(x0, u) . u`` (the
@@ -56,6 +58,9 @@ from .state import State
 #: stiffer chassis takes shorter steps, and the energy that spurious strain puts in (E (W h)^4, h ~ 1 / sqrt(E))
 #: is never more than the silicone chassis' at 5 ms (docs/SPEED_ACCURACY.md, "Damped kick").
 FREE_OMEGA_H = 6.0
+#: after a contact the damped kick waits this many loss times (docs/SPEED_ACCURACY.md, "Damped kick": on the paper
+#: landing 3 of them, 48 ms, halve its energy error after the lift-off, from +0.049 to +0.020 J, for 0.04 s of CPU).
+SETTLE_LOSS_TIMES = 3.0
 #: the damped kick is taken only when its step is at least this many kick-drift steps.
 FREE_STEP_RATIO = 4.0
 #: conjugate-gradient iterations of one damping stage beyond which the preconditioner is refactorised.
@@ -111,6 +116,9 @@ class DampedKick(Implicit):
     def __init__(self, sim, dt: float, newton_tol: float):
         super().__init__(sim, dt, dt, 1.0, newton_tol, REFACTOR_CG_ITERATIONS)
         self.sim = sim  # its ledger's scheme_dissipation [J] gets the stage's numerical dissipation
+        # after a contact, kick-drift's steps until the mesh modes it rang have died (they are overdamped and decay
+        # at about 1 / tau): the long elastic kicks put energy into them while they hold it
+        self.settle = SETTLE_LOSS_TIMES * float(max(sim.probe.shell.tri_loss_time.max(), 0.0))
         self.external_shell = _undamped_shell(self.core.shell)
         self._speed = 0.0  # the largest start rate of the step being solved, for the round-off floor
         self._generalised_product = np.zeros(self.n_gen)

@@ -296,8 +296,9 @@ class SymplecticEuler:
     """Fixed-step kick-drift integrator (see the module docstring).
 
     ``free``: optional :class:`flexland_env.dynamics.damped.DampedKick`, whose longer steps (the damping
-    implicit) are taken instead while no point is near the surface (:meth:`DampedKick.near_surface`); that
-    is checked every ``FREE_CHECK_STEPS`` kick-drift steps. ``steps`` counts the kick-drift steps,
+    implicit) are taken instead while no point is near the surface (:meth:`DampedKick.near_surface`) and
+    none has touched it for ``free.settle`` seconds; that is checked every ``FREE_CHECK_STEPS`` kick-drift
+    steps. ``steps`` counts the kick-drift steps,
     ``free.steps`` the others.
     """
 
@@ -308,6 +309,7 @@ class SymplecticEuler:
         self.free = free
         self.contacts = 0
         self.steps = 0
+        self._state, self._last_contact = None, -math.inf  # the state advanced and when a point last touched [s]
 
     def advance(self, state: State, until: float) -> list:
         """Step up to ``until`` [s], the last step shortened to land on it; returns events."""
@@ -320,10 +322,16 @@ class SymplecticEuler:
         return events
 
     def _next(self, state: State, until: float) -> list:
-        """Kick-drift steps near the surface, else one damped kick (of equal steps of at most ``free.dt`` to until)."""
+        """Kick-drift steps near the surface and for ``free.settle`` seconds after a contact, else one damped kick
+        (of equal steps of at most ``free.dt`` to until)."""
+        if state is not self._state:
+            self._state, self._last_contact = state, -math.inf
         self.free.contacts = self.contacts
-        if self.free.near_surface(state):
-            return self._fixed(state, min(until, state.time + FREE_CHECK_STEPS * self.dt))
+        if state.time < self._last_contact + self.free.settle or self.free.near_surface(state):
+            events = self._fixed(state, min(until, state.time + FREE_CHECK_STEPS * self.dt))
+            if self.contacts > 0 or events:
+                self._last_contact = state.time
+            return events
         steps = math.ceil((until - state.time) / self.free.dt - 1e-9)  # their sizes barely change between calls
         events = self.free.advance(state, state.time + (until - state.time) / steps)
         self.contacts = self.free.contacts

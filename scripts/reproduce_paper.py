@@ -64,7 +64,7 @@ from flexland_env.recording.geometry import fit_rotation
 ROOT = Path(__file__).resolve().parents[1]
 RADAR_MODEL = ROOT.parent / "shared" / "data" / "bennu" / "bennu_radar_nolan2013.obj"
 #: every run keeps kick-drift's step throughout (the scenes' damped kick clear of the surface off): the figures
-#: in docs/PAPER.md were made so, and the damped kick's energy error on these landings (3e-3 of the energy
+#: in docs/PAPER.md were made so, and the damped kick's energy error on the paper landing (1.5e-3 of the energy
 #: dissipated, docs/SPEED_ACCURACY.md "Damped kick") is above the 1e-3 balance this reproduction is held to.
 KICK_DRIFT = {"integrator.free_dt": None}
 #: the four materials of Fig. 13 and their scene files.

@@ -148,6 +148,10 @@ class DampedKick(Implicit):
             relative[3 * nf + 6 * b + 3:3 * nf + 6 * b + 6] -= rotations[b, 2] * self.core.spin
         return 0.5 * float(self.mass @ (relative * relative))
 
+    def _step_size(self, state: State) -> float:
+        """``dt``: whoever advances it has found the surface out of reach (:meth:`near_surface`)."""
+        return self.dt
+
     def _factors_of(self, matrix: sp.csc_matrix) -> BandedCholesky:
         try:
             return BandedCholesky(matrix)

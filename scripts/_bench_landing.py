@@ -46,7 +46,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="parts to leave out")
 
 
-def _warm(config: str, overrides: dict) -> Simulator:
+def warm_simulator(config: str, overrides: dict) -> Simulator:
     """A new simulator after short compiling runs of three others: one as configured, one with the fast path off
     and one with the damped kick off too (else the fast path or the damped kick takes the warm-up's few steps and
     the full model's kick-drift compiles inside the timing)."""
@@ -85,7 +85,7 @@ def _reference(path: Path) -> dict:
 
 def _rebound_run(config: str, overrides: dict, window: float, reference: dict) -> dict:
     """Release through the first rebound; cost, rebound energy and errors against ``reference``."""
-    sim = _warm(config, overrides)
+    sim = warm_simulator(config, overrides)
     cpu, wall = _timed(sim, reference["end"])
     com = sim.centre_of_mass()[0]
     more_cpu, more_wall = _timed(sim, window)
@@ -99,7 +99,7 @@ def _rebound_run(config: str, overrides: dict, window: float, reference: dict) -
 def run(args: argparse.Namespace) -> dict:
     out: dict = {"scene": args.config, "times": "CPU seconds (time.process_time), wall beside"}
     if "landing" not in args.skip:
-        sim = _warm(args.config, {})
+        sim = warm_simulator(args.config, {})
         interval = sim.scene.simulation.sample_interval
         spans, start, cpu, wall = [], None, time.process_time(), time.perf_counter()
         while sim.state.time < args.duration - 1e-9:
@@ -142,7 +142,7 @@ def run(args: argparse.Namespace) -> dict:
         for name, overrides in (("rigid", {"probe.model": "rigid"}),
                                 ("implicit", {"integrator.method": "implicit", "integrator.contact_dt": args.steel_step,
                                               "integrator.unsafe": True})):
-            sim = _warm(args.config, {"probe.material": "steel", **overrides})
+            sim = warm_simulator(args.config, {"probe.material": "steel", **overrides})
             cpu, wall = _timed(sim, args.window)
             out["steel"][name] = {"window_s": args.window, "cpu_s": cpu, "wall_s": wall,
                                   "real_time_factor": args.window / cpu, "dt": sim.dt, "steps": sim.integrator.steps,

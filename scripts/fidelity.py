@@ -6,7 +6,8 @@
 Scene: ``configs/paper_silicone.yaml`` (built-in body unless ``--shape``). The top rung is the
 scene with gravity anchored every 1 m (median acceleration error 4e-5 at 1 m, docs/GRAVITY.md;
 the per-point polyhedron costs 35 ms a step) and the other defaults; each rung changes one
-piece (DESIGN.md section 3). For each: wall time, first contact time, rebound kinetic energy,
+piece (DESIGN.md section 3). For each: wall time (after short compiling runs of the rung: numba compiles each
+gravity and surface model's kernels on first use), first contact time, rebound kinetic energy,
 rest time and drift (when the probe rests within the run), and the centre of mass at the end
 against the top rung's. Writes ``docs/figures/fidelity.csv`` and ``.png`` and prints the table.
 """
@@ -20,9 +21,8 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
+from _bench_landing import warm_simulator
 from _figures import print_table, pyplot, write_csv
-from flexland_env.config import load_scene
-from flexland_env.dynamics import Simulator
 
 ROOT = Path(__file__).resolve().parents[1]
 TOP = {"asteroid.gravity.model": "anchored", "asteroid.gravity.anchor_radius": 1.0}
@@ -44,7 +44,7 @@ def run_rung(overrides: dict, duration: float, shape: str | None) -> dict:
     scene = {**TOP, **overrides}
     if shape:
         scene["asteroid.shape_file"] = shape
-    sim = Simulator(load_scene(ROOT / "configs" / "paper_silicone.yaml", scene))
+    sim = warm_simulator(str(ROOT / "configs" / "paper_silicone.yaml"), scene)  # this rung's kernels compiled
     start = time.perf_counter()
     sim.run(duration)
     wall = time.perf_counter() - start
@@ -61,7 +61,6 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, default=ROOT / "docs" / "figures", help="folder for CSV and PNG")
     args = parser.parse_args(argv)
 
-    Simulator(load_scene(ROOT / "configs" / "paper_silicone.yaml", TOP)).advance(1e-3)  # compile outside timing
     names = ["top"] + [r for r in args.rungs if r != "top"]
     results = {}
     for name in tqdm(names, unit="rung"):

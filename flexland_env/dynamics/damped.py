@@ -122,22 +122,24 @@ class DampedKick(Implicit):
         self.external_shell = _undamped_shell(self.core.shell)
         self._speed = 0.0  # the largest start rate of the step being solved, for the round-off floor
         self._generalised_product = np.zeros(self.n_gen)
+        self._no_rate = np.zeros(self.n_gen)  # the start rate of the stage's matrix-vector products
         n = sim.probe.n_points
         self._depth, self._normals, self._radii = np.zeros(n), np.zeros((n, 3)), np.zeros(n)
 
     def near_surface(self, state: State) -> bool:
-        """:meth:`Implicit.near_surface`, after a fresh surface query of the points whose broad-phase bound
-        stands in the way (the bounds only shrink between queries: a stale one would hold the short step
+        """:meth:`Implicit.near_surface`, its bounds that stand in the way first replaced by a fresh surface query
+        of their points (the bounds only shrink between queries: a stale one would hold the short step
         long after the point has moved away)."""
         if self.contacts > 0:
             return True
-        clearance = self.work.clearance
-        low = np.flatnonzero(self.contact_point)[clearance[self.contact_point] <= self._reach(state)]
-        if len(low):
-            clearance[low] = 0.0
-            query_contacts(state.origin, state.position, clearance, self.core.points, self.core.surface, self._depth,
-                           self._normals, self._radii)
-        return super().near_surface(state)
+        clearance, reach = self.work.clearance, self._reach(state)
+        low = np.flatnonzero(self.contact_point)[clearance[self.contact_point] <= reach]
+        if len(low) == 0:
+            return False
+        clearance[low] = 0.0
+        query_contacts(state.origin, state.position, clearance, self.core.points, self.core.surface, self._depth,
+                       self._normals, self._radii)
+        return bool(np.any(clearance[self.contact_point] <= reach))
 
     def _kinetic(self, u: np.ndarray, rotations: np.ndarray) -> float:
         """Kinetic energy [J] of the generalised velocities ``u`` relative to the rotating frame, as the ledger
@@ -185,7 +187,7 @@ class DampedKick(Implicit):
             damping_residual(u, u_start, h, self.mass, pos0, bc0, bq0, rot0, free, block_of, offset, core.spin,
                              *stage, self._residual)
             self._factorise(h)
-        no_rate = np.zeros_like(u)
+        no_rate = self._no_rate
         while True:
             tolerance = np.maximum(self._tolerance, STAGE_RTOL * self._speed)
             damping_residual(u, u_start, h, self.mass, pos0, bc0, bq0, rot0, free, block_of, offset, core.spin,

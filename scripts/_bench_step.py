@@ -38,7 +38,7 @@ def run(args: argparse.Namespace) -> dict:
     s, c, w = sim.state, sim.core, sim.work
     rhs_args = (s.origin, s.position.copy(), s.velocity.copy(), s.block_centre, s.block_velocity, s.block_attitude,
                 s.block_rate, s.spring, w.clearance.copy(), c.spin, c.points, c.shell, c.blocks, c.gravity, c.surface,
-                c.contact, c.jets, *w.outputs())
+                c.contact, c.jets, *w.outputs(), 0.0, w.in_contact)
     _evaluate_repeatedly(1, rhs_args)
     rhs, step = [], []
     for _ in range(args.repeats):

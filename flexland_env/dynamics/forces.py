@@ -128,13 +128,36 @@ def query_contacts(origin, pos, clearance, points, surface, depth, normals, radi
 
 
 @njit(cache=True)
+def onset_time(depth, depth_rate, dt):
+    """Time [s] since a point entered contact within the last drift of ``dt`` [s]: ``depth`` [m] over
+    ``depth_rate`` [m/s] (exact for a straight drift into a plane), at most ``dt``.
+
+    Kick-drift's kick at time t applies a force over the interval (t - dt/2, t + dt/2) (the
+    leapfrog's cell); a point that entered at t - s should get the dashpots' force for s + dt/2 of
+    it (for s > dt/2, the part of the previous cell it missed is added here, one step late: an
+    error of second order). So the kick weights the point's contact force by 1/2 + s/dt, and its
+    tangential spring starts stretched by s v_t; the spring forces, which start from zero, are
+    weighted too, at an error of second order.
+    """
+    if depth_rate * dt > depth:
+        return depth / depth_rate
+    return dt
+
+
+@njit(cache=True)
 def contact_forces(vel, springs, points, contact, depth, normals, radii, force, spring_out, spring_rate, in_contact,
-                   penetration):
+                   penetration, onset_dt, touching):
     """Contact forces of the points with a positive ``depth`` (from :func:`query_contacts`) into ``force``.
 
     Returns (F.v power, spring energy). ``spring_out`` gets the springs turned into the tangent
     plane, ``spring_rate`` their rates, ``in_contact`` 1 or 0, ``penetration`` d [m] (0 out of
     contact).
+
+    ``onset_dt`` [s] > 0 is kick-drift's step, whose kick applies these forces for ``onset_dt``:
+    a point in contact now but not at the previous step's evaluation (``touching`` 0) is then
+    corrected for its onset within that step (:func:`onset_time`), which would otherwise make
+    a first-order error of the dashpots' impulse. 0 (every other caller): no correction,
+    ``touching`` unread.
     """
     contact_mass, e_star = points[4], points[5]
     zeta, kt_ratio, ct_ratio, mu, point_radius, reference = contact
@@ -160,11 +183,17 @@ def contact_forces(vel, springs, points, contact, depth, normals, radii, force, 
             spring[k] = springs[i, k]
             v_t[k] = vel[i, k] - vn * normal[k]
         turn_into_tangent_plane(spring, normal)
+        weight = 1.0
+        if onset_dt > 0.0 and touching[i] == 0:
+            since = onset_time(d, -vn, onset_dt)
+            weight = 0.5 + since / onset_dt
+            for k in range(3):
+                spring[k] += since * v_t[k]  # stretched since the onset; zero when it was out of contact
         kt = kt_ratio * stiffness
         friction_force(spring, v_t, n_force, kt, ct_ratio * damping, mu, f_t, rate)
         s2 = 0.0
         for k in range(3):
-            fk = n_force * normal[k] + f_t[k]
+            fk = weight * (n_force * normal[k] + f_t[k])
             force[i, k] += fk
             power += fk * vel[i, k]
             spring_out[i, k] = spring[k]
@@ -178,20 +207,20 @@ def contact_forces(vel, springs, points, contact, depth, normals, radii, force, 
 
 @njit(cache=True)
 def add_contact_forces(origin, pos, vel, springs, clearance, points, surface, contact, force, spring_out,
-                       spring_rate, in_contact, penetration):
+                       spring_rate, in_contact, penetration, onset_dt, touching):
     """Contact forces of every contact point into ``force``: :func:`query_contacts` then
-    :func:`contact_forces` (outputs as there); returns (F.v power, spring energy)."""
+    :func:`contact_forces` (outputs and onset correction as there); returns (F.v power, spring energy)."""
     n = pos.shape[0]
     depth, normals, radii = np.empty(n), np.empty((n, 3)), np.empty(n)
     query_contacts(origin, pos, clearance, points, surface, depth, normals, radii)
     return contact_forces(vel, springs, points, contact, depth, normals, radii, force, spring_out, spring_rate,
-                          in_contact, penetration)
+                          in_contact, penetration, onset_dt, touching)
 
 
 @njit(cache=True)
 def evaluate(origin, pos, vel, bc, bv, bq, bw, springs, clearance, spin, points, shell, blocks, gravity, surface,
              contact, jets, acc, bacc, balpha, spring_out, spring_rate, in_contact, penetration, energies,
-             powers, nonconservative, force, rotations):
+             powers, nonconservative, force, rotations, onset_dt, touching):
     """Accelerations, spring rates, energies and powers at one state (see the module docstring).
 
     Positions are kept relative to ``origin`` (3,) [m], a point near the probe, so that the
@@ -204,7 +233,8 @@ def evaluate(origin, pos, vel, bc, bv, bq, bw, springs, clearance, spin, points,
     ``acc`` (np,3) [m/s^2] (zero for bound points), ``bacc`` (B,3) [m/s^2], ``balpha`` (B,3)
     [rad/s^2], the contact outputs of :func:`add_contact_forces`, and ``nonconservative``
     (3,np,3) [N]: per point the material damping, contact and jet forces (for the integrators'
-    exact work accounting). ``force`` (np,3) and ``rotations`` (B,3,3) are scratch.
+    exact work accounting). ``force`` (np,3) and ``rotations`` (B,3,3) are scratch. ``onset_dt`` [s] and
+    ``touching`` (np,) int8: kick-drift's contact onset correction (:func:`contact_forces`; 0: none).
     """
     mass, block_of, offset = points[0], points[1], points[2]
     triangles, tri_rest_sq, tri_stiffness, tri_loss_time, hinges, hinge_stiffness, hinge_rest_phi, \
@@ -226,7 +256,8 @@ def evaluate(origin, pos, vel, bc, bv, bq, bw, springs, clearance, spin, points,
     potential = add_gravity_forces(g_code, origin, pos, mass, poly, field, force)
 
     contact_power, contact_energy = add_contact_forces(origin, pos, vel, springs, clearance, points, surface, contact,
-                                                       contact_force, spring_out, spring_rate, in_contact, penetration)
+                                                       contact_force, spring_out, spring_rate, in_contact, penetration,
+                                                       onset_dt, touching)
     jet_power = 0.0
     for b in range(jet_points.shape[0]):
         for j in range(jet_points.shape[1]):

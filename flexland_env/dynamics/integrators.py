@@ -69,6 +69,7 @@ class Workspace:
         self.force = np.zeros((n_points, 3))
         self.rotations = np.zeros((n_blocks, 3, 3))
         self.clearance = np.zeros(n_points)
+        self.touching = np.zeros(n_points, dtype=np.int8)  # kick-drift: in contact at its last step's evaluation
         self.events = np.zeros((EVENT_CAPACITY, 6))  # kind, time, x, y, z, kinetic energy
 
     def outputs(self) -> tuple:
@@ -221,13 +222,15 @@ def recentre(origin, pos, bc):
 
 @njit(cache=True)
 def symplectic_euler_steps(n_steps, dt, time, origin, pos, vel, bc, bv, bq, bw, springs, integrals, spin,
-                           points, shell, blocks, gravity, surface, contact, jets, work, clearance, events,
+                           points, shell, blocks, gravity, surface, contact, jets, work, clearance, touching, events,
                            contacts_before):
     """Advance ``n_steps`` kick-drift steps of ``dt`` [s] in place.
 
     ``work`` is :meth:`Workspace.outputs`; ``clearance`` the broad-phase bounds (kept across
-    calls); ``events`` the event buffer; ``contacts_before`` the number of points in contact
-    before the first step. Returns ``(status, steps_done, n_events, contacts_after, where)``,
+    calls); ``touching`` (np,) int8 which points were in contact at the previous step's
+    evaluation (kept across calls; the contact onset correction of
+    :func:`flexland_env.dynamics.forces.contact_forces`); ``events`` the event buffer;
+    ``contacts_before`` the number of points in contact before the first step. Returns ``(status, steps_done, n_events, contacts_after, where)``,
     ``where`` the index of the offending point when the status is not OK (else -1).
     """
     acc, bacc, balpha, spring_out, spring_rate, in_contact, penetration, energies, powers, nonconservative, force, \
@@ -249,7 +252,8 @@ def symplectic_euler_steps(n_steps, dt, time, origin, pos, vel, bc, bv, bq, bw, 
             anchor_gravity(centre, poly, field)
         evaluate(origin, pos, vel, bc, bv, bq, bw, springs, clearance, spin, points, shell, blocks, gravity,
                  surface, contact, jets, acc, bacc, balpha, spring_out, spring_rate, in_contact, penetration,
-                 energies, powers, nonconservative, force, rotations)
+                 energies, powers, nonconservative, force, rotations, dt, touching)
+        touching[:] = in_contact
         kick(dt, pos, vel, new_velocity, acc, block_of, bc, bv, bw, bacc, balpha, rotations, spin, integrals,
              nonconservative)
         # drift
@@ -310,9 +314,12 @@ class SymplecticEuler:
         self.contacts = 0
         self.steps = 0
         self._state, self._last_contact = None, -math.inf  # the state advanced and when a point last touched [s]
+        self._stepped, self._stepped_to = None, math.nan  # the state the last kick-drift steps moved, and to when [s]
 
     def advance(self, state: State, until: float) -> list:
         """Step up to ``until`` [s], the last step shortened to land on it; returns events."""
+        if state is not self._state:
+            self._state, self._last_contact = state, -math.inf
         if self.free is None:
             return self._fixed(state, until)
         events = []
@@ -324,8 +331,6 @@ class SymplecticEuler:
     def _next(self, state: State, until: float) -> list:
         """Kick-drift steps near the surface and for ``free.settle`` seconds after a contact, else one damped kick
         (of equal steps of at most ``free.dt`` to until)."""
-        if state is not self._state:
-            self._state, self._last_contact = state, -math.inf
         self.free.contacts = self.contacts
         if state.time < self._last_contact + self.free.settle or self.free.near_surface(state):
             events = self._fixed(state, min(until, state.time + FREE_CHECK_STEPS * self.dt))
@@ -348,13 +353,15 @@ class SymplecticEuler:
 
     def _steps(self, state: State, n_steps: int, dt: float) -> list:
         core, work = self.core, self.work
+        if state is not self._stepped or state.time != self._stepped_to:  # new, or moved by other means: no onsets
+            work.touching[:] = work.in_contact
         events = []
         while n_steps > 0:
             status, done, n_events, self.contacts, where = symplectic_euler_steps(
                 n_steps, dt, state.time, state.origin, state.position, state.velocity, state.block_centre,
                 state.block_velocity, state.block_attitude, state.block_rate, state.spring, state.integrals,
                 core.spin, core.points, core.shell, core.blocks, core.gravity, core.surface, core.contact,
-                core.jets, work.outputs(), work.clearance, work.events, self.contacts)
+                core.jets, work.outputs(), work.clearance, work.touching, work.events, self.contacts)
             self.steps += done
             state.time += done * dt
             events += events_list(work.events, n_events)
@@ -370,6 +377,7 @@ class SymplecticEuler:
                                       f"surface (limit {PENETRATION_LIMIT} m): the contact model has failed "
                                       f"(dt = {dt:.3g} s)")
             n_steps -= done
+        self._stepped, self._stepped_to = state, state.time
         return events
 
 
@@ -399,7 +407,8 @@ class ScipyRK45:
             self._clearance[:] = self._accepted_clearance  # the contact kernel writes clearances back
             evaluate(state.origin, positions, velocities, v["block_centre"], v["block_velocity"],
                      v["block_attitude"], v["block_rate"], v["spring"], self._clearance, core.spin, core.points,
-                     core.shell, core.blocks, core.gravity, core.surface, core.contact, core.jets, *work.outputs())
+                     core.shell, core.blocks, core.gravity, core.surface, core.contact, core.jets, *work.outputs(),
+                     0.0, work.in_contact)
             self.evaluations += 1
             dy = np.zeros_like(y)
             d = state.views(dy)

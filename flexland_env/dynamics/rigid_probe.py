@@ -208,7 +208,7 @@ def rigid_step(dt, origin, centre, velocity, attitude, omega, shape, inertia, in
     force[:, :] = 0.0
     if queried:
         contact_forces(vel, springs, points, contact, depth, normals, radii, force, spring_out, spring_rate,
-                       in_contact, penetration)
+                       in_contact, penetration, 0.0, in_contact)
     else:
         penetration[:] = 0.0
         spring_out[:, :] = 0.0

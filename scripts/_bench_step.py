@@ -36,9 +36,10 @@ def run(args: argparse.Namespace) -> dict:
     sim = Simulator(load_scene(args.config, {"integrator.fast_flight": False}))
     sim.advance(args.settle)
     s, c, w = sim.state, sim.core, sim.work
-    rhs_args = (s.origin, s.position.copy(), s.velocity.copy(), s.block_centre, s.block_velocity, s.block_attitude,
+    velocity = s.velocity.copy()
+    rhs_args = (s.origin, s.position.copy(), velocity, s.block_centre, s.block_velocity, s.block_attitude,
                 s.block_rate, s.spring, w.clearance.copy(), c.spin, c.points, c.shell, c.blocks, c.gravity, c.surface,
-                c.contact, c.jets, *w.outputs(), 0.0, w.in_contact)
+                c.contact, c.jets, *w.outputs(), velocity, 0.0, w.in_contact)
     _evaluate_repeatedly(1, rhs_args)
     rhs, step = [], []
     for _ in range(args.repeats):

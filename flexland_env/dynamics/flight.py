@@ -239,7 +239,7 @@ def flight_rhs(origin, centre, position, velocity, block_centre, block_velocity,
     if needs_anchor(gravity[0], x, gravity[2]):
         anchor_gravity(x, gravity[1], gravity[2])
     evaluate(origin, position, velocity, block_centre, block_velocity, block_attitude, block_rate, springs, *rhs,
-             *outputs, 0.0, outputs[5])
+             *outputs, velocity, 0.0, outputs[5])
     energies = outputs[7]
     energies[1] = elastic[0]
     energies[2] = elastic[1]

@@ -220,7 +220,7 @@ def add_contact_forces(origin, pos, vel, springs, clearance, points, surface, co
 @njit(cache=True)
 def evaluate(origin, pos, vel, bc, bv, bq, bw, springs, clearance, spin, points, shell, blocks, gravity, surface,
              contact, jets, acc, bacc, balpha, spring_out, spring_rate, in_contact, penetration, energies,
-             powers, nonconservative, force, rotations, onset_dt, touching):
+             powers, nonconservative, force, rotations, contact_velocity, onset_dt, touching):
     """Accelerations, spring rates, energies and powers at one state (see the module docstring).
 
     Positions are kept relative to ``origin`` (3,) [m], a point near the probe, so that the
@@ -233,8 +233,13 @@ def evaluate(origin, pos, vel, bc, bv, bq, bw, springs, clearance, spin, points,
     ``acc`` (np,3) [m/s^2] (zero for bound points), ``bacc`` (B,3) [m/s^2], ``balpha`` (B,3)
     [rad/s^2], the contact outputs of :func:`add_contact_forces`, and ``nonconservative``
     (3,np,3) [N]: per point the material damping, contact and jet forces (for the integrators'
-    exact work accounting). ``force`` (np,3) and ``rotations`` (B,3,3) are scratch. ``onset_dt`` [s] and
-    ``touching`` (np,) int8: kick-drift's contact onset correction (:func:`contact_forces`; 0: none).
+    exact work accounting). ``force`` (np,3) and ``rotations`` (B,3,3) are scratch.
+
+    The contact law (its dashpots and friction) sees the velocities ``contact_velocity`` (np,3)
+    [m/s]: ``vel`` itself (the same array) for every caller but kick-drift, which passes its
+    velocities extrapolated to the time of the positions (:func:`symplectic_euler_steps`), with
+    its step ``onset_dt`` [s] and ``touching`` (np,) int8 for the contact onset correction
+    (:func:`contact_forces`; ``onset_dt`` 0: none).
     """
     mass, block_of, offset = points[0], points[1], points[2]
     triangles, tri_rest_sq, tri_stiffness, tri_loss_time, hinges, hinge_stiffness, hinge_rest_phi, \
@@ -255,7 +260,7 @@ def evaluate(origin, pos, vel, bc, bv, bq, bw, springs, clearance, spin, points,
 
     potential = add_gravity_forces(g_code, origin, pos, mass, poly, field, force)
 
-    contact_power, contact_energy = add_contact_forces(origin, pos, vel, springs, clearance, points, surface, contact,
+    contact_power, contact_energy = add_contact_forces(origin, pos, contact_velocity, springs, clearance, points, surface, contact,
                                                        contact_force, spring_out, spring_rate, in_contact, penetration,
                                                        onset_dt, touching)
     jet_power = 0.0

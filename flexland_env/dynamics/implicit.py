@@ -271,7 +271,7 @@ class Implicit:
         evaluate(origin, pos, vel, bc, bv, bq, bw, state.spring, work.clearance, core.spin, core.points,
                  self.external_shell, core.blocks, core.gravity, core.surface, core.contact, core.jets, acc, bacc,
                  balpha, spring_out, spring_rate, in_contact, penetration, energies, powers, nonconservative, force,
-                 rotations, 0.0, in_contact)
+                 rotations, vel, 0.0, in_contact)
         if not (math.isfinite(energies[0]) and math.isfinite(energies[3])):
             raise SimulationError(state.time, f"non-finite position or velocity of point {first_non_finite(pos, vel)} "
                                   f"(dt = {h:.3g} s)")

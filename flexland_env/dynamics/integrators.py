@@ -26,7 +26,7 @@ from scipy.integrate import RK45
 from threadpoolctl import threadpool_limits
 
 from .fields import anchor_gravity, needs_anchor
-from .forces import N_ENERGIES, N_POWERS, bound_velocities, evaluate
+from .forces import N_ENERGIES, N_POWERS, bound_velocities, evaluate, place_bound_points
 from .rigid import rotate_quaternion
 from .state import State
 
@@ -221,21 +221,50 @@ def recentre(origin, pos, bc):
 
 
 @njit(cache=True)
+def predict_velocities(lead, pos, vel, acc, block_of, offset, bc, bv, bq, bw, bacc, balpha, spin, rotations, out,
+                       out_bv, out_bw):
+    """Velocities [m/s] ``lead`` [s] on from ``vel`` at the accelerations ``acc`` (free points) and ``bacc``,
+    ``balpha`` (blocks) into ``out`` (np,3), the bound points' from the blocks' rates so moved (``out_bv``,
+    ``out_bw`` (B,3)) at their current poses (``rotations`` (B,3,3) is scratch).
+
+    Kick-drift's velocities lag its positions by half a step; led by half a step at the last
+    step's accelerations they are the velocities at the positions' time to second order.
+    """
+    for i in range(pos.shape[0]):
+        for k in range(3):
+            out[i, k] = vel[i, k] + lead * acc[i, k]
+    for b in range(bc.shape[0]):
+        for k in range(3):
+            out_bv[b, k] = bv[b, k] + lead * bacc[b, k]
+            out_bw[b, k] = bw[b, k] + lead * balpha[b, k]
+    place_bound_points(pos, out, block_of, offset, bc, out_bv, bq, out_bw, spin, rotations)
+
+
+@njit(cache=True)
 def symplectic_euler_steps(n_steps, dt, time, origin, pos, vel, bc, bv, bq, bw, springs, integrals, spin,
-                           points, shell, blocks, gravity, surface, contact, jets, work, clearance, touching, events,
-                           contacts_before):
+                           points, shell, blocks, gravity, surface, contact, jets, work, clearance, touching, last_dt,
+                           events, contacts_before):
     """Advance ``n_steps`` kick-drift steps of ``dt`` [s] in place.
 
     ``work`` is :meth:`Workspace.outputs`; ``clearance`` the broad-phase bounds (kept across
-    calls); ``touching`` (np,) int8 which points were in contact at the previous step's
-    evaluation (kept across calls; the contact onset correction of
-    :func:`flexland_env.dynamics.forces.contact_forces`); ``events`` the event buffer;
-    ``contacts_before`` the number of points in contact before the first step. Returns ``(status, steps_done, n_events, contacts_after, where)``,
+    calls); ``events`` the event buffer; ``contacts_before`` the number of points in contact
+    before the first step. Returns ``(status, steps_done, n_events, contacts_after, where)``,
     ``where`` the index of the offending point when the status is not OK (else -1).
+
+    The contact law is second order here, as kick-drift is for forces of the positions alone:
+    * it sees the velocities extrapolated to the positions' time (:func:`predict_velocities`,
+      from the last step's accelerations in ``work`` and its step ``last_dt`` [s]; 0: the
+      state's own, for a first step); its dashpots would otherwise lag half a step;
+    * a point that entered contact within the last drift gets the onset correction of
+      :func:`flexland_env.dynamics.forces.contact_forces`; ``touching`` (np,) int8 says which
+      points were in contact at the last step's evaluation. Both are kept across calls.
+    The shell's own Kelvin-Voigt damping keeps the lagging velocities, and with them the
+    stability limit of :mod:`flexland_env.dynamics.stability`.
     """
     acc, bacc, balpha, spring_out, spring_rate, in_contact, penetration, energies, powers, nonconservative, force, \
         rotations = work
-    new_velocity = np.empty_like(vel)
+    new_velocity, predicted = np.empty_like(vel), np.empty_like(vel)
+    predicted_bv, predicted_bw = np.empty_like(bv), np.empty_like(bw)
     mass, block_of = points[0], points[1]
     block_mass = blocks[0]
     g_code, poly, field = gravity
@@ -250,10 +279,13 @@ def symplectic_euler_steps(n_steps, dt, time, origin, pos, vel, bc, bv, bq, bw, 
         centre_of_mass(origin, pos, mass, block_of, bc, block_mass, centre)
         if needs_anchor(g_code, centre, field):
             anchor_gravity(centre, poly, field)
+        predict_velocities(0.5 * last_dt, pos, vel, acc, block_of, points[2], bc, bv, bq, bw, bacc, balpha, spin,
+                           rotations, predicted, predicted_bv, predicted_bw)
         evaluate(origin, pos, vel, bc, bv, bq, bw, springs, clearance, spin, points, shell, blocks, gravity,
                  surface, contact, jets, acc, bacc, balpha, spring_out, spring_rate, in_contact, penetration,
-                 energies, powers, nonconservative, force, rotations, dt, touching)
+                 energies, powers, nonconservative, force, rotations, predicted, dt, touching)
         touching[:] = in_contact
+        last_dt = dt
         kick(dt, pos, vel, new_velocity, acc, block_of, bc, bv, bw, bacc, balpha, rotations, spin, integrals,
              nonconservative)
         # drift
@@ -315,6 +347,7 @@ class SymplecticEuler:
         self.steps = 0
         self._state, self._last_contact = None, -math.inf  # the state advanced and when a point last touched [s]
         self._stepped, self._stepped_to = None, math.nan  # the state the last kick-drift steps moved, and to when [s]
+        self._last_dt = 0.0  # their last step [s]
 
     def advance(self, state: State, until: float) -> list:
         """Step up to ``until`` [s], the last step shortened to land on it; returns events."""
@@ -354,16 +387,18 @@ class SymplecticEuler:
     def _steps(self, state: State, n_steps: int, dt: float) -> list:
         core, work = self.core, self.work
         if state is not self._stepped or state.time != self._stepped_to:  # new, or moved by other means: no onsets
-            work.touching[:] = work.in_contact
+            work.touching[:] = work.in_contact                            # and no last step to lead the velocities
+            self._last_dt = 0.0
         events = []
         while n_steps > 0:
             status, done, n_events, self.contacts, where = symplectic_euler_steps(
                 n_steps, dt, state.time, state.origin, state.position, state.velocity, state.block_centre,
                 state.block_velocity, state.block_attitude, state.block_rate, state.spring, state.integrals,
                 core.spin, core.points, core.shell, core.blocks, core.gravity, core.surface, core.contact,
-                core.jets, work.outputs(), work.clearance, work.touching, work.events, self.contacts)
+                core.jets, work.outputs(), work.clearance, work.touching, self._last_dt, work.events, self.contacts)
             self.steps += done
             state.time += done * dt
+            self._last_dt = dt if done else self._last_dt
             events += events_list(work.events, n_events)
             if status == NON_FINITE:
                 raise SimulationError(state.time, f"non-finite position or velocity of point {where} (the explicit "
@@ -408,7 +443,7 @@ class ScipyRK45:
             evaluate(state.origin, positions, velocities, v["block_centre"], v["block_velocity"],
                      v["block_attitude"], v["block_rate"], v["spring"], self._clearance, core.spin, core.points,
                      core.shell, core.blocks, core.gravity, core.surface, core.contact, core.jets, *work.outputs(),
-                     0.0, work.in_contact)
+                     velocities, 0.0, work.in_contact)
             self.evaluations += 1
             dy = np.zeros_like(y)
             d = state.views(dy)

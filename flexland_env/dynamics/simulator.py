@@ -224,8 +224,8 @@ class Simulator:
             anchor_gravity(centre, poly, field)
         evaluate(s.origin, s.position, s.velocity, s.block_centre, s.block_velocity, s.block_attitude,
                  s.block_rate, s.spring, np.zeros(self.probe.n_points), core.spin, core.points, core.shell,
-                 core.blocks, core.gravity, core.surface, core.contact, core.jets, *self.work.outputs(), 0.0,
-                 self.work.in_contact)
+                 core.blocks, core.gravity, core.surface, core.contact, core.jets, *self.work.outputs(), s.velocity,
+                 0.0, self.work.in_contact)
 
     def _ledger_now(self) -> EnergyLedger:
         e, integrals = self.work.energies.tolist(), self.state.integrals.tolist()

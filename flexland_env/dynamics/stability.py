@@ -11,7 +11,8 @@ the same scheme). Three sources are checked:
   a mode with both: zeta omega = c / 2 (for one material C = tau K and this is omega tau / 2;
   with steel and rubber regions each keeps its own loss time);
 * contact: the stiffest contact spring on the lightest contact mass, omega^2 = K_n / m, with
-  the contact damping ratio;
+  the contact damping ratio, whose dashpot sees kick-drift's velocities led by half a step
+  (:func:`led_damped_limit`);
 * both at once: the contact stiffness adds to the shell's on a point.
 
 ``free`` is the limit of the steps clear of the surface with the damping by backward Euler
@@ -34,6 +35,18 @@ from .model import ProbeModel
 def damped_limit(omega: float, zeta: float) -> float:
     """Stable step [s] of kick-drift for an oscillator of ``omega`` [rad/s], damping ratio ``zeta``."""
     return 2.0 * (math.sqrt(1.0 + zeta * zeta) - zeta) / omega
+
+
+def led_damped_limit(omega: float, zeta: float) -> float:
+    """Stable step [s] of kick-drift for an oscillator of ``omega`` [rad/s], damping ratio ``zeta``, when the
+    damper sees the velocity led by half a step, (3 v_(n-1/2) - v_(n-3/2)) / 2 (the contact law's, in
+    :func:`flexland_env.dynamics.integrators.symplectic_euler_steps`).
+
+    With a = omega dt and b = zeta a, the step's characteristic polynomial is
+    l^3 + (a^2 + 3 b - 2) l^2 + (1 - 4 b) l + b; a root leaves the unit circle through -1 first, at
+    a^2 + 8 b = 4: the limit of :func:`damped_limit` with twice the damping ratio.
+    """
+    return damped_limit(omega, 2.0 * zeta)
 
 
 def damped_kick_limit(omega: float, zeta: float) -> float:
@@ -97,7 +110,7 @@ def stable_time_step(probe: ProbeModel, contact: ContactParameters) -> dict:
     omega_contact_sq = omega_contact * omega_contact
     limits = {
         "shell": damped_limit(omega_shell, zeta_shell),
-        "contact": damped_limit(omega_contact, contact.damping_ratio),
+        "contact": led_damped_limit(omega_contact, contact.damping_ratio),
         "combined": damped_limit(math.sqrt(lam + omega_contact_sq), 0.0),
     }
     limits["limit"] = min(limits.values())

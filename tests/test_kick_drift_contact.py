@@ -1,0 +1,98 @@
+"""Kick-drift through a contact: the onset correction and the led velocities of the contact law
+(flexland_env.dynamics.integrators.symplectic_euler_steps, forces.contact_forces), and their stability limit."""
+
+import math
+
+import numpy as np
+import pytest
+
+from flexland_env.config import load_scene
+from flexland_env.dynamics import Simulator
+from flexland_env.dynamics.integrators import predict_velocities
+from flexland_env.dynamics.rigid import quaternion_to_matrix
+from flexland_env.dynamics.scenarios import flat_drop
+from flexland_env.dynamics.stability import damped_limit, led_damped_limit
+
+#: the coarse chassis (180 points) dropped flat on a plane at 0.3 m/s: every block vertex touches within one step.
+COARSE = {"probe.edge_length": 0.15, "integrator.fast_flight": False}
+DROP = {**COARSE, **flat_drop(COARSE, 0.04, 0.3, 0.05)}
+#: through the first contact spell (18-35 ms) and into the flight after it [s].
+END = 0.12
+
+
+def _end_state(overrides: dict, shift: float = 0.0) -> tuple[float, np.ndarray]:
+    """Kinetic energy [J] and centre of mass [m] at ``END``, the kick-drift time grid first moved by ``shift``
+    steps (one shortened step)."""
+    sim = Simulator(load_scene(None, {**DROP, **overrides}))
+    if shift:
+        sim.advance(shift * sim.dt)
+    sim.run(END)
+    return sim.ledger().kinetic, sim.centre_of_mass()[0]
+
+
+def test_a_flat_drops_error_neither_depends_on_where_the_time_grid_falls_nor_stays_first_order():
+    # Against RK45 at 1e-9. Without the onset correction the end energy's error at safety 0.5 moves between -1.0e-2
+    # and -3.3e-2 as the grid moves by quarter steps (the dashpots switch on mid-step); with it alone it is -1.7e-2
+    # wherever the grid falls and halves with the step (the dashpots lag half a step); with both it is -1.4e-3 to
+    # -1.9e-3 and falls 3.6 times for a halved step. The centre of mass' error is first order: 24 um, then 12 um.
+    energy, centre = _end_state({"integrator.method": "rk45", "integrator.rtol": 1e-9, "integrator.atol": 1e-12})
+    errors, positions = {}, {}
+    for safety in (0.5, 0.25):
+        runs = [_end_state({"integrator.safety": safety}, shift) for shift in (0.0, 0.25, 0.5, 0.75)]
+        errors[safety] = np.array([(e - energy) / energy for e, _ in runs])
+        positions[safety] = max(float(np.linalg.norm(c - centre)) for _, c in runs)
+    for safety, error in errors.items():
+        assert np.ptp(error) < 0.5 * np.abs(error).mean(), (safety, error)
+    assert np.abs(errors[0.25]).max() < 0.4 * np.abs(errors[0.5]).min(), errors
+    assert np.abs(errors[0.5]).max() < 5e-3, errors  # a tenth of the uncorrected scheme's worst
+    assert positions[0.25] < 0.6 * positions[0.5] < 2e-5, positions
+
+
+def _spectral_radius_of_run(omega_h: float, zeta: float, steps: int = 4000) -> float:
+    """Growth per step of the scheme itself run on x'' = -x - 2 zeta x' (omega = 1): kick-drift whose damper
+    sees (3 v_(n-1/2) - v_(n-3/2)) / 2; over the second half of the run, the state rescaled every step (linear)."""
+    x, v, v_old = 1.0, 0.0, 0.0
+    log_growth = 0.0
+    for step in range(steps):
+        led = 1.5 * v - 0.5 * v_old
+        v_old, v = v, v + omega_h * (-x - 2.0 * zeta * led)
+        x += omega_h * v
+        norm = math.sqrt(x * x + v * v + v_old * v_old)
+        x, v, v_old = x / norm, v / norm, v_old / norm
+        if step >= steps // 2:
+            log_growth += math.log(norm)
+    return math.exp(log_growth / (steps - steps // 2))
+
+
+@pytest.mark.parametrize("zeta", [0.0, 0.1, 0.5, 1.0, 3.0])
+def test_the_led_dashpots_stability_limit_is_where_the_scheme_starts_to_grow(zeta):
+    limit = led_damped_limit(1.0, zeta)
+    assert limit <= damped_limit(1.0, zeta)
+    # 2% on either side: at most the undamped case's bounded swing of the norm (2e-4 per step), against growth by
+    # 2.7% per step at least
+    assert _spectral_radius_of_run(0.98 * limit, zeta) < 1.001
+    assert _spectral_radius_of_run(1.02 * limit, zeta) > 1.01
+
+
+def test_predicted_velocities_lead_free_points_and_the_blocks_rates_by_the_accelerations():
+    sim = Simulator(load_scene(None, {**DROP, "initial.angular_velocity": [0.2, -0.1, 0.3]}))
+    s, probe = sim.state, sim.probe
+    rng = np.random.default_rng(1)
+    acc, bacc, balpha = rng.normal(size=s.velocity.shape), rng.normal(size=(3, 3)), rng.normal(size=(3, 3))
+    lead = 1e-3
+    out, out_bv, out_bw = np.empty_like(s.velocity), np.empty((3, 3)), np.empty((3, 3))
+    rotations = np.empty((3, 3, 3))
+    pos = s.position.copy()
+    predict_velocities(lead, pos, s.velocity, acc, probe.point_block, sim.core.points[2],
+                       s.block_centre, s.block_velocity, s.block_attitude, s.block_rate, bacc, balpha,
+                       sim.asteroid.spin_rate, rotations, out, out_bv, out_bw)
+    free = probe.point_block < 0
+    assert np.allclose(out[free], (s.velocity + lead * acc)[free], rtol=0, atol=1e-15)
+    spin = np.array([0.0, 0.0, sim.asteroid.spin_rate])
+    for b in range(probe.n_blocks):
+        turn = np.empty((3, 3))
+        quaternion_to_matrix(s.block_attitude[b], turn)
+        w_rel = turn @ (s.block_rate[b] + lead * balpha[b]) - spin
+        bound = np.flatnonzero(probe.point_block == b)
+        expected = s.block_velocity[b] + lead * bacc[b] + np.cross(w_rel, pos[bound] - s.block_centre[b])
+        assert np.allclose(out[bound], expected, rtol=0, atol=1e-12)

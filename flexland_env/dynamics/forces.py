@@ -260,9 +260,9 @@ def evaluate(origin, pos, vel, bc, bv, bq, bw, springs, clearance, spin, points,
 
     potential = add_gravity_forces(g_code, origin, pos, mass, poly, field, force)
 
-    contact_power, contact_energy = add_contact_forces(origin, pos, contact_velocity, springs, clearance, points, surface, contact,
-                                                       contact_force, spring_out, spring_rate, in_contact, penetration,
-                                                       onset_dt, touching)
+    contact_power, contact_energy = add_contact_forces(origin, pos, contact_velocity, springs, clearance, points,
+                                                       surface, contact, contact_force, spring_out, spring_rate,
+                                                       in_contact, penetration, onset_dt, touching)
     jet_power = 0.0
     for b in range(jet_points.shape[0]):
         for j in range(jet_points.shape[1]):

@@ -251,7 +251,8 @@ def symplectic_euler_steps(n_steps, dt, time, origin, pos, vel, bc, bv, bq, bw, 
     before the first step. Returns ``(status, steps_done, n_events, contacts_after, where)``,
     ``where`` the index of the offending point when the status is not OK (else -1).
 
-    The contact law is second order here, as kick-drift is for forces of the positions alone:
+    Two first-order errors of the contact law are removed here (kick-drift is second order for
+    forces of the positions alone):
     * it sees the velocities extrapolated to the positions' time (:func:`predict_velocities`,
       from the last step's accelerations in ``work`` and its step ``last_dt`` [s]; 0: the
       state's own, for a first step); its dashpots would otherwise lag half a step;
@@ -398,7 +399,8 @@ class SymplecticEuler:
                 core.jets, work.outputs(), work.clearance, work.touching, self._last_dt, work.events, self.contacts)
             self.steps += done
             state.time += done * dt
-            self._last_dt = dt if done else self._last_dt
+            if done:
+                self._last_dt = dt
             events += events_list(work.events, n_events)
             if status == NON_FINITE:
                 raise SimulationError(state.time, f"non-finite position or velocity of point {where} (the explicit "

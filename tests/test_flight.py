@@ -10,6 +10,8 @@ from flexland_env.config import ConfigError, load_scene
 from flexland_env.dynamics import Simulator
 from flexland_env.dynamics.flight import (ballistic_flight_time, hand_back_gap, lowest_frequency, point_gaps, relax,
                                           rest_fit, ring_down, vibration_amplitude)
+from flexland_env.dynamics.forces import evaluate
+from flexland_env.dynamics.integrators import Workspace
 from flexland_env.dynamics.model import quaternion_from_matrix, rotation_matrix
 from flexland_env.dynamics.rigid_probe import RigidProbe
 from flexland_env.dynamics.stability import shell_modes
@@ -268,18 +270,62 @@ def test_a_jet_or_a_new_state_object_ends_the_kept_flight():
 
 def test_refresh_recomputes_the_right_hand_side_of_a_state_it_did_not_write():
     """After advance the right-hand side is there (refresh has nothing to do); for a copy of the state put in
-    its place, refresh computes it again: the same energies, from zeroed outputs."""
+    its place, refresh computes it again: the same energies and contacts, from zeroed outputs."""
     sim = on_the_path()
-    energies, acc = sim.work.energies.copy(), sim.work.acc.copy()
+    energies = sim.work.energies.copy()
     sim.work.energies[:] = 0.0
     sim.flight.refresh()
     assert np.all(sim.work.energies == 0.0)
     sim.state = sim.state.copy()
-    sim.work.acc[:] = 0.0
+    sim.work.in_contact[:] = 1
     sim.flight.refresh()
     np.testing.assert_array_equal(sim.work.energies, energies)
-    np.testing.assert_array_equal(sim.work.acc, acc)
+    assert not sim.work.in_contact.any()
     assert sim.flight.current()
+
+
+def full_rhs_without_the_shell(sim) -> tuple:
+    """:func:`evaluate` at copies of the state's arrays with the shell's triangles and hinges left out and no point
+    queried (as the fast path's sample right-hand side was computed before :func:`frozen_rhs`): the state arrays
+    it writes (the bound points placed) and its outputs."""
+    s, core = sim.state.copy(), sim.core
+    shell = tuple(a[:0] for a in core.shell[:-1]) + (core.shell[-1],)
+    work = Workspace(sim.probe.n_points, sim.probe.n_blocks)
+    evaluate(s.origin, s.position, s.velocity, s.block_centre, s.block_velocity, s.block_attitude, s.block_rate,
+             s.spring, np.full(sim.probe.n_points, np.inf), core.spin, core.points, shell, core.blocks, core.gravity,
+             core.surface, core.contact, core.jets, *work.outputs())
+    return s, work
+
+
+@pytest.mark.parametrize("overrides", [{}, {"probe.blocks": "shell"}, {"asteroid.gravity.model": "point_mass"},
+                                       {"asteroid.gravity.model": "uniform"}])
+def test_the_samples_right_hand_side_is_the_full_one_without_the_shell_bit_for_bit(overrides):
+    """frozen_rhs sums what evaluate sums, in its order: at a kept flight's state (bent, tumbling, jets on), the
+    energies (the elastic ones the frozen shape's), the bound points' placing and the contacts are evaluate's
+    without the shell, bit for bit; the outputs it leaves out are NaN, not stale numbers."""
+    sim = vibrating(moving=False, **overrides)
+    sim.set_jets(np.tile([0.0, 0.5, 1.0], (len(sim.core.jet_force), 1)))
+    sim.advance(0.3)
+    sim.advance(0.6)
+    assert sim.flight is not None and sim.flight.current()
+    bent = sim.flight.elastic.copy()
+    assert bent.sum() > 1e-3
+    placed, work = full_rhs_without_the_shell(sim)
+    # the bound points were put where evaluate puts them, from arbitrary values
+    bound = sim.probe.point_block >= 0
+    sim.state.position[bound] = np.nan
+    sim.state.velocity[bound] = 0.0
+    sim.state = sim.state.copy()  # refresh computes again
+    sim.flight.refresh()
+    expected = work.energies.copy()
+    expected[1:3] = bent
+    np.testing.assert_array_equal(sim.work.energies, expected)
+    for name in ("position", "velocity", "block_attitude", "block_rate"):
+        np.testing.assert_array_equal(getattr(sim.state, name), getattr(placed, name), err_msg=name)
+    np.testing.assert_array_equal(sim.work.rotations, work.rotations)
+    np.testing.assert_array_equal(sim.work.in_contact, work.in_contact)
+    np.testing.assert_array_equal(sim.work.penetration, work.penetration)
+    assert np.all(np.isnan(sim.work.acc)) and np.all(np.isnan(sim.work.powers))
 
 
 def test_the_compiled_rigid_write_is_the_rigid_motion():

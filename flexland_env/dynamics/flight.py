@@ -32,7 +32,8 @@ leaves (all at once instead of over the hop).
 Between ``Simulator.advance`` calls: a flight that reaches the call's end on the path is kept
 (:class:`Flight`) with its frozen probe and broad-phase clearances, its state written for every
 reader; the next call goes on with it while the state and the jets are exactly what it left,
-and the sample's right-hand side leaves the shell out (:meth:`Flight.refresh`).
+and the sample's right-hand side is only what a sample reads: the energies, the elastic ones the
+frozen shape's, and no contact (:meth:`Flight.refresh`, :func:`frozen_rhs`).
 
 What the fast path changes, and how the ledger shows it: the kinetic energy of the probe's
 motion relative to its rigid motion (its vibration) is removed when the path starts, the elastic
@@ -49,8 +50,9 @@ import math
 import numpy as np
 from numba import literal_unroll, njit
 
-from .fields import anchor_gravity, gravity_at, needs_anchor
-from .forces import evaluate
+from .fields import add_gravity_forces, anchor_gravity, gravity_at, needs_anchor
+from .forces import place_bound_points
+from .frame import centrifugal_potential
 from .integrators import CLEARANCE_SAFETY, NON_FINITE, TOO_DEEP
 from .model import quaternion_from_matrix, quaternion_multiply, rotation_matrix
 from .rigid import quaternion_to_matrix
@@ -227,44 +229,85 @@ REACHED, BOUND_LOW = 100, 101
 
 
 @njit(cache=True)
-def flight_rhs(origin, centre, position, velocity, block_centre, block_velocity, block_attitude, block_rate, springs,
-               rhs, outputs, elastic):
-    """:meth:`Flight.refresh`'s right-hand side at the state (the arrays of :class:`State`, ``centre`` (3,) the
-    frozen probe's centre of mass [m, relative to ``origin``], where the anchored gravity is re-anchored when it
-    must be): :func:`evaluate` with ``rhs`` its arguments after the state's (clearances, spin, points, the frozen
-    shell, blocks, gravity, surface, contact, jets) into ``outputs`` (:meth:`Workspace.outputs`), then the
-    membrane and bending energies [J] set to ``elastic`` (2,), the frozen shape's."""
-    gravity = rhs[5]
+def frozen_rhs(origin, centre, position, velocity, block_centre, block_velocity, block_attitude, block_rate, points,
+               scene, sample):
+    """What a sample reads of the right-hand side at a state of the frozen probe on the path (:meth:`Flight.refresh`),
+    in place: the numbers :func:`evaluate` gives there without the shell and with no point queried, bit for bit.
+
+    The state's arrays as in :func:`evaluate` (``centre`` (3,) the frozen probe's centre of mass [m, relative to
+    ``origin``], where the anchored gravity is re-anchored when it must be); ``points`` :func:`evaluate`'s (only the
+    masses, blocks and offsets are read); ``scene`` = (spin [rad/s], blocks (mass, inertia), gravity, surface,
+    contact, jet forces) as :class:`Flight` holds them; ``sample`` = (elastic (2,) [J] the frozen shape's membrane
+    and bending energies, then the workspace's energies, in_contact, penetration, force and rotations). The bound
+    points are placed from their blocks (positions, velocities, ``rotations``) and the six energies [J] written
+    as :func:`evaluate` sums them, term for term in its order: kinetic (free points, then each block's translation
+    and rotation relative to the frame), the frozen elastic energies, gravitational (every point, through
+    :func:`add_gravity_forces`, which leaves m g in ``force``), centrifugal, contact springs (0); no point is in
+    contact. The accelerations, spring rates and powers, which no sample reads, are not computed.
+    """
+    spin, (block_mass, block_inertia), (g_code, poly, field) = scene[0], scene[1], scene[2]
+    elastic, energies, in_contact, penetration, force, rotations = sample
+    mass, block_of, offset = points[0], points[1], points[2]
     x = origin + centre
-    if needs_anchor(gravity[0], x, gravity[2]):
-        anchor_gravity(x, gravity[1], gravity[2])
-    evaluate(origin, position, velocity, block_centre, block_velocity, block_attitude, block_rate, springs, *rhs,
-             *outputs)
-    energies = outputs[7]
+    if needs_anchor(g_code, x, field):
+        anchor_gravity(x, poly, field)
+    place_bound_points(position, velocity, block_of, offset, block_centre, block_velocity, block_attitude, block_rate,
+                       spin, rotations)
+    force[:, :] = 0.0
+    potential = add_gravity_forces(g_code, origin, position, mass, poly, field, force)
+    kinetic = 0.0
+    centrifugal = 0.0
+    for i in range(position.shape[0]):
+        if block_of[i] >= 0:
+            continue
+        for k in range(3):
+            x[k] = origin[k] + position[i, k]
+        kinetic += 0.5 * mass[i] * (velocity[i, 0] ** 2 + velocity[i, 1] ** 2 + velocity[i, 2] ** 2)
+        centrifugal += mass[i] * centrifugal_potential(spin, x)
+    for b in range(block_centre.shape[0]):
+        r = rotations[b]
+        for k in range(3):
+            x[k] = origin[k] + block_centre[b, k]
+        rotational = 0.0
+        spin_energy = 0.0
+        for k in range(3):
+            spin_local = r[2, k] * spin  # R^T Omega
+            w_rel = block_rate[b, k] - spin_local
+            rotational += block_inertia[b, k] * w_rel * w_rel
+            spin_energy += block_inertia[b, k] * spin_local * spin_local
+        kinetic += 0.5 * block_mass[b] * (block_velocity[b, 0] ** 2 + block_velocity[b, 1] ** 2
+                                          + block_velocity[b, 2] ** 2) + 0.5 * rotational
+        centrifugal += block_mass[b] * centrifugal_potential(spin, x) - 0.5 * spin_energy
+    in_contact[:] = 0
+    penetration[:] = 0.0
+    energies[0] = kinetic
     energies[1] = elastic[0]
     energies[2] = elastic[1]
+    energies[3] = potential
+    energies[4] = centrifugal
+    energies[5] = 0.0
 
 
 @njit(cache=True)
 def flight_steps(until, time, swing, origin, centre, velocity, attitude, omega, shape, blocks, block_attitude0,
                  inertia, inverse_inertia, mass, radius, jet_arms, springs, clearance, integrals, points, work, events,
-                 contacts, position, point_velocity, block_centre, block_velocity, block_attitude, block_rate, rhs,
-                 outputs, elastic):
+                 contacts, position, point_velocity, block_centre, block_velocity, block_attitude, block_rate, scene,
+                 sample):
     """The flight's rigid steps from ``time`` towards ``until`` [s] (:meth:`Flight.advance`), in place.
 
     Steps of ``FLIGHT_STEP`` (the last one shortened to land on ``until``), as many at a time as
     cannot take any point's broad-phase bound below the hand-back gap with ``swing`` [m] (half of
     them: the speed may grow), through :func:`rigid_contact_steps` (its arguments, ``contacts`` its
-    ``contacts_before``; the spin, gravity, surface, contact and jet forces those in ``rhs``); ``radius`` [m] the
+    ``contacts_before``; the spin, gravity, surface, contact and jet forces those in ``scene``); ``radius`` [m] the
     frozen shape's reach (:func:`travel_bound`). At ``until``
     the rigidly moved probe is written into the state's arrays (:func:`write_rigid`, the springs
-    reset) and the right-hand side refreshed there (:func:`flight_rhs` with ``rhs``, ``outputs``,
-    ``elastic``). Returns ``(status, steps, time, threshold, contacts, where, dt)``: ``REACHED``,
+    reset) and the right-hand side a sample reads refreshed there (:func:`frozen_rhs` with ``points``, ``scene``,
+    ``sample``). Returns ``(status, steps, time, threshold, contacts, where, dt)``: ``REACHED``,
     ``BOUND_LOW`` when a bound fell to the hand-back gap ``threshold`` [m] (nothing written), or
     the failure of :func:`rigid_contact_steps` at point ``where`` with step ``dt`` [s]; ``steps``
     done and the new ``time`` [s].
     """
-    spin, gravity, surface, contact, jet_force = rhs[1], rhs[5], rhs[6], rhs[7], rhs[8][0]
+    spin, gravity, surface, contact, jet_force = scene[0], scene[2], scene[3], scene[4], scene[5]
     travel, lowest = travel_bound(velocity, omega, attitude, spin, radius), clearance.min()
     done_total, threshold = 0, 0.0
     while time < until - 1e-12:
@@ -289,8 +332,8 @@ def flight_steps(until, time, swing, origin, centre, velocity, attitude, omega, 
     write_rigid(centre, velocity, attitude, omega, shape, blocks, block_attitude0, spin, position, point_velocity,
                 block_centre, block_velocity, block_attitude, block_rate)
     springs[:] = 0.0
-    flight_rhs(origin, centre, position, point_velocity, block_centre, block_velocity, block_attitude, block_rate,
-               springs, rhs, outputs, elastic)
+    frozen_rhs(origin, centre, position, point_velocity, block_centre, block_velocity, block_attitude, block_rate,
+               points, scene, sample)
     return REACHED, done_total, time, threshold, contacts, -1, FLIGHT_STEP
 
 
@@ -317,12 +360,6 @@ def keep_or_match(kept, arrays, copy):
     return start == kept.shape[0]
 
 
-def frozen_shell(shell: tuple) -> tuple:
-    """``shell`` (the core's tuple) without triangles and hinges: :func:`evaluate` then leaves out the shell's
-    internal forces and energies, which a rigid motion of the frozen shape does not change."""
-    return tuple(a[:0] for a in shell[:-1]) + (shell[-1],)
-
-
 class Flight:
     """A flight on the fast path, kept from one ``Simulator.advance`` call to the next.
 
@@ -331,21 +368,22 @@ class Flight:
     the same frozen probe, its broad-phase clearances and its swing only while the state, the
     jets and the state object are exactly what the flight left (:meth:`current`), else the
     path starts afresh from the state (:func:`start_flight`). A call's steps, hand-back checks,
-    write and right-hand side (without the shell, :meth:`refresh`) run in one compiled call
+    write and the right-hand side a sample reads (:meth:`refresh`) run in one compiled call
     (:func:`flight_steps`); then the copy of the state is taken (:meth:`keep`).
     """
 
     def __init__(self, sim, body: RigidProbe, swing: float):
         self.sim, self.body, self.swing = sim, body, swing
         self.stepper = RigidContact(sim, FLIGHT_STEP)  # the rigid rung's loop; no point is near the surface here
-        energies = sim.work.energies
-        self.elastic = energies[1:3].copy()  # membrane, bending of the frozen shape [J]
-        core = sim.core
-        unqueried = np.full(sim.probe.n_points, np.inf)  # clearances that rule every point out
-        # evaluate()'s arguments after the state's, the shell left out (frozen_shell), and its outputs
-        self.rhs = (unqueried, core.spin, core.points, frozen_shell(core.shell), core.blocks, core.gravity,
-                    core.surface, core.contact, core.jets)
-        self.outputs = sim.work.outputs()
+        core, work = sim.core, sim.work
+        self.elastic = work.energies[1:3].copy()  # membrane, bending of the frozen shape [J]
+        # the steps' and frozen_rhs' scene, and what frozen_rhs writes of the workspace
+        self.scene = (core.spin, core.blocks, core.gravity, core.surface, core.contact, core.jet_force)
+        self.sample = (self.elastic, work.energies, work.in_contact, work.penetration, work.force, work.rotations)
+        # the outputs no sample reads are not computed on the path: NaN until the full model evaluates again
+        for unread in (work.acc, work.bacc, work.balpha, work.spring_out, work.spring_rate, work.powers,
+                       work.nonconservative):
+            unread.fill(np.nan)
         self.written = None  # (state object, time) at the last refresh, None until then
         self.kept = np.empty(sum(a.size for a in self.watched()))  # the copy of the watched arrays then
 
@@ -361,7 +399,7 @@ class Flight:
                 flight.points, flight.blocks, flight.block_attitude0, flight.inertia, flight.inverse_inertia,
                 flight.mass, flight.radius, flight.jet_arms(), s.spring, clearance, s.integrals, stepper.points,
                 stepper.scratch, sim.work.events, stepper.contacts, s.position, s.velocity, s.block_centre,
-                s.block_velocity, s.block_attitude, s.block_rate, self.rhs, self.outputs, self.elastic)
+                s.block_velocity, s.block_attitude, s.block_rate, self.scene, self.sample)
             stepper.steps += done
             stepper.check(status, where, dt)
             if status == REACHED:  # and refreshed
@@ -388,15 +426,15 @@ class Flight:
         return s is state and s.time == time and keep_or_match(self.kept, self.watched(), False)
 
     def refresh(self) -> None:
-        """The simulator's right-hand side at the written state (energies, contacts) without the shell, whose
-        elastic energy is the frozen shape's; no point is queried (none is near the surface on the path).
+        """What a sample reads of the simulator's right-hand side at the written state (:func:`frozen_rhs`: the
+        energies, the elastic ones the frozen shape's, and no contact: none is near the surface on the path).
         :meth:`advance` computes it when it reaches its ``until`` (in the same compiled call); here it is computed
         again only when the state object or its time changed since."""
         s = self.sim.state
         if self.written is not None and self.written[0] is s and self.written[1] == s.time:
             return
-        flight_rhs(s.origin, self.body.centre, s.position, s.velocity, s.block_centre, s.block_velocity,
-                   s.block_attitude, s.block_rate, s.spring, self.rhs, self.outputs, self.elastic)
+        frozen_rhs(s.origin, self.body.centre, s.position, s.velocity, s.block_centre, s.block_velocity,
+                   s.block_attitude, s.block_rate, self.stepper.points, self.scene, self.sample)
         self.keep()
 
     def keep(self) -> None:

@@ -196,23 +196,19 @@ def rigid_step(dt, origin, centre, velocity, attitude, omega, shape, inertia, in
         vel[i, 0] = velocity[0] + w_old[1] * arm[2] - w_old[2] * arm[1]
         vel[i, 1] = velocity[1] + w_old[2] * arm[0] - w_old[0] * arm[2]
         vel[i, 2] = velocity[2] + w_old[0] * arm[1] - w_old[1] * arm[0]
-    # which points press; then their share of the mass; then the forces (with no point placed, none presses:
-    # what the queries and contact_forces would write is written at once)
+    # which points press; then their share of the mass; then the forces. With no point placed none presses, and
+    # the step reads nothing of the contact scratch but the contacts (none): the forces, springs' rates and
+    # penetrations are neither computed nor read, the loops over the points below skip them
     if queried:
         query_contacts(origin, pos, clearance, points, surface, depth, normals, radii)
         for i in range(n_points):
             in_contact[i] = 1 if depth[i] > 0.0 else 0
-    else:
-        in_contact[:] = 0
-    share_mass(mass, in_contact, contact_offset, e_star, contact_mass)
-    force[:, :] = 0.0
-    if queried:
+        share_mass(mass, in_contact, contact_offset, e_star, contact_mass)
+        force[:, :] = 0.0
         contact_forces(vel, springs, points, contact, depth, normals, radii, force, spring_out, spring_rate,
                        in_contact, penetration)
     else:
-        penetration[:] = 0.0
-        spring_out[:, :] = 0.0
-        spring_rate[:, :] = 0.0
+        in_contact[:] = 0
     if g_code == POLYHEDRON:
         gravity_at(g_code, x, poly, field, g)
     else:  # without handing the polyhedron's arrays over at every step
@@ -220,7 +216,7 @@ def rigid_step(dt, origin, centre, velocity, attitude, omega, shape, inertia, in
     frame_acceleration(spin, x, velocity, frame)
     f_total[:] = 0.0
     torque[:] = 0.0
-    for i in range(n_points):
+    for i in range(n_points if queried else 0):
         if not in_contact[i]:
             continue
         for k in range(3):
@@ -254,7 +250,7 @@ def rigid_step(dt, origin, centre, velocity, attitude, omega, shape, inertia, in
     w_new[2] -= spin
     # exact work of the contact forces and jets over the step (mean point velocities)
     contact_work = 0.0
-    for i in range(n_points):
+    for i in range(n_points if queried else 0):
         if not in_contact[i]:
             continue
         for k in range(3):
@@ -281,15 +277,21 @@ def rigid_step(dt, origin, centre, velocity, attitude, omega, shape, inertia, in
         rel[k] = omega[k] - (rotation[2, k] * spin)  # omega - R^T Omega, shape frame
     rotate_quaternion(attitude, rel, dt)
     for i in range(n_points):
-        if placed[i]:
+        if queried and placed[i]:  # (the loop-invariant test first: without a point placed the loop has no branch)
             speed = math.sqrt(vel[i, 0] ** 2 + vel[i, 1] ** 2 + vel[i, 2] ** 2)
         else:
             speed = speed_centre + rate_old * math.sqrt(shape[i, 0] ** 2 + shape[i, 1] ** 2 + shape[i, 2] ** 2)
         clearance[i] -= CLEARANCE_SAFETY * speed * dt
-        for k in range(3):
-            springs[i, k] = spring_out[i, k] + dt * spring_rate[i, k]
+    if queried:
+        for i in range(n_points):
+            for k in range(3):
+                springs[i, k] = spring_out[i, k] + dt * spring_rate[i, k]
+    else:
+        springs[:, :] = 0.0  # what spring_out + dt spring_rate is with no point placed
     if not (math.isfinite(centre[0]) and math.isfinite(omega[0]) and math.isfinite(f_total[0])):
         return NON_FINITE, 0, -1
+    if not queried:
+        return OK, 0, -1
     deepest = np.argmax(penetration)
     if penetration[deepest] > PENETRATION_LIMIT:
         return TOO_DEEP, 0, deepest

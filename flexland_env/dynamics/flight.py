@@ -292,7 +292,7 @@ def frozen_rhs(origin, centre, position, velocity, block_centre, block_velocity,
 def flight_steps(until, time, swing, origin, centre, velocity, attitude, omega, shape, blocks, block_attitude0,
                  inertia, inverse_inertia, mass, radius, jet_arms, springs, clearance, integrals, points, work, events,
                  contacts, position, point_velocity, block_centre, block_velocity, block_attitude, block_rate, scene,
-                 sample):
+                 sample, kept):
     """The flight's rigid steps from ``time`` towards ``until`` [s] (:meth:`Flight.advance`), in place.
 
     Steps of ``FLIGHT_STEP`` (the last one shortened to land on ``until``), as many at a time as
@@ -301,8 +301,8 @@ def flight_steps(until, time, swing, origin, centre, velocity, attitude, omega, 
     ``contacts_before``; the spin, gravity, surface, contact and jet forces those in ``scene``); ``radius`` [m] the
     frozen shape's reach (:func:`travel_bound`). At ``until``
     the rigidly moved probe is written into the state's arrays (:func:`write_rigid`, the springs
-    reset) and the right-hand side a sample reads refreshed there (:func:`frozen_rhs` with ``points``, ``scene``,
-    ``sample``). Returns ``(status, steps, time, threshold, contacts, where, dt)``: ``REACHED``,
+    reset), the right-hand side a sample reads refreshed there (:func:`frozen_rhs` with ``points``, ``scene``,
+    ``sample``) and the state's watched arrays copied into ``kept`` (:func:`keep_or_match_state`). Returns ``(status, steps, time, threshold, contacts, where, dt)``: ``REACHED``,
     ``BOUND_LOW`` when a bound fell to the hand-back gap ``threshold`` [m] (nothing written), or
     the failure of :func:`rigid_contact_steps` at point ``where`` with step ``dt`` [s]; ``steps``
     done and the new ``time`` [s].
@@ -334,6 +334,8 @@ def flight_steps(until, time, swing, origin, centre, velocity, attitude, omega, 
     springs[:] = 0.0
     frozen_rhs(origin, centre, position, point_velocity, block_centre, block_velocity, block_attitude, block_rate,
                points, scene, sample)
+    keep_or_match_state(kept, True, origin, position, point_velocity, block_centre, block_velocity, block_attitude,
+                        block_rate, springs, integrals, jet_force)
     return REACHED, done_total, time, threshold, contacts, -1, FLIGHT_STEP
 
 
@@ -360,6 +362,15 @@ def keep_or_match(kept, arrays, copy):
     return start == kept.shape[0]
 
 
+@njit(cache=True)
+def keep_or_match_state(kept, copy, origin, position, velocity, block_centre, block_velocity, block_attitude,
+                        block_rate, spring, integrals, jet_force):
+    """:func:`keep_or_match` of the arrays a kept flight watches, in this order (:meth:`Flight.watched`): the
+    state's origin and integrated arrays (those of :class:`State`), and the jets (B,3) [N]."""
+    return keep_or_match(kept, (origin, position, velocity, block_centre, block_velocity, block_attitude, block_rate,
+                                spring, integrals, jet_force), copy)
+
+
 class Flight:
     """A flight on the fast path, kept from one ``Simulator.advance`` call to the next.
 
@@ -368,8 +379,8 @@ class Flight:
     the same frozen probe, its broad-phase clearances and its swing only while the state, the
     jets and the state object are exactly what the flight left (:meth:`current`), else the
     path starts afresh from the state (:func:`start_flight`). A call's steps, hand-back checks,
-    write and the right-hand side a sample reads (:meth:`refresh`) run in one compiled call
-    (:func:`flight_steps`); then the copy of the state is taken (:meth:`keep`).
+    write, the right-hand side a sample reads (:meth:`refresh`) and the copy of the state
+    run in one compiled call (:func:`flight_steps`).
     """
 
     def __init__(self, sim, body: RigidProbe, swing: float):
@@ -399,11 +410,11 @@ class Flight:
                 flight.points, flight.blocks, flight.block_attitude0, flight.inertia, flight.inverse_inertia,
                 flight.mass, flight.radius, flight.jet_arms(), s.spring, clearance, s.integrals, stepper.points,
                 stepper.scratch, sim.work.events, stepper.contacts, s.position, s.velocity, s.block_centre,
-                s.block_velocity, s.block_attitude, s.block_rate, self.scene, self.sample)
+                s.block_velocity, s.block_attitude, s.block_rate, self.scene, self.sample, self.kept)
             stepper.steps += done
             stepper.check(status, where, dt)
-            if status == REACHED:  # and refreshed
-                self.keep()
+            if status == REACHED:  # and refreshed, and the watched arrays kept
+                self.written = (s, s.time)
                 return True
             # a bound ran low: look again at where the points are
             shape = flight.points @ rotation_matrix(flight.attitude).T
@@ -413,7 +424,8 @@ class Flight:
                 return False
 
     def watched(self) -> tuple:
-        """The arrays :meth:`current` watches: the state's origin and integrated arrays, and the jets."""
+        """The arrays :meth:`current` watches, in :func:`keep_or_match_state`'s order: the state's origin and
+        integrated arrays, and the jets."""
         s = self.sim.state
         return (s.origin, *[getattr(s, name) for name in s._VECTOR_FIELDS], self.sim.core.jet_force)
 
@@ -423,7 +435,7 @@ class Flight:
             return False
         s = self.sim.state
         state, time = self.written
-        return s is state and s.time == time and keep_or_match(self.kept, self.watched(), False)
+        return s is state and s.time == time and keep_or_match_state(self.kept, False, *self.watched())
 
     def refresh(self) -> None:
         """What a sample reads of the simulator's right-hand side at the written state (:func:`frozen_rhs`: the
@@ -439,7 +451,7 @@ class Flight:
 
     def keep(self) -> None:
         """Take the copy of the refreshed state that :meth:`current` compares with."""
-        keep_or_match(self.kept, self.watched(), True)
+        keep_or_match_state(self.kept, True, *self.watched())
         self.written = (self.sim.state, self.sim.state.time)
 
 

@@ -32,7 +32,8 @@ from numba import njit
 
 from .integrators import (CLEARANCE_SAFETY, EVENTS_FULL, NON_FINITE, OK, PENETRATION_LIMIT, TOO_DEEP,
                           SimulationError)
-from .rigid_probe import RigidProbe, record_contact_change, rigid_kinetic_energy, rigid_scratch, rigid_step
+from .rigid_probe import (RigidProbe, arm_lengths, record_contact_change, rigid_kinetic_energy, rigid_scratch,
+                          rigid_step)
 from .fields import surface_at
 from .rigid import quaternion_to_matrix
 from .stability import rigid_time_step
@@ -94,6 +95,7 @@ def advance_lander(until, dt, dt_flight, time, origin, centre, velocity, attitud
     n_events = 0
     steps = 0
     rel = scratch[7]
+    arm_length = arm_lengths(shape)
     while time < until - 1e-12:
         h = dt
         if contacts == 0 and dt_flight > dt:
@@ -104,7 +106,7 @@ def advance_lander(until, dt, dt_flight, time, origin, centre, velocity, attitud
             if reach > dt:
                 h = min(dt_flight, reach)
         h = min(h, until - time)
-        status, now, where = rigid_step(h, origin, centre, velocity, attitude, omega, shape, inertia,
+        status, now, where = rigid_step(h, origin, centre, velocity, attitude, omega, shape, arm_length, inertia,
                                         inverse_inertia, mass, jet_force, jet_arms, springs, clearance, integrals,
                                         spin, points, surface, contact, gravity, work, rotation, scratch)
         time += h

@@ -101,6 +101,15 @@ class RigidProbe:
 
 
 @njit(cache=True)
+def add_to_rows(vector, rows, out):
+    """``out`` (n,3) = ``vector`` (3,) + ``rows`` (n,3), row by row (NumPy's broadcast sum; a loop, which numba
+    compiles to a fraction of its broadcasting's cost)."""
+    for i in range(rows.shape[0]):
+        for k in range(3):
+            out[i, k] = vector[k] + rows[i, k]
+
+
+@njit(cache=True)
 def write_rigid(centre, velocity, attitude, omega, points, blocks, block_attitude0, spin, position, point_velocity,
                 block_centre, block_velocity, block_attitude, block_rate):
     """The rigid motion of :class:`RigidProbe` written into the state's arrays, in place.
@@ -118,11 +127,11 @@ def write_rigid(centre, velocity, attitude, omega, points, blocks, block_attitud
     w = rotation @ omega - frame  # rate relative to the rotating frame, body frame
     cross = compiled_cross_matrix(w)  # r @ cross.T = w x r
     arms = points @ rotation.T
-    position[:] = centre + arms
-    point_velocity[:] = velocity + arms @ cross.T
+    add_to_rows(centre, arms, position)
+    add_to_rows(velocity, arms @ cross.T, point_velocity)
     arms = blocks @ rotation.T
-    block_centre[:] = centre + arms
-    block_velocity[:] = velocity + arms @ cross.T
+    add_to_rows(centre, arms, block_centre)
+    add_to_rows(velocity, arms @ cross.T, block_velocity)
     turn = np.empty((3, 3))
     for b in range(block_attitude0.shape[0]):
         block_attitude[b] = compiled_quaternion_multiply(attitude, block_attitude0[b])
@@ -154,12 +163,23 @@ def share_mass(mass, in_contact, contact_offset, e_star, contact_mass):
 
 
 @njit(cache=True)
-def rigid_step(dt, origin, centre, velocity, attitude, omega, shape, inertia, inverse_inertia, mass, jet_force,
-               jet_arms, springs, clearance, integrals, spin, points, surface, contact, gravity, work, rotation,
-               scratch):
+def arm_lengths(shape):
+    """Each point's distance [m] from the centre of mass, |shape_i| (np,), of the ``shape`` (np,3) [m] of
+    :func:`rigid_step` (whose broad phase bounds a point's travel by |v| + |w| |shape_i|)."""
+    out = np.empty(shape.shape[0])
+    for i in range(shape.shape[0]):
+        out[i] = math.sqrt(shape[i, 0] ** 2 + shape[i, 1] ** 2 + shape[i, 2] ** 2)
+    return out
+
+
+@njit(cache=True)
+def rigid_step(dt, origin, centre, velocity, attitude, omega, shape, arm_length, inertia, inverse_inertia, mass,
+               jet_force, jet_arms, springs, clearance, integrals, spin, points, surface, contact, gravity, work,
+               rotation, scratch):
     """One kick-drift step of ``dt`` [s] of the rigid probe with contact, in place.
 
-    Arguments as :func:`rigid_contact_steps`; ``rotation`` (3,3) and ``scratch`` (11,3) are
+    Arguments as :func:`rigid_contact_steps`, ``arm_length`` the shape's :func:`arm_lengths` [m], computed once
+    for the steps of one shape; ``rotation`` (3,3) and ``scratch`` (11,3) are
     scratch; on return ``rotation`` is the attitude's matrix at the start of the step and
     ``scratch[7]`` the relative rate omega - R^T Omega [rad/s, shape frame] used to turn the
     attitude. Returns ``(status, contacts_now, where)``.
@@ -280,7 +300,7 @@ def rigid_step(dt, origin, centre, velocity, attitude, omega, shape, inertia, in
         if queried and placed[i]:  # (the loop-invariant test first: without a point placed the loop has no branch)
             speed = math.sqrt(vel[i, 0] ** 2 + vel[i, 1] ** 2 + vel[i, 2] ** 2)
         else:
-            speed = speed_centre + rate_old * math.sqrt(shape[i, 0] ** 2 + shape[i, 1] ** 2 + shape[i, 2] ** 2)
+            speed = speed_centre + rate_old * arm_length[i]
         clearance[i] -= CLEARANCE_SAFETY * speed * dt
     if queried:
         for i in range(n_points):
@@ -343,10 +363,11 @@ def rigid_contact_steps(n_steps, dt, time, origin, centre, velocity, attitude, o
     rotation = np.empty((3, 3))
     scratch = np.empty((11, 3))
     point = np.empty(3)
+    arm_length = arm_lengths(shape)
     n_events = 0
     contacts = contacts_before
     for step in range(n_steps):
-        status, now, where = rigid_step(dt, origin, centre, velocity, attitude, omega, shape, inertia,
+        status, now, where = rigid_step(dt, origin, centre, velocity, attitude, omega, shape, arm_length, inertia,
                                         inverse_inertia, mass, jet_force, jet_arms, springs, clearance, integrals,
                                         spin, points, surface, contact, gravity, work, rotation, scratch)
         time += dt

@@ -128,9 +128,9 @@ class Simulator:
         self.flight_time = 0.0  # simulated seconds spent on the fast path
         self._samples: list[dict] = []
         self._refresh()
-        self.initial_energy = self._ledger_now().mechanical
-        self.initial_kinetic = self._ledger_now().kinetic
-        self._record_sample()
+        start = self._ledger_now()
+        self.initial_energy, self.initial_kinetic = start.mechanical, start.kinetic
+        self._record_sample(self._ledger_now())  # its balance from the initial energy just set
 
     def _fixed_step(self, what: str, field: str = "dt") -> float:
         """The scene's fixed step ``integrator.<field>`` (or ``safety`` times the limit), refused above the
@@ -183,12 +183,13 @@ class Simulator:
         else:
             self.events += self.integrator.advance(self.state, until)
             self._refresh()
-        self._record_sample()
-        self._check_energy()
-
-    def _check_energy(self) -> None:
-        """Stop when the ledger stops balancing: the energy grew (or vanished) beyond the tolerance."""
         ledger = self._ledger_now()
+        self._record_sample(ledger)
+        self._check_energy(ledger)
+
+    def _check_energy(self, ledger: EnergyLedger) -> None:
+        """Stop when ``ledger`` (the ledger now) stops balancing: the energy grew (or vanished) beyond the
+        tolerance."""
         scale = (max(self.initial_kinetic, ledger.kinetic) + ledger.membrane + ledger.bending + abs(ledger.jet_work)
                  + ledger.material_dissipation + ledger.collision_dissipation + 1e-9)
         if not abs(ledger.balance) <= ENERGY_TOLERANCE * scale:
@@ -278,7 +279,8 @@ class Simulator:
         normal = np.array([a1.dot(b2) - a2.dot(b1), a2.dot(b0) - a0.dot(b2), a0.dot(b1) - a1.dot(b0)])
         return normal / math.sqrt(normal.dot(normal))
 
-    def _record_sample(self) -> None:
+    def _record_sample(self, ledger: EnergyLedger) -> None:
+        """Append the sample of the state now to the samples, ``ledger`` the ledger now."""
         com, velocity = self.centre_of_mass()
         point, normal, scratch = np.empty(3), np.empty(3), np.empty((3, 3))
         contacts = contact_centroid(self.state.origin, self.state.position, self.work.in_contact, point)
@@ -286,7 +288,6 @@ class Simulator:
             raise SimulationError(self.state.time, f"the probe's centre of mass is not finite: {com}")
         surface = self.asteroid.surface
         surface.kernel(com, surface.kernel_args, normal, *scratch)  # surface.query(com).normal[0], one point
-        ledger = self._ledger_now()
         self._samples.append({
             "time": self.state.time, "com": com, "com_speed": math.sqrt(velocity.dot(velocity)),
             "contacts": contacts, "contact_point": point if contacts else com,

@@ -258,6 +258,20 @@ def test_one_element_written_by_a_caller_ends_the_kept_flight(field):
     assert not sim.flight.current()
 
 
+def test_a_kept_flight_does_nothing_for_a_state_it_did_not_leave():
+    """Flight.advance compares the state with its copy in the compiled call: after a caller's write it steps
+    nothing and says so (None), and the simulator starts a new flight from the state."""
+    sim = on_the_path()
+    flight, time = sim.flight, sim.state.time
+    centre, integrals = flight.body.centre.copy(), sim.state.integrals.copy()
+    sim.state.velocity[0, 0] += 1e-9
+    assert flight.advance(time + 0.1) is None
+    assert sim.state.time == time and np.array_equal(flight.body.centre, centre)
+    np.testing.assert_array_equal(sim.state.integrals, integrals)
+    sim.advance(time + 0.1)
+    assert sim.flight is not None and sim.flight is not flight and sim.state.time == pytest.approx(time + 0.1)
+
+
 def test_a_jet_or_a_new_state_object_ends_the_kept_flight():
     sim = on_the_path()
     sim.core.jet_force[0, 2] = 1e-12

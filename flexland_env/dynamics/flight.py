@@ -224,8 +224,9 @@ def relax(sim, flight: RigidProbe) -> None:
 
 
 #: what :func:`flight_steps` returns besides the failures of :func:`rigid_contact_steps`: at ``until`` on the
-#: path (the probe written), or a point's bound fell to the hand-back gap.
-REACHED, BOUND_LOW = 100, 101
+#: path (the probe written), a point's bound fell to the hand-back gap, or (nothing done) the state is not the one
+#: the flight kept.
+REACHED, BOUND_LOW, NOT_KEPT = 100, 101, 102
 
 
 @njit(cache=True)
@@ -292,22 +293,26 @@ def frozen_rhs(origin, centre, position, velocity, block_centre, block_velocity,
 def flight_steps(until, time, swing, origin, centre, velocity, attitude, omega, shape, blocks, block_attitude0,
                  inertia, inverse_inertia, mass, radius, jet_arms, springs, clearance, integrals, points, work, events,
                  contacts, position, point_velocity, block_centre, block_velocity, block_attitude, block_rate, scene,
-                 sample, kept):
+                 sample, kept, check):
     """The flight's rigid steps from ``time`` towards ``until`` [s] (:meth:`Flight.advance`), in place.
 
-    Steps of ``FLIGHT_STEP`` (the last one shortened to land on ``until``), as many at a time as
-    cannot take any point's broad-phase bound below the hand-back gap with ``swing`` [m] (half of
-    them: the speed may grow), through :func:`rigid_contact_steps` (its arguments, ``contacts`` its
-    ``contacts_before``; the spin, gravity, surface, contact and jet forces those in ``scene``); ``radius`` [m] the
-    frozen shape's reach (:func:`travel_bound`). At ``until``
+    With ``check``, first ``NOT_KEPT`` (nothing done) unless the state's watched arrays are the copy in
+    ``kept`` (:func:`keep_or_match_state`). Steps of ``FLIGHT_STEP`` (the last one shortened to land on
+    ``until``), as many at a time as cannot take any point's broad-phase bound below the hand-back gap
+    with ``swing`` [m] (half of them: the speed may grow), through :func:`rigid_contact_steps` (its
+    arguments, ``contacts`` its ``contacts_before``; the spin, gravity, surface, contact and jet forces
+    those in ``scene``); ``radius`` [m] the frozen shape's reach (:func:`travel_bound`). At ``until``
     the rigidly moved probe is written into the state's arrays (:func:`write_rigid`, the springs
-    reset), the right-hand side a sample reads refreshed there (:func:`frozen_rhs` with ``points``, ``scene``,
-    ``sample``) and the state's watched arrays copied into ``kept`` (:func:`keep_or_match_state`). Returns ``(status, steps, time, threshold, contacts, where, dt)``: ``REACHED``,
-    ``BOUND_LOW`` when a bound fell to the hand-back gap ``threshold`` [m] (nothing written), or
-    the failure of :func:`rigid_contact_steps` at point ``where`` with step ``dt`` [s]; ``steps``
-    done and the new ``time`` [s].
+    reset), the right-hand side a sample reads refreshed there (:func:`frozen_rhs` with ``points``,
+    ``scene``, ``sample``) and the state's watched arrays copied into ``kept``. Returns ``(status,
+    steps, time, threshold, contacts, where, dt)``: ``REACHED``, ``BOUND_LOW`` when a bound fell to the
+    hand-back gap ``threshold`` [m] (nothing written), or the failure of :func:`rigid_contact_steps` at
+    point ``where`` with step ``dt`` [s]; ``steps`` done and the new ``time`` [s].
     """
     spin, gravity, surface, contact, jet_force = scene[0], scene[2], scene[3], scene[4], scene[5]
+    if check and not keep_or_match_state(kept, False, origin, position, point_velocity, block_centre, block_velocity,
+                                         block_attitude, block_rate, springs, integrals, jet_force):
+        return NOT_KEPT, 0, time, 0.0, contacts, -1, FLIGHT_STEP
     travel, lowest = travel_bound(velocity, omega, attitude, spin, radius), clearance.min()
     done_total, threshold = 0, 0.0
     while time < until - 1e-12:
@@ -398,19 +403,26 @@ class Flight:
         self.written = None  # (state object, time) at the last refresh, None until then
         self.kept = np.empty(sum(a.size for a in self.watched()))  # the copy of the watched arrays then
 
-    def advance(self, until: float) -> bool:
+    def advance(self, until: float) -> bool | None:
         """Fly towards ``until`` [s]; True when it got there on the path (the state written, its right-hand side
         refreshed and kept), False when a point came within the hand-back gap (the probe handed back to the full
-        model at that time)."""
+        model at that time), None (nothing done) when the flight was kept and is not :meth:`current` (the state
+        compared in the compiled call)."""
         sim, flight, stepper = self.sim, self.body, self.stepper
         s, clearance = sim.state, sim.work.clearance
+        check = self.written is not None
+        if check and not self.written_now():
+            return None
         while True:
             status, done, s.time, threshold, stepper.contacts, where, dt = flight_steps(
                 until, s.time, self.swing, s.origin, flight.centre, flight.velocity, flight.attitude, flight.omega,
                 flight.points, flight.blocks, flight.block_attitude0, flight.inertia, flight.inverse_inertia,
                 flight.mass, flight.radius, flight.jet_arms(), s.spring, clearance, s.integrals, stepper.points,
                 stepper.scratch, sim.work.events, stepper.contacts, s.position, s.velocity, s.block_centre,
-                s.block_velocity, s.block_attitude, s.block_rate, self.scene, self.sample, self.kept)
+                s.block_velocity, s.block_attitude, s.block_rate, self.scene, self.sample, self.kept, check)
+            if status == NOT_KEPT:
+                return None
+            check = False  # the steps went on from the kept state
             stepper.steps += done
             stepper.check(status, where, dt)
             if status == REACHED:  # and refreshed, and the watched arrays kept
@@ -429,22 +441,22 @@ class Flight:
         s = self.sim.state
         return (s.origin, *[getattr(s, name) for name in s._VECTOR_FIELDS], self.sim.core.jet_force)
 
+    def written_now(self) -> bool:
+        """True while the simulator's state object and its time are those of the last refresh."""
+        return self.written is not None and self.written[0] is self.sim.state and self.written[1] == self.sim.state.time
+
     def current(self) -> bool:
         """True while the simulator's state, its jets and the state object are what the last refresh left."""
-        if self.written is None:
-            return False
-        s = self.sim.state
-        state, time = self.written
-        return s is state and s.time == time and keep_or_match_state(self.kept, False, *self.watched())
+        return self.written_now() and keep_or_match_state(self.kept, False, *self.watched())
 
     def refresh(self) -> None:
         """What a sample reads of the simulator's right-hand side at the written state (:func:`frozen_rhs`: the
         energies, the elastic ones the frozen shape's, and no contact: none is near the surface on the path).
         :meth:`advance` computes it when it reaches its ``until`` (in the same compiled call); here it is computed
         again only when the state object or its time changed since."""
-        s = self.sim.state
-        if self.written is not None and self.written[0] is s and self.written[1] == s.time:
+        if self.written_now():
             return
+        s = self.sim.state
         frozen_rhs(s.origin, self.body.centre, s.position, s.velocity, s.block_centre, s.block_velocity,
                    s.block_attitude, s.block_rate, self.stepper.points, self.scene, self.sample)
         self.keep()
@@ -483,15 +495,18 @@ def fly(sim, until: float) -> bool:
     the path (the flight is then kept in ``sim.flight`` for the next call, and ``sim.flight.refresh()``
     stands for the full right-hand side), False when the full model must go on from the state's time.
 
-    Goes on with the kept flight while it is :meth:`Flight.current`; else (or with none kept) starts one,
-    which does nothing when the probe vibrates too much or a point is too close to the surface.
+    Goes on with the kept flight while it is :meth:`Flight.current` (:meth:`Flight.advance` finds out); else (or
+    with none kept) starts one, which does nothing when the probe vibrates too much or a point is too close to the
+    surface.
     """
-    kept, sim.flight = sim.flight, None
-    if kept is not None and not kept.current():
-        kept = None
-        sim.work.clearance[:] = 0.0  # its bounds were for the state it left
-    flight = kept if kept is not None else start_flight(sim)
-    if flight is None or not flight.advance(until):
+    flight, sim.flight = sim.flight, None
+    reached = None if flight is None else flight.advance(until)
+    if reached is None:  # none kept, or kept for a state that has changed since
+        if flight is not None:
+            sim.work.clearance[:] = 0.0  # its bounds were for the state it left
+        flight = start_flight(sim)
+        reached = flight is not None and flight.advance(until)
+    if not reached:
         return False
     sim.flight = flight
     return True

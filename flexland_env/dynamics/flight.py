@@ -249,7 +249,9 @@ def frozen_rhs(origin, centre, position, velocity, block_centre, block_velocity,
     spin, (block_mass, block_inertia), (g_code, poly, field) = scene[0], scene[1], scene[2]
     elastic, energies, in_contact, penetration, force, rotations = sample
     mass, block_of, offset = points[0], points[1], points[2]
-    x = origin + centre
+    x = np.empty(3)  # a point's position [m], body frame
+    for k in range(3):
+        x[k] = origin[k] + centre[k]
     if needs_anchor(g_code, x, field):
         anchor_gravity(x, poly, field)
     place_bound_points(position, velocity, block_of, offset, block_centre, block_velocity, block_attitude, block_rate,

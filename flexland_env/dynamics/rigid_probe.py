@@ -133,10 +133,11 @@ def write_rigid(centre, velocity, attitude, omega, points, blocks, block_attitud
     add_to_rows(centre, arms, block_centre)
     add_to_rows(velocity, arms @ cross.T, block_velocity)
     turn = np.empty((3, 3))
+    absolute = w + frame  # the absolute angular velocity, body frame
     for b in range(block_attitude0.shape[0]):
         block_attitude[b] = compiled_quaternion_multiply(attitude, block_attitude0[b])
         quaternion_to_matrix(block_attitude[b], turn)
-        block_rate[b] = turn.T @ (w + frame)
+        block_rate[b] = turn.T @ absolute
 
 
 def rigid_scratch(n: int, batch: tuple = ()) -> tuple:

@@ -8,12 +8,12 @@ from scipy.spatial.transform import Rotation
 
 from flexland_env.config import ConfigError, load_scene
 from flexland_env.dynamics import Simulator
-from flexland_env.dynamics.flight import (ballistic_flight_time, hand_back_gap, lowest_frequency, point_gaps, relax,
-                                          rest_fit, ring_down, vibration_amplitude)
+from flexland_env.dynamics.flight import (FLIGHT_STEP, ballistic_flight_time, hand_back_gap, lowest_frequency,
+                                          point_gaps, relax, rest_fit, ring_down, vibration_amplitude)
 from flexland_env.dynamics.forces import evaluate
-from flexland_env.dynamics.integrators import Workspace
+from flexland_env.dynamics.integrators import OK, Workspace
 from flexland_env.dynamics.model import quaternion_from_matrix, rotation_matrix
-from flexland_env.dynamics.rigid_probe import RigidProbe
+from flexland_env.dynamics.rigid_probe import RigidContact, RigidProbe, rigid_contact_steps
 from flexland_env.dynamics.stability import shell_modes
 
 #: far above the pole of the built-in body, rising at 0.1 m/s (a hop of about 2500 s), tumbling slowly
@@ -368,6 +368,32 @@ def test_the_compiled_rigid_write_is_the_rigid_motion():
                                    rtol=0.0, atol=1e-14)
         np.testing.assert_allclose(s.block_rate[b], block.inv().apply(w + spin), rtol=0.0, atol=1e-14)
     assert np.all(s.spring == 0.0)
+
+
+def test_a_rigid_step_with_no_point_placed_moves_the_probe_as_one_that_queries_every_point():
+    """High above the surface, jets on: steps whose broad phase rules every point out (no contact scratch written)
+    and steps that place and query every point (none touches) move the rigid probe and book the jets' work bit for
+    bit alike, the springs zero in both."""
+    sim = Simulator(load_scene(None, HIGH))
+    sim.set_jets(np.tile([0.3, 0.0, 1.0], (len(sim.core.jet_force), 1)))
+    core, n = sim.core, sim.probe.n_points
+    runs = []
+    for clearance in (np.inf, 0.0):
+        body, stepper = RigidProbe(sim), RigidContact(sim, FLIGHT_STEP)
+        springs, integrals, bounds = np.full((n, 3), np.nan), np.zeros(3), np.zeros(n)
+        for _ in range(20):
+            bounds[:] = clearance
+            status, done, _, contacts, _ = rigid_contact_steps(
+                1, FLIGHT_STEP, 0.0, sim.state.origin, body.centre, body.velocity, body.attitude, body.omega,
+                body.points, body.inertia, body.inverse_inertia, body.mass, core.jet_force, body.jet_arms(), springs,
+                bounds, integrals, core.spin, stepper.points, core.surface, core.contact, core.gravity,
+                stepper.scratch, sim.work.events, 0)
+            assert (status, done, contacts) == (OK, 1, 0)
+        assert np.all(springs == 0.0)
+        runs.append((body.centre, body.velocity, body.attitude, body.omega, integrals))
+    assert runs[0][4][2] > 0.0, "the jets must do work"
+    for lean, queried in zip(*runs):
+        np.testing.assert_array_equal(lean, queried)
 
 
 def test_a_non_finite_flight_stops_with_a_simulation_error():

@@ -8,10 +8,12 @@ from scipy.spatial.transform import Rotation
 
 from flexland_env.config import ConfigError, load_scene
 from flexland_env.dynamics import Simulator
-from flexland_env.dynamics.flight import (ballistic_flight_time, hand_back_gap, lowest_frequency, point_gaps, relax,
-                                          rest_fit, ring_down, vibration_amplitude)
+from flexland_env.dynamics.flight import (FLIGHT_STEP, ballistic_flight_time, hand_back_gap, lowest_frequency,
+                                          point_gaps, relax, rest_fit, ring_down, vibration_amplitude)
+from flexland_env.dynamics.forces import evaluate
+from flexland_env.dynamics.integrators import OK, Workspace
 from flexland_env.dynamics.model import quaternion_from_matrix, rotation_matrix
-from flexland_env.dynamics.rigid_probe import RigidProbe
+from flexland_env.dynamics.rigid_probe import RigidContact, RigidProbe, rigid_contact_steps
 from flexland_env.dynamics.stability import shell_modes
 
 #: far above the pole of the built-in body, rising at 0.1 m/s (a hop of about 2500 s), tumbling slowly
@@ -256,6 +258,20 @@ def test_one_element_written_by_a_caller_ends_the_kept_flight(field):
     assert not sim.flight.current()
 
 
+def test_a_kept_flight_does_nothing_for_a_state_it_did_not_leave():
+    """Flight.advance compares the state with its copy in the compiled call: after a caller's write it steps
+    nothing and says so (None), and the simulator starts a new flight from the state."""
+    sim = on_the_path()
+    flight, time = sim.flight, sim.state.time
+    centre, integrals = flight.body.centre.copy(), sim.state.integrals.copy()
+    sim.state.velocity[0, 0] += 1e-9
+    assert flight.advance(time + 0.1) is None
+    assert sim.state.time == time and np.array_equal(flight.body.centre, centre)
+    np.testing.assert_array_equal(sim.state.integrals, integrals)
+    sim.advance(time + 0.1)
+    assert sim.flight is not None and sim.flight is not flight and sim.state.time == pytest.approx(time + 0.1)
+
+
 def test_a_jet_or_a_new_state_object_ends_the_kept_flight():
     sim = on_the_path()
     sim.core.jet_force[0, 2] = 1e-12
@@ -268,18 +284,62 @@ def test_a_jet_or_a_new_state_object_ends_the_kept_flight():
 
 def test_refresh_recomputes_the_right_hand_side_of_a_state_it_did_not_write():
     """After advance the right-hand side is there (refresh has nothing to do); for a copy of the state put in
-    its place, refresh computes it again: the same energies, from zeroed outputs."""
+    its place, refresh computes it again: the same energies and contacts, from zeroed outputs."""
     sim = on_the_path()
-    energies, acc = sim.work.energies.copy(), sim.work.acc.copy()
+    energies = sim.work.energies.copy()
     sim.work.energies[:] = 0.0
     sim.flight.refresh()
     assert np.all(sim.work.energies == 0.0)
     sim.state = sim.state.copy()
-    sim.work.acc[:] = 0.0
+    sim.work.in_contact[:] = 1
     sim.flight.refresh()
     np.testing.assert_array_equal(sim.work.energies, energies)
-    np.testing.assert_array_equal(sim.work.acc, acc)
+    assert not sim.work.in_contact.any()
     assert sim.flight.current()
+
+
+def full_rhs_without_the_shell(sim) -> tuple:
+    """:func:`evaluate` at copies of the state's arrays with the shell's triangles and hinges left out and no point
+    queried (as the fast path's sample right-hand side was computed before :func:`frozen_rhs`): the state arrays
+    it writes (the bound points placed) and its outputs."""
+    s, core = sim.state.copy(), sim.core
+    shell = tuple(a[:0] for a in core.shell[:-1]) + (core.shell[-1],)
+    work = Workspace(sim.probe.n_points, sim.probe.n_blocks)
+    evaluate(s.origin, s.position, s.velocity, s.block_centre, s.block_velocity, s.block_attitude, s.block_rate,
+             s.spring, np.full(sim.probe.n_points, np.inf), core.spin, core.points, shell, core.blocks, core.gravity,
+             core.surface, core.contact, core.jets, *work.outputs())
+    return s, work
+
+
+@pytest.mark.parametrize("overrides", [{}, {"probe.blocks": "shell"}, {"asteroid.gravity.model": "point_mass"},
+                                       {"asteroid.gravity.model": "uniform"}])
+def test_the_samples_right_hand_side_is_the_full_one_without_the_shell_bit_for_bit(overrides):
+    """frozen_rhs sums what evaluate sums, in its order: at a kept flight's state (bent, tumbling, jets on), the
+    energies (the elastic ones the frozen shape's), the bound points' placing and the contacts are evaluate's
+    without the shell, bit for bit; the outputs it leaves out are NaN, not stale numbers."""
+    sim = vibrating(moving=False, **overrides)
+    sim.set_jets(np.tile([0.0, 0.5, 1.0], (len(sim.core.jet_force), 1)))
+    sim.advance(0.3)
+    sim.advance(0.6)
+    assert sim.flight is not None and sim.flight.current()
+    bent = sim.flight.elastic.copy()
+    assert bent.sum() > 1e-3
+    placed, work = full_rhs_without_the_shell(sim)
+    # the bound points were put where evaluate puts them, from arbitrary values
+    bound = sim.probe.point_block >= 0
+    sim.state.position[bound] = np.nan
+    sim.state.velocity[bound] = 0.0
+    sim.state = sim.state.copy()  # refresh computes again
+    sim.flight.refresh()
+    expected = work.energies.copy()
+    expected[1:3] = bent
+    np.testing.assert_array_equal(sim.work.energies, expected)
+    for name in ("position", "velocity", "block_attitude", "block_rate"):
+        np.testing.assert_array_equal(getattr(sim.state, name), getattr(placed, name), err_msg=name)
+    np.testing.assert_array_equal(sim.work.rotations, work.rotations)
+    np.testing.assert_array_equal(sim.work.in_contact, work.in_contact)
+    np.testing.assert_array_equal(sim.work.penetration, work.penetration)
+    assert np.all(np.isnan(sim.work.acc)) and np.all(np.isnan(sim.work.powers))
 
 
 def test_the_compiled_rigid_write_is_the_rigid_motion():
@@ -308,6 +368,32 @@ def test_the_compiled_rigid_write_is_the_rigid_motion():
                                    rtol=0.0, atol=1e-14)
         np.testing.assert_allclose(s.block_rate[b], block.inv().apply(w + spin), rtol=0.0, atol=1e-14)
     assert np.all(s.spring == 0.0)
+
+
+def test_a_rigid_step_with_no_point_placed_moves_the_probe_as_one_that_queries_every_point():
+    """High above the surface, jets on: steps whose broad phase rules every point out (no contact scratch written)
+    and steps that place and query every point (none touches) move the rigid probe and book the jets' work bit for
+    bit alike, the springs zero in both."""
+    sim = Simulator(load_scene(None, HIGH))
+    sim.set_jets(np.tile([0.3, 0.0, 1.0], (len(sim.core.jet_force), 1)))
+    core, n = sim.core, sim.probe.n_points
+    runs = []
+    for clearance in (np.inf, 0.0):
+        body, stepper = RigidProbe(sim), RigidContact(sim, FLIGHT_STEP)
+        springs, integrals, bounds = np.full((n, 3), np.nan), np.zeros(3), np.zeros(n)
+        for _ in range(20):
+            bounds[:] = clearance
+            status, done, _, contacts, _ = rigid_contact_steps(
+                1, FLIGHT_STEP, 0.0, sim.state.origin, body.centre, body.velocity, body.attitude, body.omega,
+                body.points, body.inertia, body.inverse_inertia, body.mass, core.jet_force, body.jet_arms(), springs,
+                bounds, integrals, core.spin, stepper.points, core.surface, core.contact, core.gravity,
+                stepper.scratch, sim.work.events, 0)
+            assert (status, done, contacts) == (OK, 1, 0)
+        assert np.all(springs == 0.0)
+        runs.append((body.centre, body.velocity, body.attitude, body.omega, integrals))
+    assert runs[0][4][2] > 0.0, "the jets must do work"
+    for lean, queried in zip(*runs):
+        np.testing.assert_array_equal(lean, queried)
 
 
 def test_a_non_finite_flight_stops_with_a_simulation_error():

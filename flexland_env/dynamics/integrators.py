@@ -228,15 +228,21 @@ def predict_velocities(lead, pos, vel, acc, block_of, offset, bc, bv, bq, bw, ba
     ``out_bw`` (B,3)) at their current poses (``rotations`` (B,3,3) is scratch).
 
     Kick-drift's velocities lag its positions by half a step; led by half a step at the last
-    step's accelerations they are the velocities at the positions' time to second order.
+    step's accelerations they are the velocities at the positions' time to second order. With
+    ``lead`` 0 the accelerations are not read (the fast path leaves them undefined).
     """
-    for i in range(pos.shape[0]):
-        for k in range(3):
-            out[i, k] = vel[i, k] + lead * acc[i, k]
-    for b in range(bc.shape[0]):
-        for k in range(3):
-            out_bv[b, k] = bv[b, k] + lead * bacc[b, k]
-            out_bw[b, k] = bw[b, k] + lead * balpha[b, k]
+    if lead == 0.0:
+        out[:, :] = vel
+        out_bv[:, :] = bv
+        out_bw[:, :] = bw
+    else:
+        for i in range(pos.shape[0]):
+            for k in range(3):
+                out[i, k] = vel[i, k] + lead * acc[i, k]
+        for b in range(bc.shape[0]):
+            for k in range(3):
+                out_bv[b, k] = bv[b, k] + lead * bacc[b, k]
+                out_bw[b, k] = bw[b, k] + lead * balpha[b, k]
     place_bound_points(pos, out, block_of, offset, bc, out_bv, bq, out_bw, spin, rotations)
 
 

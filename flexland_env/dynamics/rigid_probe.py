@@ -101,6 +101,15 @@ class RigidProbe:
 
 
 @njit(cache=True)
+def add_to_rows(vector, rows, out):
+    """``out`` (n,3) = ``vector`` (3,) + ``rows`` (n,3), row by row (NumPy's broadcast sum; a loop, which numba
+    compiles to a fraction of its broadcasting's cost)."""
+    for i in range(rows.shape[0]):
+        for k in range(3):
+            out[i, k] = vector[k] + rows[i, k]
+
+
+@njit(cache=True)
 def write_rigid(centre, velocity, attitude, omega, points, blocks, block_attitude0, spin, position, point_velocity,
                 block_centre, block_velocity, block_attitude, block_rate):
     """The rigid motion of :class:`RigidProbe` written into the state's arrays, in place.
@@ -118,16 +127,17 @@ def write_rigid(centre, velocity, attitude, omega, points, blocks, block_attitud
     w = rotation @ omega - frame  # rate relative to the rotating frame, body frame
     cross = compiled_cross_matrix(w)  # r @ cross.T = w x r
     arms = points @ rotation.T
-    position[:] = centre + arms
-    point_velocity[:] = velocity + arms @ cross.T
+    add_to_rows(centre, arms, position)
+    add_to_rows(velocity, arms @ cross.T, point_velocity)
     arms = blocks @ rotation.T
-    block_centre[:] = centre + arms
-    block_velocity[:] = velocity + arms @ cross.T
+    add_to_rows(centre, arms, block_centre)
+    add_to_rows(velocity, arms @ cross.T, block_velocity)
     turn = np.empty((3, 3))
+    absolute = w + frame  # the absolute angular velocity, body frame
     for b in range(block_attitude0.shape[0]):
         block_attitude[b] = compiled_quaternion_multiply(attitude, block_attitude0[b])
         quaternion_to_matrix(block_attitude[b], turn)
-        block_rate[b] = turn.T @ (w + frame)
+        block_rate[b] = turn.T @ absolute
 
 
 def rigid_scratch(n: int, batch: tuple = ()) -> tuple:
@@ -154,12 +164,23 @@ def share_mass(mass, in_contact, contact_offset, e_star, contact_mass):
 
 
 @njit(cache=True)
-def rigid_step(dt, origin, centre, velocity, attitude, omega, shape, inertia, inverse_inertia, mass, jet_force,
-               jet_arms, springs, clearance, integrals, spin, points, surface, contact, gravity, work, rotation,
-               scratch):
+def arm_lengths(shape):
+    """Each point's distance [m] from the centre of mass, |shape_i| (np,), of the ``shape`` (np,3) [m] of
+    :func:`rigid_step` (whose broad phase bounds a point's travel by |v| + |w| |shape_i|)."""
+    out = np.empty(shape.shape[0])
+    for i in range(shape.shape[0]):
+        out[i] = math.sqrt(shape[i, 0] ** 2 + shape[i, 1] ** 2 + shape[i, 2] ** 2)
+    return out
+
+
+@njit(cache=True)
+def rigid_step(dt, origin, centre, velocity, attitude, omega, shape, arm_length, inertia, inverse_inertia, mass,
+               jet_force, jet_arms, springs, clearance, integrals, spin, points, surface, contact, gravity, work,
+               rotation, scratch):
     """One kick-drift step of ``dt`` [s] of the rigid probe with contact, in place.
 
-    Arguments as :func:`rigid_contact_steps`; ``rotation`` (3,3) and ``scratch`` (11,3) are
+    Arguments as :func:`rigid_contact_steps`, ``arm_length`` the shape's :func:`arm_lengths` [m], computed once
+    for the steps of one shape; ``rotation`` (3,3) and ``scratch`` (11,3) are
     scratch; on return ``rotation`` is the attitude's matrix at the start of the step and
     ``scratch[7]`` the relative rate omega - R^T Omega [rad/s, shape frame] used to turn the
     attitude. Returns ``(status, contacts_now, where)``.
@@ -196,23 +217,19 @@ def rigid_step(dt, origin, centre, velocity, attitude, omega, shape, inertia, in
         vel[i, 0] = velocity[0] + w_old[1] * arm[2] - w_old[2] * arm[1]
         vel[i, 1] = velocity[1] + w_old[2] * arm[0] - w_old[0] * arm[2]
         vel[i, 2] = velocity[2] + w_old[0] * arm[1] - w_old[1] * arm[0]
-    # which points press; then their share of the mass; then the forces (with no point placed, none presses:
-    # what the queries and contact_forces would write is written at once)
+    # which points press; then their share of the mass; then the forces. With no point placed none presses, and
+    # the step reads nothing of the contact scratch but the contacts (none): the forces, springs' rates and
+    # penetrations are neither computed nor read, the loops over the points below skip them
     if queried:
         query_contacts(origin, pos, clearance, points, surface, depth, normals, radii)
         for i in range(n_points):
             in_contact[i] = 1 if depth[i] > 0.0 else 0
-    else:
-        in_contact[:] = 0
-    share_mass(mass, in_contact, contact_offset, e_star, contact_mass)
-    force[:, :] = 0.0
-    if queried:
+        share_mass(mass, in_contact, contact_offset, e_star, contact_mass)
+        force[:, :] = 0.0
         contact_forces(vel, springs, points, contact, depth, normals, radii, force, spring_out, spring_rate,
                        in_contact, penetration, 0.0, in_contact)
     else:
-        penetration[:] = 0.0
-        spring_out[:, :] = 0.0
-        spring_rate[:, :] = 0.0
+        in_contact[:] = 0
     if g_code == POLYHEDRON:
         gravity_at(g_code, x, poly, field, g)
     else:  # without handing the polyhedron's arrays over at every step
@@ -220,7 +237,7 @@ def rigid_step(dt, origin, centre, velocity, attitude, omega, shape, inertia, in
     frame_acceleration(spin, x, velocity, frame)
     f_total[:] = 0.0
     torque[:] = 0.0
-    for i in range(n_points):
+    for i in range(n_points if queried else 0):
         if not in_contact[i]:
             continue
         for k in range(3):
@@ -254,7 +271,7 @@ def rigid_step(dt, origin, centre, velocity, attitude, omega, shape, inertia, in
     w_new[2] -= spin
     # exact work of the contact forces and jets over the step (mean point velocities)
     contact_work = 0.0
-    for i in range(n_points):
+    for i in range(n_points if queried else 0):
         if not in_contact[i]:
             continue
         for k in range(3):
@@ -281,15 +298,21 @@ def rigid_step(dt, origin, centre, velocity, attitude, omega, shape, inertia, in
         rel[k] = omega[k] - (rotation[2, k] * spin)  # omega - R^T Omega, shape frame
     rotate_quaternion(attitude, rel, dt)
     for i in range(n_points):
-        if placed[i]:
+        if queried and placed[i]:  # (the loop-invariant test first: without a point placed the loop has no branch)
             speed = math.sqrt(vel[i, 0] ** 2 + vel[i, 1] ** 2 + vel[i, 2] ** 2)
         else:
-            speed = speed_centre + rate_old * math.sqrt(shape[i, 0] ** 2 + shape[i, 1] ** 2 + shape[i, 2] ** 2)
+            speed = speed_centre + rate_old * arm_length[i]
         clearance[i] -= CLEARANCE_SAFETY * speed * dt
-        for k in range(3):
-            springs[i, k] = spring_out[i, k] + dt * spring_rate[i, k]
+    if queried:
+        for i in range(n_points):
+            for k in range(3):
+                springs[i, k] = spring_out[i, k] + dt * spring_rate[i, k]
+    else:
+        springs[:, :] = 0.0  # what spring_out + dt spring_rate is with no point placed
     if not (math.isfinite(centre[0]) and math.isfinite(omega[0]) and math.isfinite(f_total[0])):
         return NON_FINITE, 0, -1
+    if not queried:
+        return OK, 0, -1
     deepest = np.argmax(penetration)
     if penetration[deepest] > PENETRATION_LIMIT:
         return TOO_DEEP, 0, deepest
@@ -341,10 +364,11 @@ def rigid_contact_steps(n_steps, dt, time, origin, centre, velocity, attitude, o
     rotation = np.empty((3, 3))
     scratch = np.empty((11, 3))
     point = np.empty(3)
+    arm_length = arm_lengths(shape)
     n_events = 0
     contacts = contacts_before
     for step in range(n_steps):
-        status, now, where = rigid_step(dt, origin, centre, velocity, attitude, omega, shape, inertia,
+        status, now, where = rigid_step(dt, origin, centre, velocity, attitude, omega, shape, arm_length, inertia,
                                         inverse_inertia, mass, jet_force, jet_arms, springs, clearance, integrals,
                                         spin, points, surface, contact, gravity, work, rotation, scratch)
         time += dt

@@ -307,7 +307,7 @@ def full_rhs_without_the_shell(sim) -> tuple:
     work = Workspace(sim.probe.n_points, sim.probe.n_blocks)
     evaluate(s.origin, s.position, s.velocity, s.block_centre, s.block_velocity, s.block_attitude, s.block_rate,
              s.spring, np.full(sim.probe.n_points, np.inf), core.spin, core.points, shell, core.blocks, core.gravity,
-             core.surface, core.contact, core.jets, *work.outputs())
+             core.surface, core.contact, core.jets, *work.outputs(), s.velocity, 0.0, work.in_contact)
     return s, work
 
 

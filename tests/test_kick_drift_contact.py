@@ -8,7 +8,7 @@ import pytest
 
 from flexland_env.config import load_scene
 from flexland_env.dynamics import Simulator
-from flexland_env.dynamics.integrators import predict_velocities
+from flexland_env.dynamics.integrators import KickDriftHistory, lead_velocities
 from flexland_env.dynamics.rigid import quaternion_to_matrix
 from flexland_env.dynamics.scenarios import flat_drop
 from flexland_env.dynamics.stability import damped_limit, led_damped_limit
@@ -74,25 +74,25 @@ def test_the_led_dashpots_stability_limit_is_where_the_scheme_starts_to_grow(zet
     assert _spectral_radius_of_run(1.02 * limit, zeta) > 1.01
 
 
-def test_predicted_velocities_lead_free_points_and_the_blocks_rates_by_the_accelerations():
+def test_led_velocities_are_half_the_last_kick_on_for_free_points_and_through_the_blocks_rates():
     sim = Simulator(load_scene(None, {**DROP, "initial.angular_velocity": [0.2, -0.1, 0.3]}))
     s, probe = sim.state, sim.probe
     rng = np.random.default_rng(1)
-    acc, bacc, balpha = rng.normal(size=s.velocity.shape), rng.normal(size=(3, 3)), rng.normal(size=(3, 3))
-    lead = 1e-3
-    out, out_bv, out_bw = np.empty_like(s.velocity), np.empty((3, 3)), np.empty((3, 3))
-    rotations = np.empty((3, 3, 3))
-    pos = s.position.copy()
-    predict_velocities(lead, pos, s.velocity, acc, probe.point_block, sim.core.points[2],
-                       s.block_centre, s.block_velocity, s.block_attitude, s.block_rate, bacc, balpha,
-                       sim.asteroid.spin_rate, rotations, out, out_bv, out_bw)
+    history = KickDriftHistory(probe.n_points, probe.n_blocks)
+    history.start(s, sim.work.in_contact)
+    kicked = rng.normal(size=s.velocity.shape), rng.normal(size=(3, 3)), rng.normal(size=(3, 3))  # the last kick
+    velocity, block_velocity, block_rate = s.velocity + kicked[0], s.block_velocity + kicked[1], s.block_rate + kicked[2]
+    pos, out = s.position.copy(), np.empty_like(s.velocity)
+    out_bv, out_bw, rotations = np.empty((3, 3)), np.empty((3, 3)), np.empty((3, 3, 3))
+    lead_velocities(pos, velocity, s.block_centre, block_velocity, s.block_attitude, block_rate, history.arrays,
+                    probe.point_block, sim.core.points[2], sim.asteroid.spin_rate, rotations, out, out_bv, out_bw)
     free = probe.point_block < 0
-    assert np.allclose(out[free], (s.velocity + lead * acc)[free], rtol=0, atol=1e-15)
+    assert np.allclose(out[free], (velocity + 0.5 * kicked[0])[free], rtol=0, atol=1e-12)
     spin = np.array([0.0, 0.0, sim.asteroid.spin_rate])
     for b in range(probe.n_blocks):
         turn = np.empty((3, 3))
         quaternion_to_matrix(s.block_attitude[b], turn)
-        w_rel = turn @ (s.block_rate[b] + lead * balpha[b]) - spin
+        w_rel = turn @ (block_rate[b] + 0.5 * kicked[2][b]) - spin
         bound = np.flatnonzero(probe.point_block == b)
-        expected = s.block_velocity[b] + lead * bacc[b] + np.cross(w_rel, pos[bound] - s.block_centre[b])
+        expected = block_velocity[b] + 0.5 * kicked[1][b] + np.cross(w_rel, pos[bound] - s.block_centre[b])
         assert np.allclose(out[bound], expected, rtol=0, atol=1e-12)

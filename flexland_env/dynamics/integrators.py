@@ -69,7 +69,6 @@ class Workspace:
         self.force = np.zeros((n_points, 3))
         self.rotations = np.zeros((n_blocks, 3, 3))
         self.clearance = np.zeros(n_points)
-        self.touching = np.zeros(n_points, dtype=np.int8)  # kick-drift: in contact at its last step's evaluation
         self.events = np.zeros((EVENT_CAPACITY, 6))  # kind, time, x, y, z, kinetic energy
 
     def outputs(self) -> tuple:
@@ -221,35 +220,30 @@ def recentre(origin, pos, bc):
 
 
 @njit(cache=True)
-def predict_velocities(lead, pos, vel, acc, block_of, offset, bc, bv, bq, bw, bacc, balpha, spin, rotations, out,
-                       out_bv, out_bw):
-    """Velocities [m/s] ``lead`` [s] on from ``vel`` at the accelerations ``acc`` (free points) and ``bacc``,
-    ``balpha`` (blocks) into ``out`` (np,3), the bound points' from the blocks' rates so moved (``out_bv``,
-    ``out_bw`` (B,3)) at their current poses (``rotations`` (B,3,3) is scratch).
+def lead_velocities(pos, vel, bc, bv, bq, bw, history, block_of, offset, spin, rotations, out, out_bv, out_bw):
+    """Kick-drift's velocities led by half a step into ``out`` (np,3) [m/s], ``out_bv``, ``out_bw`` (B,3):
+    ``(3 v - v_previous) / 2`` for the free points and the blocks' rates (``history`` of :class:`KickDriftHistory`:
+    the velocities before the last kick), the bound points' from the blocks' led rates at their current poses
+    (``rotations`` (B,3,3) is scratch).
 
-    Kick-drift's velocities lag its positions by half a step; led by half a step at the last
-    step's accelerations they are the velocities at the positions' time to second order. With
-    ``lead`` 0 the accelerations are not read (the fast path leaves them undefined).
+    Kick-drift's velocity lags its positions by half of the last step h; the last kick changed it by h times the
+    acceleration, so adding half that change brings it to the positions' time to second order, whatever h was.
     """
-    if lead == 0.0:
-        out[:, :] = vel
-        out_bv[:, :] = bv
-        out_bw[:, :] = bw
-    else:
-        for i in range(pos.shape[0]):
-            for k in range(3):
-                out[i, k] = vel[i, k] + lead * acc[i, k]
-        for b in range(bc.shape[0]):
-            for k in range(3):
-                out_bv[b, k] = bv[b, k] + lead * bacc[b, k]
-                out_bw[b, k] = bw[b, k] + lead * balpha[b, k]
+    previous, previous_bv, previous_bw = history[1], history[2], history[3]
+    for i in range(pos.shape[0]):
+        for k in range(3):
+            out[i, k] = 1.5 * vel[i, k] - 0.5 * previous[i, k]
+    for b in range(bc.shape[0]):
+        for k in range(3):
+            out_bv[b, k] = 1.5 * bv[b, k] - 0.5 * previous_bv[b, k]
+            out_bw[b, k] = 1.5 * bw[b, k] - 0.5 * previous_bw[b, k]
     place_bound_points(pos, out, block_of, offset, bc, out_bv, bq, out_bw, spin, rotations)
 
 
 @njit(cache=True)
 def symplectic_euler_steps(n_steps, dt, time, origin, pos, vel, bc, bv, bq, bw, springs, integrals, spin,
-                           points, shell, blocks, gravity, surface, contact, jets, work, clearance, touching, last_dt,
-                           events, contacts_before):
+                           points, shell, blocks, gravity, surface, contact, jets, work, clearance, history, events,
+                           contacts_before):
     """Advance ``n_steps`` kick-drift steps of ``dt`` [s] in place.
 
     ``work`` is :meth:`Workspace.outputs`; ``clearance`` the broad-phase bounds (kept across
@@ -259,19 +253,20 @@ def symplectic_euler_steps(n_steps, dt, time, origin, pos, vel, bc, bv, bq, bw, 
 
     Two first-order errors of the contact law are removed here (kick-drift is second order for
     forces of the positions alone):
-    * it sees the velocities extrapolated to the positions' time (:func:`predict_velocities`,
-      from the last step's accelerations in ``work`` and its step ``last_dt`` [s]; 0: the
-      state's own, for a first step); its dashpots would otherwise lag half a step;
+    * it sees the velocities led to the positions' time (:func:`lead_velocities`); its
+      dashpots would otherwise lag half a step;
     * a point that entered contact within the last drift gets the onset correction of
-      :func:`flexland_env.dynamics.forces.contact_forces`; ``touching`` (np,) int8 says which
-      points were in contact at the last step's evaluation. Both are kept across calls.
+      :func:`flexland_env.dynamics.forces.contact_forces`.
+    ``history`` (:meth:`KickDriftHistory.arrays`, kept across calls) holds what both need of the
+    last step: which points were in contact at its evaluation and the velocities before its kick.
     The shell's own Kelvin-Voigt damping keeps the lagging velocities, and with them the
     stability limit of :mod:`flexland_env.dynamics.stability`.
     """
     acc, bacc, balpha, spring_out, spring_rate, in_contact, penetration, energies, powers, nonconservative, force, \
         rotations = work
-    new_velocity, predicted = np.empty_like(vel), np.empty_like(vel)
-    predicted_bv, predicted_bw = np.empty_like(bv), np.empty_like(bw)
+    new_velocity, led = np.empty_like(vel), np.empty_like(vel)
+    led_bv, led_bw = np.empty_like(bv), np.empty_like(bw)
+    touching, previous, previous_bv, previous_bw = history
     mass, block_of = points[0], points[1]
     block_mass = blocks[0]
     g_code, poly, field = gravity
@@ -286,13 +281,14 @@ def symplectic_euler_steps(n_steps, dt, time, origin, pos, vel, bc, bv, bq, bw, 
         centre_of_mass(origin, pos, mass, block_of, bc, block_mass, centre)
         if needs_anchor(g_code, centre, field):
             anchor_gravity(centre, poly, field)
-        predict_velocities(0.5 * last_dt, pos, vel, acc, block_of, points[2], bc, bv, bq, bw, bacc, balpha, spin,
-                           rotations, predicted, predicted_bv, predicted_bw)
+        lead_velocities(pos, vel, bc, bv, bq, bw, history, block_of, points[2], spin, rotations, led, led_bv, led_bw)
         evaluate(origin, pos, vel, bc, bv, bq, bw, springs, clearance, spin, points, shell, blocks, gravity,
                  surface, contact, jets, acc, bacc, balpha, spring_out, spring_rate, in_contact, penetration,
-                 energies, powers, nonconservative, force, rotations, predicted, dt, touching)
+                 energies, powers, nonconservative, force, rotations, led, dt, touching)
         touching[:] = in_contact
-        last_dt = dt
+        previous[:, :] = vel
+        previous_bv[:, :] = bv
+        previous_bw[:, :] = bw
         kick(dt, pos, vel, new_velocity, acc, block_of, bc, bv, bw, bacc, balpha, rotations, spin, integrals,
              nonconservative)
         # drift
@@ -335,6 +331,33 @@ def events_list(buffer: np.ndarray, n: int) -> list:
     return [(float(e[0]), float(e[1]), e[2:5].copy(), float(e[5])) for e in buffer[:n]]
 
 
+class KickDriftHistory:
+    """What kick-drift's contact law needs of its last step (:func:`symplectic_euler_steps`): ``arrays`` =
+    (touching (np,) int8: in contact at its evaluation; the velocities (np,3) [m/s], block velocities (B,3) [m/s] and
+    block rates (B,3) [rad/s] before its kick), valid for the state it left at the time it left it."""
+
+    def __init__(self, n_points: int, n_blocks: int):
+        self.arrays = (np.zeros(n_points, dtype=np.int8), np.zeros((n_points, 3)), np.zeros((n_blocks, 3)),
+                       np.zeros((n_blocks, 3)))
+        self._state, self._time = None, math.nan
+
+    def continues(self, state: State) -> bool:
+        """True when ``state`` is where the last kick-drift steps left it (nothing else has moved it since)."""
+        return state is self._state and state.time == self._time
+
+    def start(self, state: State, in_contact: np.ndarray) -> None:
+        """No last step: the contacts ``in_contact`` the state starts with are no onsets and its velocities lead
+        themselves."""
+        touching, previous, previous_bv, previous_bw = self.arrays
+        touching[:] = in_contact
+        previous[:] = state.velocity
+        previous_bv[:] = state.block_velocity
+        previous_bw[:] = state.block_rate
+
+    def stepped(self, state: State) -> None:
+        self._state, self._time = state, state.time
+
+
 class SymplecticEuler:
     """Fixed-step kick-drift integrator (see the module docstring).
 
@@ -353,8 +376,7 @@ class SymplecticEuler:
         self.contacts = 0
         self.steps = 0
         self._state, self._last_contact = None, -math.inf  # the state advanced and when a point last touched [s]
-        self._stepped, self._stepped_to = None, math.nan  # the state the last kick-drift steps moved, and to when [s]
-        self._last_dt = 0.0  # their last step [s]
+        self.history = KickDriftHistory(work.in_contact.shape[0], work.bacc.shape[0])
 
     def advance(self, state: State, until: float) -> list:
         """Step up to ``until`` [s], the last step shortened to land on it; returns events."""
@@ -393,20 +415,17 @@ class SymplecticEuler:
 
     def _steps(self, state: State, n_steps: int, dt: float) -> list:
         core, work = self.core, self.work
-        if state is not self._stepped or state.time != self._stepped_to:  # new, or moved by other means: no onsets
-            work.touching[:] = work.in_contact                            # and no last step to lead the velocities
-            self._last_dt = 0.0
+        if not self.history.continues(state):
+            self.history.start(state, work.in_contact)
         events = []
         while n_steps > 0:
             status, done, n_events, self.contacts, where = symplectic_euler_steps(
                 n_steps, dt, state.time, state.origin, state.position, state.velocity, state.block_centre,
                 state.block_velocity, state.block_attitude, state.block_rate, state.spring, state.integrals,
                 core.spin, core.points, core.shell, core.blocks, core.gravity, core.surface, core.contact,
-                core.jets, work.outputs(), work.clearance, work.touching, self._last_dt, work.events, self.contacts)
+                core.jets, work.outputs(), work.clearance, self.history.arrays, work.events, self.contacts)
             self.steps += done
             state.time += done * dt
-            if done:
-                self._last_dt = dt
             events += events_list(work.events, n_events)
             if status == NON_FINITE:
                 raise SimulationError(state.time, f"non-finite position or velocity of point {where} (the explicit "
@@ -420,7 +439,7 @@ class SymplecticEuler:
                                       f"surface (limit {PENETRATION_LIMIT} m): the contact model has failed "
                                       f"(dt = {dt:.3g} s)")
             n_steps -= done
-        self._stepped, self._stepped_to = state, state.time
+        self.history.stepped(state)
         return events
 
 

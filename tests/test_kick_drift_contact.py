@@ -8,6 +8,7 @@ import pytest
 
 from flexland_env.config import load_scene
 from flexland_env.dynamics import Simulator
+from flexland_env.dynamics.forces import onset_time
 from flexland_env.dynamics.integrators import KickDriftHistory, lead_velocities
 from flexland_env.dynamics.rigid import quaternion_to_matrix
 from flexland_env.dynamics.scenarios import flat_drop
@@ -96,3 +97,10 @@ def test_led_velocities_are_half_the_last_kick_on_for_free_points_and_through_th
         bound = np.flatnonzero(probe.point_block == b)
         expected = block_velocity[b] + 0.5 * kicked[1][b] + np.cross(w_rel, pos[bound] - s.block_centre[b])
         assert np.allclose(out[bound], expected, rtol=0, atol=1e-12)
+
+
+def test_the_onset_time_is_the_depth_over_its_rate_within_the_drift():
+    dt = 1e-4
+    assert onset_time(3e-6, 0.1, dt) == pytest.approx(3e-5, rel=1e-12)  # entered 30 us ago at 0.1 m/s
+    assert onset_time(2e-5, 0.1, dt) == dt  # deeper than the drift explains: at its start
+    assert onset_time(1e-6, -0.1, dt) == 0.5 * dt  # moving out: the surface's shape, no estimate

@@ -130,7 +130,8 @@ def query_contacts(origin, pos, clearance, points, surface, depth, normals, radi
 @njit(cache=True)
 def onset_time(depth, depth_rate, dt):
     """Time [s] since a point entered contact within the last drift of ``dt`` [s]: ``depth`` [m] over
-    ``depth_rate`` [m/s] (exact for a straight drift into a plane), at most ``dt``.
+    ``depth_rate`` [m/s] (exact for a straight drift into a plane), at most ``dt``; ``dt / 2`` (no
+    correction) for a point moving out, whose depth came from the surface's shape, not its approach.
 
     Kick-drift's kick at time t applies a force over the interval (t - dt/2, t + dt/2) (the
     leapfrog's cell); a point that entered at t - s should get the dashpots' force for s + dt/2 of
@@ -141,7 +142,7 @@ def onset_time(depth, depth_rate, dt):
     """
     if depth_rate * dt > depth:
         return depth / depth_rate
-    return dt
+    return dt if depth_rate > 0.0 else 0.5 * dt
 
 
 @njit(cache=True)

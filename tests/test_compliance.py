@@ -9,7 +9,7 @@ import scipy.linalg
 
 from flexland_env.config import load_scene
 from flexland_env.dynamics import Simulator
-from flexland_env.dynamics.compliance import point_compliance, reduced_coordinates
+from flexland_env.dynamics.compliance import point_compliance, reduced_coordinates, stiffness
 from flexland_env.dynamics.flight import rest_fit
 from flexland_env.dynamics.rigid_probe import RigidProbe
 
@@ -22,7 +22,7 @@ FREE = {"probe.edge_length": 0.15, "initial.position": [0.0, 0.0, 300.0], "initi
 def modes(probe):
     """Elastic modes of the linearised chassis by a dense generalised eigen-decomposition (not the saddle-point
     solve of the module): omega^2 (nk,), mode shapes in q (nq, nk) mass-normalised, and the map T."""
-    t, mass, _ = reduced_coordinates(probe)
+    t, mass = (m.toarray() for m in reduced_coordinates(probe)[:2])
     k = t.T @ probe.shell.hessian(probe.shell.rest_positions).toarray() @ t
     lam, phi = scipy.linalg.eigh(0.5 * (k + k.T), mass)
     assert lam[5] < 1e-6 * lam[6], "six rigid-body modes first"
@@ -73,6 +73,34 @@ def test_the_bound_is_attained_by_the_static_deflection_under_a_point_load(chass
     energy = 0.5 * np.sum(lam * (phi.T @ load / lam) ** 2)
     scale = np.sqrt(0.3 / energy)  # the load that stores 0.3 J
     assert vectors[:, -1] @ rows @ (scale * q) == pytest.approx(np.sqrt(2.0 * 0.3 * values[-1]), rel=1e-9)
+
+
+def saddle_point_compliance(probe) -> np.ndarray:
+    """c_i from the dense inverse of the saddle-point matrix [[K, M R], [R^T M, 0]], whose top-left block is G
+    (the route the module took before its band solve)."""
+    t, mass, rigid = reduced_coordinates(probe)
+    mr = mass @ rigid
+    saddle = np.block([[stiffness(probe, t).toarray(), mr], [mr.T, np.zeros((6, 6))]])
+    t = t.toarray().reshape(probe.n_vertices, 3, -1)
+    g = np.linalg.inv(saddle)[:-6, :-6]
+    return np.linalg.eigvalsh(t @ g @ t.transpose(0, 2, 1))[:, -1]
+
+
+@pytest.mark.parametrize("edge", [0.15, None])
+def test_the_band_route_agrees_with_the_dense_saddle_point_inverse(chassis, edge):
+    """Every vertex's c_i, the six coordinates held and a band solve, against the dense saddle-point inverse, on
+    the coarse chassis and the default 0.1 m one, to round-off at K's condition number omega_max^2 / omega_1^2
+    (measured 6-32 eps times it: 2e-9 with rigid blocks, 1e-5 with the steel shell patches); the blocks' own mass
+    points get 0."""
+    probe, c, lam = chassis[:3]
+    if edge is None:
+        probe = Simulator(load_scene(None, {**FREE, "probe.blocks": "rigid" if probe.n_blocks else "shell",
+                                            "probe.edge_length": 0.1})).probe
+        c, lam = point_compliance(probe), modes(probe)[0]
+    nv = probe.n_vertices
+    reference = saddle_point_compliance(probe)
+    assert np.all(c[nv:] == 0.0) and len(c) == probe.n_points
+    assert np.max(np.abs(c[:nv] / reference - 1.0)) < 100.0 * np.finfo(float).eps * lam[-1] / lam[0]
 
 
 def test_the_chassis_after_the_paper_lift_off_swings_within_the_bound():

@@ -9,6 +9,7 @@ import scipy.linalg
 
 from flexland_env.config import load_scene
 from flexland_env.dynamics import Simulator
+from flexland_env.dynamics import compliance
 from flexland_env.dynamics.compliance import point_compliance, reduced_coordinates, stiffness
 from flexland_env.dynamics.flight import rest_fit
 from flexland_env.dynamics.rigid_probe import RigidProbe
@@ -101,6 +102,24 @@ def test_the_band_route_agrees_with_the_dense_saddle_point_inverse(chassis, edge
     reference = saddle_point_compliance(probe)
     assert np.all(c[nv:] == 0.0) and len(c) == probe.n_points
     assert np.max(np.abs(c[:nv] / reference - 1.0)) < 100.0 * np.finfo(float).eps * lam[-1] / lam[0]
+
+
+def test_a_chassis_with_a_mechanism_beside_the_rigid_modes_is_refused(chassis, monkeypatch):
+    """A free vertex cut loose from the shell along z (its row and column of K zero): a seventh zero-energy mode, no
+    support of six coordinates makes K positive definite, and the error says so."""
+    probe = chassis[0]
+    whole = compliance.stiffness
+    loose = 3 * int(np.flatnonzero(probe.point_block[:probe.n_vertices] < 0)[0]) + 2  # its first free vertex's z
+
+    def cut(probe, t):
+        k = whole(probe, t).tolil()
+        k[loose, :] = 0.0
+        k[:, loose] = 0.0
+        return k.tocsr()
+
+    monkeypatch.setattr(compliance, "stiffness", cut)
+    with pytest.raises(np.linalg.LinAlgError, match="mechanism beside the six rigid-body modes"):
+        point_compliance(probe)
 
 
 def test_the_chassis_after_the_paper_lift_off_swings_within_the_bound():

@@ -16,6 +16,7 @@ from functools import cached_property
 from pathlib import Path
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from ..asteroid.body import Asteroid
 from ..asteroid.gravity import PolyhedronGravity
@@ -306,8 +307,10 @@ class Simulator:
     @cached_property
     def point_compliance(self) -> np.ndarray:
         """Each point's free-free compliance c_i [m^2/J] (:func:`compliance.point_compliance`: vibration
-        energy E moves chassis point i at most sqrt(2 E c_i) from the best-fit rigid pose), on first use."""
-        return point_compliance(self.probe)
+        energy E moves chassis point i at most sqrt(2 E c_i) from the best-fit rigid pose), on first use, on one
+        BLAS thread (its band routines gain nothing from a second one, which would only spin)."""
+        with threadpool_limits(limits=1, user_api="blas"):
+            return point_compliance(self.probe)
 
     @cached_property
     def exact_gravity(self) -> PolyhedronGravity:

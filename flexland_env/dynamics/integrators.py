@@ -6,7 +6,9 @@ Picked by name from :data:`INTEGRATORS` (DESIGN.md section 5: adding a method to
 nothing else).
 
 * ``symplectic_euler``: fixed step, kick-drift (semi-implicit Euler) in one Numba loop;
-  block attitudes advance with the exact exponential of the relative rate over the step.
+  block attitudes advance with the exact exponential of the relative rate over the step; the
+  contact law sees the velocities led by half a step and corrects a contact's onset within a
+  step (:func:`symplectic_euler_steps`).
   Explicit: the step must stay below the model's stability limit (``stable_time_step``).
 * ``rk45``: the paper's method, scipy's Dormand-Prince RK45 (the class ``solve_ivp`` uses)
   stepped one accepted step at a time over the same Numba right-hand side. Between accepted
@@ -365,7 +367,8 @@ class SymplecticEuler:
     implicit) are taken instead while no point is near the surface (:meth:`DampedKick.near_surface`) and
     none has touched it for ``free.settle`` seconds; that is checked every ``FREE_CHECK_STEPS`` kick-drift
     steps. ``steps`` counts the kick-drift steps,
-    ``free.steps`` the others.
+    ``free.steps`` the others. ``history`` (:class:`KickDriftHistory`) carries the contact law's view of the last
+    kick-drift step across calls, and starts afresh whenever something else has moved the state.
     """
 
     name = "symplectic_euler"

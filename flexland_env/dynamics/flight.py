@@ -51,8 +51,7 @@ import numpy as np
 from numba import literal_unroll, njit
 
 from .fields import add_gravity_forces, anchor_gravity, gravity_at, needs_anchor
-from .forces import place_bound_points
-from .frame import centrifugal_potential
+from .forces import kinetic_and_centrifugal, place_bound_points
 from .integrators import CLEARANCE_SAFETY, NON_FINITE, TOO_DEEP
 from .model import quaternion_from_matrix, quaternion_multiply, rotation_matrix
 from .rigid import quaternion_to_matrix
@@ -241,9 +240,9 @@ def frozen_rhs(origin, centre, position, velocity, block_centre, block_velocity,
     contact, jet forces) as :class:`Flight` holds them; ``sample`` = (elastic (2,) [J] the frozen shape's membrane
     and bending energies, then the workspace's energies, in_contact, penetration, force and rotations). The bound
     points are placed from their blocks (positions, velocities, ``rotations``) and the six energies [J] written
-    as :func:`evaluate` sums them, term for term in its order: kinetic (free points, then each block's translation
-    and rotation relative to the frame), the frozen elastic energies, gravitational (every point, through
-    :func:`add_gravity_forces`, which leaves m g in ``force``), centrifugal, contact springs (0); no point is in
+    as :func:`evaluate` sums them, with its kernels: kinetic and centrifugal (:func:`kinetic_and_centrifugal`), the
+    frozen elastic energies, gravitational (every point, through :func:`add_gravity_forces`, which leaves m g in
+    ``force``), contact springs (0); no point is in
     contact. The accelerations, spring rates and powers, which no sample reads, are not computed.
     """
     spin, (block_mass, block_inertia), (g_code, poly, field) = scene[0], scene[1], scene[2]
@@ -258,29 +257,9 @@ def frozen_rhs(origin, centre, position, velocity, block_centre, block_velocity,
                        spin, rotations)
     force[:, :] = 0.0
     potential = add_gravity_forces(g_code, origin, position, mass, poly, field, force)
-    kinetic = 0.0
-    centrifugal = 0.0
-    for i in range(position.shape[0]):
-        if block_of[i] >= 0:
-            continue
-        for k in range(3):
-            x[k] = origin[k] + position[i, k]
-        kinetic += 0.5 * mass[i] * (velocity[i, 0] ** 2 + velocity[i, 1] ** 2 + velocity[i, 2] ** 2)
-        centrifugal += mass[i] * centrifugal_potential(spin, x)
-    for b in range(block_centre.shape[0]):
-        r = rotations[b]
-        for k in range(3):
-            x[k] = origin[k] + block_centre[b, k]
-        rotational = 0.0
-        spin_energy = 0.0
-        for k in range(3):
-            spin_local = r[2, k] * spin  # R^T Omega
-            w_rel = block_rate[b, k] - spin_local
-            rotational += block_inertia[b, k] * w_rel * w_rel
-            spin_energy += block_inertia[b, k] * spin_local * spin_local
-        kinetic += 0.5 * block_mass[b] * (block_velocity[b, 0] ** 2 + block_velocity[b, 1] ** 2
-                                          + block_velocity[b, 2] ** 2) + 0.5 * rotational
-        centrifugal += block_mass[b] * centrifugal_potential(spin, x) - 0.5 * spin_energy
+    kinetic, centrifugal = kinetic_and_centrifugal(origin, position, velocity, mass, block_of, block_centre,
+                                                   block_velocity, block_rate, block_mass, block_inertia, rotations,
+                                                   spin)
     in_contact[:] = 0
     penetration[:] = 0.0
     energies[0] = kinetic

@@ -219,6 +219,38 @@ def add_contact_forces(origin, pos, vel, springs, clearance, points, surface, co
 
 
 @njit(cache=True)
+def kinetic_and_centrifugal(origin, pos, vel, mass, block_of, bc, bv, bw, block_mass, block_inertia, rotations, spin):
+    """``(kinetic, centrifugal)`` energies [J] of the state (arguments as in :func:`evaluate`; ``rotations`` the
+    blocks' attitudes): the kinetic energy relative to the rotating frame (free points, then each block's
+    translation and its rotation relative to the frame, R^T Omega) and the centrifugal potential energy, summed
+    in that order."""
+    kinetic = 0.0
+    centrifugal = 0.0
+    x = np.empty(3)
+    for i in range(pos.shape[0]):
+        if block_of[i] >= 0:
+            continue
+        for k in range(3):
+            x[k] = origin[k] + pos[i, k]
+        kinetic += 0.5 * mass[i] * (vel[i, 0] ** 2 + vel[i, 1] ** 2 + vel[i, 2] ** 2)
+        centrifugal += mass[i] * centrifugal_potential(spin, x)
+    for b in range(bc.shape[0]):
+        r = rotations[b]
+        for k in range(3):
+            x[k] = origin[k] + bc[b, k]
+        rotational = 0.0
+        spin_energy = 0.0
+        for k in range(3):
+            spin_local = r[2, k] * spin  # R^T Omega
+            w_rel = bw[b, k] - spin_local
+            rotational += block_inertia[b, k] * w_rel * w_rel
+            spin_energy += block_inertia[b, k] * spin_local * spin_local
+        kinetic += 0.5 * block_mass[b] * (bv[b, 0] ** 2 + bv[b, 1] ** 2 + bv[b, 2] ** 2) + 0.5 * rotational
+        centrifugal += block_mass[b] * centrifugal_potential(spin, x) - 0.5 * spin_energy
+    return kinetic, centrifugal
+
+
+@njit(cache=True)
 def evaluate(origin, pos, vel, bc, bv, bq, bw, springs, clearance, spin, points, shell, blocks, gravity, surface,
              contact, jets, acc, bacc, balpha, spring_out, spring_rate, in_contact, penetration, energies,
              powers, nonconservative, force, rotations, contact_velocity, onset_dt, touching):
@@ -277,8 +309,6 @@ def evaluate(origin, pos, vel, bc, bv, bq, bw, springs, clearance, spin, points,
             for k in range(3):
                 force[i, k] += nonconservative[c, i, k]
 
-    kinetic = 0.0
-    centrifugal = 0.0
     frame, x = np.empty(3), np.empty(3)
     for i in range(n_points):
         if block_of[i] >= 0:
@@ -289,8 +319,6 @@ def evaluate(origin, pos, vel, bc, bv, bq, bw, springs, clearance, spin, points,
         frame_acceleration(spin, x, vel[i], frame)
         for k in range(3):
             acc[i, k] = force[i, k] / mass[i] + frame[k]
-        kinetic += 0.5 * mass[i] * (vel[i, 0] ** 2 + vel[i, 1] ** 2 + vel[i, 2] ** 2)
-        centrifugal += mass[i] * centrifugal_potential(spin, x)
 
     total_force = np.zeros((n_blocks, 3))
     torque = np.zeros((n_blocks, 3))
@@ -306,7 +334,7 @@ def evaluate(origin, pos, vel, bc, bv, bq, bw, springs, clearance, spin, points,
         torque[b, 0] += d1 * f2 - d2 * f1
         torque[b, 1] += d2 * f0 - d0 * f2
         torque[b, 2] += d0 * f1 - d1 * f0
-    local_torque, spin_local, rate = np.empty(3), np.empty(3), np.empty(3)
+    local_torque, rate = np.empty(3), np.empty(3)
     for b in range(n_blocks):
         r = rotations[b]
         for k in range(3):
@@ -315,19 +343,12 @@ def evaluate(origin, pos, vel, bc, bv, bq, bw, springs, clearance, spin, points,
         for k in range(3):
             bacc[b, k] = total_force[b, k] / block_mass[b] + frame[k]
             local_torque[k] = r[0, k] * torque[b, 0] + r[1, k] * torque[b, 1] + r[2, k] * torque[b, 2]
-            spin_local[k] = r[2, k] * spin  # R^T Omega
         euler_rate(block_inertia[b], bw[b], local_torque, rate)
         for k in range(3):
             balpha[b, k] = rate[k]
-        rotational = 0.0
-        spin_energy = 0.0
-        for k in range(3):
-            w_rel = bw[b, k] - spin_local[k]
-            rotational += block_inertia[b, k] * w_rel * w_rel
-            spin_energy += block_inertia[b, k] * spin_local[k] * spin_local[k]
-        kinetic += 0.5 * block_mass[b] * (bv[b, 0] ** 2 + bv[b, 1] ** 2 + bv[b, 2] ** 2) + 0.5 * rotational
-        centrifugal += block_mass[b] * centrifugal_potential(spin, x) - 0.5 * spin_energy
 
+    kinetic, centrifugal = kinetic_and_centrifugal(origin, pos, vel, mass, block_of, bc, bv, bw, block_mass,
+                                                   block_inertia, rotations, spin)
     energies[0] = kinetic
     energies[1] = membrane
     energies[2] = bending

@@ -67,7 +67,6 @@ class Workspace:
         self.energies = np.zeros(N_ENERGIES)
         self.powers = np.zeros(N_POWERS)
         self.nonconservative = np.zeros((N_POWERS, n_points, 3))
-        self.new_velocity = np.zeros((n_points, 3))
         self.force = np.zeros((n_points, 3))
         self.rotations = np.zeros((n_blocks, 3, 3))
         self.clearance = np.zeros(n_points)

@@ -9,6 +9,8 @@ import pytest
 from flexland_env.config import ConfigError, load_scene
 from flexland_env.dynamics import SimulationError, Simulator, damped
 from flexland_env.dynamics.damped import DampedKick
+from flexland_env.dynamics.implicit_kernels import frame_turns, turn_generalised, vertex_frames
+from flexland_env.dynamics.model import quaternion_multiply, rotation_matrix
 from flexland_env.dynamics.scenarios import flat_drop, free_mode_scene
 from flexland_env.dynamics.stability import damped_kick_limit, damped_limit, shell_modes
 
@@ -147,6 +149,75 @@ def test_free_dt_is_validated_and_capped_by_its_stability_limit():
     assert unsafe.integrator.free.dt == 10.0
     # a step of fewer than four kick-drift steps is not worth its solve
     assert Simulator(load_scene(None, {**COARSE, "integrator.free_dt": 2 * sim.dt})).integrator.free is None
+
+def random_turn(rng, angle: float) -> tuple[np.ndarray, np.ndarray]:
+    """A rotation by ``angle`` [rad] about a random axis: its matrix and its quaternion."""
+    axis = rng.normal(size=3)
+    axis /= np.linalg.norm(axis)
+    quaternion = np.concatenate([[math.cos(angle / 2)], math.sin(angle / 2) * axis])
+    return rotation_matrix(quaternion), quaternion
+
+
+def test_vertex_frames_turn_with_the_chassis_and_the_generalised_turn_is_orthogonal():
+    sim = Simulator(load_scene(None, COARSE))
+    stepper = DampedKick(sim, 4e-3, 1e-9)
+    rng = np.random.default_rng(3)
+    position = sim.state.position + rng.normal(scale=0.01, size=sim.state.position.shape)  # a little bent
+    turn, _ = random_turn(rng, 0.7)
+    frames, turned = np.empty((2, len(stepper.free), 3, 3))
+    triangles = sim.core.shell[0]
+    vertex_frames(position, triangles, stepper._neighbour, stepper.free, frames)
+    vertex_frames(position @ turn.T, triangles, stepper._neighbour, stepper.free, turned)
+    assert np.allclose(np.einsum("kji,kjl->kil", frames, frames), np.eye(3), atol=1e-12)  # orthonormal
+    assert np.allclose(np.linalg.det(frames), 1.0)
+    assert np.allclose(turned, turn @ frames, atol=1e-12)
+    turns = np.empty_like(frames)
+    frame_turns(turned, frames, turns)
+    assert np.allclose(turns, turn, atol=1e-12)
+    blocks = np.broadcast_to(turn, (sim.probe.n_blocks, 3, 3)).copy()
+    vector = rng.normal(size=stepper.n_gen)
+    forth, back = np.empty_like(vector), np.empty_like(vector)
+    turn_generalised(turns, blocks, vector, False, forth)
+    turn_generalised(turns, blocks, forth, True, back)
+    assert np.allclose(back, vector, atol=1e-13) and np.linalg.norm(forth) == pytest.approx(np.linalg.norm(vector))
+    nf = len(stepper.free)
+    rates = np.s_[3 * nf + 3::6], np.s_[3 * nf + 4::6], np.s_[3 * nf + 5::6]
+    assert all(np.array_equal(forth[r], vector[r]) for r in rates), "a block's own-frame rate is not turned"
+    assert np.allclose(forth[:3 * nf].reshape(-1, 3), vector[:3 * nf].reshape(-1, 3) @ turn.T)
+
+
+def turn_the_probe(sim, angle: float) -> None:
+    """Turn the whole state rigidly by ``angle`` [rad] about a random axis through the centre of mass."""
+    turn, quaternion = random_turn(np.random.default_rng(5), angle)
+    s, centre = sim.state, sim.centre_of_mass()[0] - sim.state.origin
+    s.position[:] = centre + (s.position - centre) @ turn.T
+    s.velocity[:] = s.velocity @ turn.T
+    s.block_centre[:] = centre + (s.block_centre - centre) @ turn.T
+    s.block_velocity[:] = s.block_velocity @ turn.T
+    s.block_attitude[:] = [quaternion_multiply(quaternion, q) for q in s.block_attitude]
+
+
+@pytest.mark.parametrize("co_rotated", [True, False])
+def test_the_co_rotated_preconditioner_stays_exact_when_the_chassis_turns(co_rotated, monkeypatch):
+    # the damping stage's matrix turns with a rigidly turned chassis (Q A Q^T), so its co-rotated factors stay exact:
+    # one conjugate-gradient iteration after a turn of 0.5 rad; left unturned (the control) they are far off and
+    # the stage needs a new factorisation
+    if not co_rotated:
+        def unturned(self, pos0, rot0):
+            self._turn_free[:] = np.eye(3)
+            self._turn_block[:] = np.eye(3)
+        monkeypatch.setattr(DampedKick, "_turn_preconditioner", unturned)
+    sim = Simulator(load_scene(None, {**COARSE, **TUMBLING, "integrator.free_dt": 4e-3}))
+    sim.run(0.02)
+    stepper = sim.integrator.free
+    factorisations, iterations = stepper.factorisations, stepper.newton_iterations
+    turn_the_probe(sim, 0.5)
+    sim.integrator.advance(sim.state, sim.state.time + stepper.dt)
+    if co_rotated:
+        assert stepper.factorisations == factorisations
+        assert stepper.newton_iterations - iterations == 1
+    else:
+        assert stepper.factorisations == factorisations + 1
 
 
 def test_a_damping_stage_that_does_not_converge_stops_the_run_with_a_simulation_error(monkeypatch):

@@ -48,7 +48,7 @@ from scipy.sparse.csgraph import reverse_cuthill_mckee
 
 from .forces import query_contacts
 from .implicit import ROUNDOFF_FACTOR, Implicit
-from .implicit_kernels import damping_residual, scaled_residual_norm
+from .implicit_kernels import damping_residual, frame_turns, scaled_residual_norm, turn_generalised, vertex_frames
 from .integrators import SimulationError
 from .state import State
 
@@ -125,6 +125,15 @@ class DampedKick(Implicit):
         self._no_rate = np.zeros(self.n_gen)  # the start rate of the stage's matrix-vector products
         n = sim.probe.n_points
         self._depth, self._normals, self._radii = np.zeros(n), np.zeros((n, 3)), np.zeros(n)
+        # the preconditioner's co-rotation (_turn_preconditioner): each vertex's frame neighbour, the frames and block
+        # rotations at the last factorisation, now, and the turns between them
+        triangles = self.core.shell[0]
+        self._neighbour = np.zeros(n, dtype=np.int64)
+        self._neighbour[triangles[::-1].ravel()] = np.roll(triangles[::-1], -1, axis=1).ravel()
+        nf, nb = len(self.free), sim.probe.n_blocks
+        self._frames_factorised, self._frames_now, self._turn_free = (np.zeros((nf, 3, 3)) for _ in range(3))
+        self._rotations_factorised, self._turn_block = np.zeros((nb, 3, 3)), np.zeros((nb, 3, 3))
+        self._turned = np.zeros(self.n_gen)
 
     def near_surface(self, state: State) -> bool:
         """:meth:`Implicit.near_surface`, its bounds that stand in the way first replaced by a fresh surface query
@@ -155,10 +164,36 @@ class DampedKick(Implicit):
         return self.dt
 
     def _factors_of(self, matrix: sp.csc_matrix) -> BandedCholesky:
+        """The band Cholesky factors of ``matrix``, M + h J^T C J at the stage arrays, whose vertex frames and block
+        rotations are kept for the co-rotation (:meth:`_turn_preconditioner`)."""
+        vertex_frames(self._pos, self.core.shell[0], self._neighbour, self.free, self._frames_factorised)
+        self._rotations_factorised[:] = self._rot
         try:
             return BandedCholesky(matrix)
         except np.linalg.LinAlgError as error:  # M + h C is positive definite unless the state is broken
             raise SimulationError(self._state.time, f"the damping stage's preconditioner: {error}") from error
+
+    def _turn_preconditioner(self, pos0: np.ndarray, rot0: np.ndarray) -> None:
+        """Co-rotate the factorised matrix to the step's start positions ``pos0`` and block rotations ``rot0``.
+
+        The thin shell's damping matrix is stiff along its surface and soft across it (membrane against bending),
+        so a turn by a small angle e of the shell's elements since the factorisation mixes the stiff directions into
+        the soft ones with an error of order e times their ratio: without this the conjugate gradients slow down
+        within tens of milliseconds of a flapping chassis' motion. With Q the rotations that take each free vertex's
+        frame (:func:`vertex_frames`) and each block's rotation at the factorisation into the ones now, the
+        preconditioner is Q (M + h J^T C J) Q^T (the lumped masses are isotropic, so Q leaves M as it is):
+        :meth:`_precondition`. (On the paper landing's ring-down: 3.3 conjugate-gradient iterations a step instead
+        of 5.9 and no refactorisation in 2.5 s instead of 11; ``docs/SPEED_ACCURACY.md``, "Damped kick".)"""
+        vertex_frames(pos0, self.core.shell[0], self._neighbour, self.free, self._frames_now)
+        frame_turns(self._frames_now, self._frames_factorised, self._turn_free)
+        frame_turns(rot0, self._rotations_factorised, self._turn_block)
+
+    def _precondition(self, r: np.ndarray) -> np.ndarray:
+        """The co-rotated preconditioner's solve, Q (M + h J^T C J)^{-1} Q^T ``r`` (:meth:`_turn_preconditioner`)."""
+        turn_generalised(self._turn_free, self._turn_block, r, True, self._turned)
+        z = self.factors.solve(self._turned)
+        turn_generalised(self._turn_free, self._turn_block, z, False, z)
+        return z
 
     def _shell_matrix_values(self, h: float) -> np.ndarray:
         """h C at the start positions (the stage arrays)."""
@@ -187,13 +222,14 @@ class DampedKick(Implicit):
             damping_residual(u, u_start, h, self.mass, pos0, bc0, bq0, rot0, free, block_of, offset, core.spin,
                              *stage, self._residual)
             self._factorise(h)
+        self._turn_preconditioner(pos0, rot0)
         no_rate = self._no_rate
         while True:
             tolerance = np.maximum(self._tolerance, STAGE_RTOL * self._speed)
             damping_residual(u, u_start, h, self.mass, pos0, bc0, bq0, rot0, free, block_of, offset, core.spin,
                              *stage, self._residual)
             r = -self._residual
-            z = self.factors.solve(r)
+            z = self._precondition(r)
             p, rz = z.copy(), r @ z
             for iterations in range(self.max_iterations + 1):
                 if scaled_residual_norm(r, self.mass, tolerance) <= 1.0:
@@ -208,7 +244,7 @@ class DampedKick(Implicit):
                 alpha = rz / (p @ q)
                 u += alpha * p
                 r -= alpha * q
-                z = self.factors.solve(r)
+                z = self._precondition(r)
                 rz, rz_old = r @ z, rz
                 p = z + (rz / rz_old) * p
             self.newton_iterations += self.max_iterations + 1
@@ -219,5 +255,6 @@ class DampedKick(Implicit):
                                       f"tolerance: newton_tol = {self.newton_tol:.3g} m/s, {STAGE_RTOL:.0e} of the "
                                       f"largest rate or the round-off floor; dt = {h:.3g} s)")
             self._factorise(h)  # at the stage arrays of the last residual: the start positions
+            self._turn_preconditioner(pos0, rot0)
             fresh = True
 

@@ -11,6 +11,8 @@ the relative rate ``u_w - R0^T Omega`` over ``theta h``); bound points follow th
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit
 
@@ -158,3 +160,64 @@ def finish_step(u, u_start, theta, h, pos0, bc0, bq0, rotations0, free, block_of
             bw[b, a] = end[base + 3 + a]
     place_bound_points(pos, vel, block_of, offset, bc, bv, bq, bw, spin, rotations)
 
+
+@njit(cache=True)
+def vertex_frames(pos, triangles, neighbour, vertices, out):
+    """Orthonormal frames of the chassis at the listed ``vertices`` (nk,): ``out`` (nk, 3, 3), columns the
+    tangent (towards the vertex's ``neighbour``, projected into the tangent plane), normal x tangent and
+    the normal (the area-weighted mean of its triangles' normals), at positions ``pos`` (np, 3) [m] of
+    the mesh ``triangles`` (nt, 3). A rigid rotation Q of the positions turns every frame into Q F."""
+    normal = np.zeros((pos.shape[0], 3))
+    for t in range(triangles.shape[0]):
+        i, j, k = triangles[t, 0], triangles[t, 1], triangles[t, 2]
+        a0, a1, a2 = pos[j, 0] - pos[i, 0], pos[j, 1] - pos[i, 1], pos[j, 2] - pos[i, 2]
+        b0, b1, b2 = pos[k, 0] - pos[i, 0], pos[k, 1] - pos[i, 1], pos[k, 2] - pos[i, 2]
+        n0, n1, n2 = a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
+        for v in (i, j, k):
+            normal[v, 0] += n0
+            normal[v, 1] += n1
+            normal[v, 2] += n2
+    for m in range(vertices.shape[0]):
+        v, w = vertices[m], neighbour[vertices[m]]
+        n0, n1, n2 = normal[v, 0], normal[v, 1], normal[v, 2]
+        size = math.sqrt(n0 * n0 + n1 * n1 + n2 * n2)
+        n0, n1, n2 = n0 / size, n1 / size, n2 / size
+        t0, t1, t2 = pos[w, 0] - pos[v, 0], pos[w, 1] - pos[v, 1], pos[w, 2] - pos[v, 2]
+        along = t0 * n0 + t1 * n1 + t2 * n2
+        t0, t1, t2 = t0 - along * n0, t1 - along * n1, t2 - along * n2
+        size = math.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
+        t0, t1, t2 = t0 / size, t1 / size, t2 / size
+        out[m, 0, 0], out[m, 1, 0], out[m, 2, 0] = t0, t1, t2
+        out[m, 0, 1], out[m, 1, 1], out[m, 2, 1] = n1 * t2 - n2 * t1, n2 * t0 - n0 * t2, n0 * t1 - n1 * t0
+        out[m, 0, 2], out[m, 1, 2], out[m, 2, 2] = n0, n1, n2
+
+
+@njit(cache=True)
+def frame_turns(now, reference, out):
+    """The rotations ``out[k] = now[k] reference[k]^T`` (k, 3, 3) that take each ``reference`` frame (or rotation
+    matrix) into the one ``now``."""
+    for m in range(now.shape[0]):
+        for a in range(3):
+            for b in range(3):
+                out[m, a, b] = now[m, a, 0] * reference[m, b, 0] + now[m, a, 1] * reference[m, b, 1] \
+                    + now[m, a, 2] * reference[m, b, 2]
+
+
+@njit(cache=True)
+def turn_generalised(turn_free, turn_block, vector, transpose, out):
+    """``out`` = Q ``vector`` (Q^T with ``transpose``) for a generalised vector (module docstring's layout): each
+    free point's 3-vector turned by its ``turn_free`` (nf, 3, 3), each block's translation by its ``turn_block``
+    (nb, 3, 3); a block's rotational part is in the block's own frame and is left as it is."""
+    nf = turn_free.shape[0]
+    for k in range(nf + turn_block.shape[0]):
+        q = turn_free[k] if k < nf else turn_block[k - nf]
+        base = 3 * k if k < nf else 3 * nf + 6 * (k - nf)
+        x0, x1, x2 = vector[base], vector[base + 1], vector[base + 2]
+        for a in range(3):
+            if transpose:
+                out[base + a] = q[0, a] * x0 + q[1, a] * x1 + q[2, a] * x2
+            else:
+                out[base + a] = q[a, 0] * x0 + q[a, 1] * x1 + q[a, 2] * x2
+        if k >= nf:
+            for a in range(3, 6):
+                out[base + a] = vector[base + a]

@@ -41,14 +41,17 @@ apart as the ledger's ``scheme_dissipation`` so that it is never taken for the m
 
 from __future__ import annotations
 
+import ctypes
+
 import numpy as np
 import scipy.sparse as sp
 from scipy.linalg import lapack
+from numba.extending import get_cython_function_address
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 
 from .forces import query_contacts
 from .implicit import ROUNDOFF_FACTOR, Implicit
-from .implicit_kernels import damping_residual, frame_turns, scaled_residual_norm, turn_generalised, vertex_frames
+from .implicit_kernels import damping_residual, damping_stage_cg, frame_turns, vertex_frames
 from .integrators import SimulationError
 from .state import State
 
@@ -68,6 +71,11 @@ REFACTOR_CG_ITERATIONS = 8
 #: the damping stage is solved to this fraction of the step's largest start rate (or ``newton_tol`` [m/s], if
 #: larger): a velocity error that small for one step is far below the step's own error (``docs/SPEED_ACCURACY.md``).
 STAGE_RTOL = 1e-6
+#: LAPACK's band Cholesky solve, dpbtrs (uplo, n, kd, nrhs, ab, ldab, b, ldb, info: all pointers), as the compiled
+#: conjugate gradients call it (:func:`flexland_env.dynamics.implicit_kernels.precondition`), and its uplo argument.
+DPBTRS = ctypes.CFUNCTYPE(None, *[ctypes.c_void_p] * 9)(
+    get_cython_function_address("scipy.linalg.cython_lapack", "dpbtrs"))
+LAPACK_UPPER = np.array([ord("U")], dtype=np.uint8)
 
 
 def _undamped_shell(shell: tuple) -> tuple:
@@ -81,7 +89,9 @@ def _undamped_shell(shell: tuple) -> tuple:
 class BandedCholesky:
     """Cholesky factors of a sparse symmetric positive definite matrix in band form after its reverse
     Cuthill-McKee reordering (the shell's mesh gives a narrow band: LAPACK's band solve takes about half
-    SuperLU's time on it); ``solve(r)`` solves the matrix' system. The ordering is the matrix' own: a flat
+    SuperLU's time on it): ``factor`` the upper factor in LAPACK's band storage, (w + 1, n) in Fortran order,
+    ``order`` (n,) the matrix' unknowns in the factor's order; the compiled conjugate gradients solve with
+    them (:func:`flexland_env.dynamics.implicit_kernels.precondition`). The ordering is the matrix' own: a flat
     shell's damping matrix has exact zeros that a bent one fills in."""
 
     def __init__(self, matrix: sp.spmatrix):
@@ -96,11 +106,7 @@ class BandedCholesky:
         self.factor, info = lapack.dpbtrf(band)
         if info != 0:
             raise np.linalg.LinAlgError(f"the damping stage's matrix is not positive definite (LAPACK dpbtrf: {info})")
-
-    def solve(self, r: np.ndarray) -> np.ndarray:
-        x = np.empty_like(r)
-        x[self.order] = lapack.dpbtrs(self.factor, r[self.order])[0]
-        return x
+        self.factor = np.asfortranarray(self.factor)  # its transpose the C-ordered rows precondition() reads
 
 
 class DampedKick(Implicit):
@@ -121,8 +127,6 @@ class DampedKick(Implicit):
         self.settle = SETTLE_LOSS_TIMES * float(max(sim.probe.shell.tri_loss_time.max(), 0.0))
         self.external_shell = _undamped_shell(self.core.shell)
         self._speed = 0.0  # the largest start rate of the step being solved, for the round-off floor
-        self._generalised_product = np.zeros(self.n_gen)
-        self._no_rate = np.zeros(self.n_gen)  # the start rate of the stage's matrix-vector products
         n = sim.probe.n_points
         self._depth, self._normals, self._radii = np.zeros(n), np.zeros((n, 3)), np.zeros(n)
         # the preconditioner's co-rotation (_turn_preconditioner): each vertex's frame neighbour, the frames and block
@@ -134,6 +138,8 @@ class DampedKick(Implicit):
         self._frames_factorised, self._frames_now, self._turn_free = (np.zeros((nf, 3, 3)) for _ in range(3))
         self._rotations_factorised, self._turn_block = np.zeros((nb, 3, 3)), np.zeros((nb, 3, 3))
         self._turned = np.zeros(self.n_gen)
+        self._lapack = np.zeros(6, dtype=np.int32)  # dpbtrs' integer arguments
+        self._cg_scratch = tuple(np.zeros(self.n_gen) for _ in range(5))
 
     def near_surface(self, state: State) -> bool:
         """:meth:`Implicit.near_surface`, its bounds that stand in the way first replaced by a fresh surface query
@@ -182,18 +188,11 @@ class DampedKick(Implicit):
         within tens of milliseconds of a flapping chassis' motion. With Q the rotations that take each free vertex's
         frame (:func:`vertex_frames`) and each block's rotation at the factorisation into the ones now, the
         preconditioner is Q (M + h J^T C J) Q^T (the lumped masses are isotropic, so Q leaves M as it is):
-        :meth:`_precondition`. (On the paper landing's ring-down: 3.3 conjugate-gradient iterations a step instead
+        :func:`implicit_kernels.precondition`. (On the paper landing's ring-down: 3.3 conjugate-gradient iterations a step instead
         of 5.9 and no refactorisation in 2.5 s instead of 11; ``docs/SPEED_ACCURACY.md``, "Damped kick".)"""
         vertex_frames(pos0, self.core.shell[0], self._neighbour, self.free, self._frames_now)
         frame_turns(self._frames_now, self._frames_factorised, self._turn_free)
         frame_turns(rot0, self._rotations_factorised, self._turn_block)
-
-    def _precondition(self, r: np.ndarray) -> np.ndarray:
-        """The co-rotated preconditioner's solve, Q (M + h J^T C J)^{-1} Q^T ``r`` (:meth:`_turn_preconditioner`)."""
-        turn_generalised(self._turn_free, self._turn_block, r, True, self._turned)
-        z = self.factors.solve(self._turned)
-        turn_generalised(self._turn_free, self._turn_block, z, False, z)
-        return z
 
     def _shell_matrix_values(self, h: float) -> np.ndarray:
         """h C at the start positions (the stage arrays)."""
@@ -223,37 +222,22 @@ class DampedKick(Implicit):
                              *stage, self._residual)
             self._factorise(h)
         self._turn_preconditioner(pos0, rot0)
-        no_rate = self._no_rate
         while True:
             tolerance = np.maximum(self._tolerance, STAGE_RTOL * self._speed)
-            damping_residual(u, u_start, h, self.mass, pos0, bc0, bq0, rot0, free, block_of, offset, core.spin,
-                             *stage, self._residual)
-            r = -self._residual
-            z = self._precondition(r)
-            p, rz = z.copy(), r @ z
-            for iterations in range(self.max_iterations + 1):
-                if scaled_residual_norm(r, self.mass, tolerance) <= 1.0:
-                    self.newton_iterations += iterations
-                    _, power = damping_residual(u, u_start, h, self.mass, pos0, bc0, bq0, rot0, free, block_of,
-                                                offset, core.spin, *stage, self._residual)
-                    self.sim.scheme_dissipation += self._kinetic(u_start, rot0) - self._kinetic(u, rot0) - h * power
-                    return power
-                damping_residual(p, no_rate, h, self.mass, pos0, bc0, bq0, rot0, free, block_of, offset, 0.0,
-                                 *stage, self._generalised_product)
-                q = self._generalised_product
-                alpha = rz / (p @ q)
-                u += alpha * p
-                r -= alpha * q
-                z = self._precondition(r)
-                rz, rz_old = r @ z, rz
-                p = z + (rz / rz_old) * p
-            self.newton_iterations += self.max_iterations + 1
+            preconditioner = (self.factors.factor.T, self.factors.order, self._turn_free, self._turn_block,
+                              self._turned, self._lapack, LAPACK_UPPER)
+            converged, iterations, power, norm = damping_stage_cg(
+                DPBTRS, u, u_start, h, self.mass, pos0, bc0, bq0, rot0, free, block_of, offset, core.spin, stage,
+                preconditioner, self._cg_scratch, tolerance, self.max_iterations)
+            self.newton_iterations += iterations
+            if converged:
+                self.sim.scheme_dissipation += self._kinetic(u_start, rot0) - self._kinetic(u, rot0) - h * power
+                return power
             if fresh:
                 raise SimulationError(state.time, f"the damping stage did not converge in {self.max_iterations + 1} "
                                       f"conjugate-gradient iterations with a fresh preconditioner (residual "
-                                      f"{scaled_residual_norm(r, self.mass, tolerance):.3g} times its "
-                                      f"tolerance: newton_tol = {self.newton_tol:.3g} m/s, {STAGE_RTOL:.0e} of the "
-                                      f"largest rate or the round-off floor; dt = {h:.3g} s)")
+                                      f"{norm:.3g} times its tolerance: newton_tol = {self.newton_tol:.3g} m/s, "
+                                      f"{STAGE_RTOL:.0e} of the largest rate or the round-off floor; dt = {h:.3g} s)")
             self._factorise(h)  # at the stage arrays of the last residual: the start positions
             self._turn_preconditioner(pos0, rot0)
             fresh = True

@@ -221,3 +221,65 @@ def turn_generalised(turn_free, turn_block, vector, transpose, out):
         if k >= nf:
             for a in range(3, 6):
                 out[base + a] = vector[base + a]
+
+
+@njit(cache=True)
+def precondition(band_solve, preconditioner, r, out):
+    """``out`` = Q A^{-1} Q^T ``r``, the damped kick's co-rotated preconditioner (``DampedKick._turn_preconditioner``).
+
+    ``band_solve`` is LAPACK's dpbtrs (a ctypes function); ``preconditioner`` = (factor (n, w + 1): A's upper band
+    Cholesky factor in LAPACK's band storage, read as C-ordered rows (column j of the LAPACK array is row j here),
+    order (n,): A's unknowns in the factor's order, turn_free (nf, 3, 3) and turn_block (nb, 3, 3): the co-rotation
+    Q (:func:`turn_generalised`), turned (n,) scratch, lapack (6,) int32 scratch, uplo (1,) uint8 the letter U).
+    """
+    factor, order, turn_free, turn_block, turned, lapack, uplo = preconditioner
+    turn_generalised(turn_free, turn_block, r, True, turned)
+    n = order.shape[0]
+    for j in range(n):
+        out[j] = turned[order[j]]
+    lapack[0], lapack[1], lapack[2], lapack[3], lapack[4] = n, factor.shape[1] - 1, 1, factor.shape[1], n
+    band_solve(uplo.ctypes, lapack[0:1].ctypes, lapack[1:2].ctypes, lapack[2:3].ctypes, factor.ctypes,
+               lapack[3:4].ctypes, out.ctypes, lapack[4:5].ctypes, lapack[5:6].ctypes)
+    for j in range(n):
+        turned[order[j]] = out[j]
+    turn_generalised(turn_free, turn_block, turned, False, out)
+
+
+@njit(cache=True)
+def damping_stage_cg(band_solve, u, u_start, h, mass, pos0, bc0, bq0, rotations0, free, block_of, offset, spin,
+                     stage, preconditioner, scratch, tolerance, max_iterations):
+    """The damped kick's damping stage ``R(u) = 0`` (:func:`damping_residual`) by preconditioned conjugate gradients
+    from ``u`` (in place), at most ``max_iterations + 1`` of them.
+
+    ``R`` is affine in ``u`` (the frame's rotation adds a constant to the bound points' velocities): its matrix
+    times ``p`` is ``R`` at ``p`` with no start rate and no frame rotation. ``stage`` = (shell, then the stage arrays
+    of :func:`damping_residual`: pos, vel, bc, bv, bq, bw, rotations, force, generalised); ``preconditioner`` and
+    ``band_solve`` as :func:`precondition`; ``scratch`` five (n,) arrays; converged when the residual as a velocity
+    is below ``tolerance`` (n,) [m/s, rad/s] (:func:`scaled_residual_norm`). Returns ``(converged, iterations,
+    dissipated power [W] at u, the last residual's scaled norm)``.
+    """
+    shell, pos, vel, bc, bv, bq, bw, rotations, force, generalised = stage
+    residual, r, z, p, q = scratch
+    no_rate = np.zeros_like(u)
+    _, power = damping_residual(u, u_start, h, mass, pos0, bc0, bq0, rotations0, free, block_of, offset, spin,
+                                shell, pos, vel, bc, bv, bq, bw, rotations, force, generalised, residual)
+    r[:] = -residual
+    precondition(band_solve, preconditioner, r, z)
+    p[:] = z
+    rz = np.dot(r, z)
+    for iterations in range(max_iterations + 1):
+        if scaled_residual_norm(r, mass, tolerance) <= 1.0:
+            if iterations > 0:
+                _, power = damping_residual(u, u_start, h, mass, pos0, bc0, bq0, rotations0, free, block_of, offset,
+                                            spin, shell, pos, vel, bc, bv, bq, bw, rotations, force, generalised,
+                                            residual)
+            return True, iterations, power, scaled_residual_norm(r, mass, tolerance)
+        damping_residual(p, no_rate, h, mass, pos0, bc0, bq0, rotations0, free, block_of, offset, 0.0, shell, pos,
+                         vel, bc, bv, bq, bw, rotations, force, generalised, q)
+        alpha = rz / np.dot(p, q)
+        u += alpha * p
+        r -= alpha * q
+        precondition(band_solve, preconditioner, r, z)
+        rz, rz_old = np.dot(r, z), rz
+        p[:] = z + (rz / rz_old) * p
+    return False, max_iterations + 1, 0.0, scaled_residual_norm(r, mass, tolerance)

@@ -25,12 +25,12 @@ import math
 import numpy as np
 from numba import njit
 from scipy.integrate import RK45
-from threadpoolctl import threadpool_limits
 
 from .fields import anchor_gravity, needs_anchor
 from .forces import N_ENERGIES, N_POWERS, bound_velocities, evaluate, place_bound_points
 from .rigid import rotate_quaternion
 from .state import State
+from .threads import one_blas_thread
 
 #: status codes of the Numba loop.
 OK, NON_FINITE, EVENTS_FULL, TOO_DEEP, FOLDED = 0, 1, 2, 3, 4
@@ -387,7 +387,7 @@ class SymplecticEuler:
         if self.free is None:
             return self._fixed(state, until)
         events = []
-        with threadpool_limits(limits=1, user_api="blas"):  # the damped kick's band solves: one core, no spinning
+        with one_blas_thread():  # the damped kick's band solves: one core, no spinning
             while state.time < until - 1e-9 * self.dt:
                 events += self._next(state, until)
         return events

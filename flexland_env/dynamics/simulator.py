@@ -16,7 +16,6 @@ from functools import cached_property
 from pathlib import Path
 
 import numpy as np
-from threadpoolctl import threadpool_limits
 
 from ..asteroid.body import Asteroid
 from ..asteroid.gravity import PolyhedronGravity
@@ -36,6 +35,7 @@ from .model import ProbeModel, build_probe_model, quaternion_multiply, rotation_
 from .rigid_probe import RigidContact
 from .stability import implicit_time_step, rigid_time_step, stable_time_step
 from .state import CONTACT_WORK, DAMPING_WORK, JET_WORK, State, mass_centre
+from .threads import one_blas_thread
 
 __all__ = ["SimulationError", "Simulator"]
 
@@ -309,7 +309,7 @@ class Simulator:
         """Each point's free-free compliance c_i [m^2/J] (:func:`compliance.point_compliance`: vibration
         energy E moves chassis point i at most sqrt(2 E c_i) from the best-fit rigid pose), on first use, on one
         BLAS thread (its band routines gain nothing from a second one, which would only spin)."""
-        with threadpool_limits(limits=1, user_api="blas"):
+        with one_blas_thread():
             return point_compliance(self.probe)
 
     @cached_property

@@ -49,9 +49,9 @@ from scipy.linalg import lapack
 from numba.extending import get_cython_function_address
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 
-from .forces import query_contacts
 from .implicit import ROUNDOFF_FACTOR, Implicit
-from .implicit_kernels import damping_residual, damping_stage_cg, frame_turns, vertex_frames
+from .implicit_kernels import (damping_residual, damping_stage_cg, frame_turns, relative_kinetic, surface_within_reach,
+                               vertex_frames)
 from .integrators import SimulationError
 from .state import State
 
@@ -129,6 +129,7 @@ class DampedKick(Implicit):
         self._speed = 0.0  # the largest start rate of the step being solved, for the round-off floor
         n = sim.probe.n_points
         self._depth, self._normals, self._radii = np.zeros(n), np.zeros((n, 3)), np.zeros(n)
+        self._contact_points = np.flatnonzero(self.contact_point)
         # the preconditioner's co-rotation (_turn_preconditioner): each vertex's frame neighbour, the frames and block
         # rotations at the last factorisation, now, and the turns between them
         triangles = self.core.shell[0]
@@ -143,27 +144,10 @@ class DampedKick(Implicit):
 
     def near_surface(self, state: State) -> bool:
         """:meth:`Implicit.near_surface`, its bounds that stand in the way first replaced by a fresh surface query
-        of their points (the bounds only shrink between queries: a stale one would hold the short step
-        long after the point has moved away)."""
-        if self.contacts > 0:
-            return True
-        clearance, reach = self.work.clearance, self._reach(state)
-        low = np.flatnonzero(self.contact_point)[clearance[self.contact_point] <= reach]
-        if len(low) == 0:
-            return False
-        clearance[low] = 0.0
-        query_contacts(state.origin, state.position, clearance, self.core.points, self.core.surface, self._depth,
-                       self._normals, self._radii)
-        return bool(np.any(clearance[self.contact_point] <= reach))
-
-    def _kinetic(self, u: np.ndarray, rotations: np.ndarray) -> float:
-        """Kinetic energy [J] of the generalised velocities ``u`` relative to the rotating frame, as the ledger
-        counts it (a block's rotation relative to the frame's spin R^T Omega, ``rotations`` its attitudes)."""
-        relative = u.copy()
-        nf = len(self.free)
-        for b in range(len(rotations)):
-            relative[3 * nf + 6 * b + 3:3 * nf + 6 * b + 6] -= rotations[b, 2] * self.core.spin
-        return 0.5 * float(self.mass @ (relative * relative))
+        of their points (:func:`surface_within_reach`)."""
+        return self.contacts > 0 or surface_within_reach(
+            self.dt, state.origin, state.position, state.velocity, self.work.clearance, self._contact_points,
+            self.core.points, self.core.surface, self._depth, self._normals, self._radii)
 
     def _step_size(self, state: State) -> float:
         """``dt``: whoever advances it has found the surface out of reach (:meth:`near_surface`)."""
@@ -231,7 +215,9 @@ class DampedKick(Implicit):
                 preconditioner, self._cg_scratch, tolerance, self.max_iterations)
             self.newton_iterations += iterations
             if converged:
-                self.sim.scheme_dissipation += self._kinetic(u_start, rot0) - self._kinetic(u, rot0) - h * power
+                nf, spin = len(self.free), core.spin
+                self.sim.scheme_dissipation += relative_kinetic(u_start, self.mass, rot0, spin, nf) \
+                    - relative_kinetic(u, self.mass, rot0, spin, nf) - h * power
                 return power
             if fresh:
                 raise SimulationError(state.time, f"the damping stage did not converge in {self.max_iterations + 1} "

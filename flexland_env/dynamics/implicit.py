@@ -55,13 +55,10 @@ import scipy.sparse as sp
 from scipy.sparse.linalg import splu
 
 from ..probe.shell_kernels import bending_hessian_triplets, hinge_curvatures, membrane_hessian_triplets
-from .fields import anchor_gravity, needs_anchor
-from .forces import evaluate
-from .implicit_kernels import finish_step, internal_residual, scaled_residual_norm
-from .integrators import (CLEARANCE_SAFETY, FOLD_LIMIT, PENETRATION_LIMIT, SimulationError, advance_springs_and_clearance,
-                          centre_of_mass, first_folded_hinge, first_non_finite, kick, record_contact_change,
-                          recentre, events_list)
-from .state import DAMPING_WORK, State
+from .implicit_kernels import end_step, internal_residual, scaled_residual_norm, start_step
+from .integrators import (CLEARANCE_SAFETY, FOLD_LIMIT, FOLDED, NON_FINITE, OK, PENETRATION_LIMIT, SimulationError,
+                          events_list, first_non_finite)
+from .state import State
 
 #: a step needing more Newton iterations than this refactorises the matrix for the next one.
 REFACTOR_ITERATIONS = 6
@@ -134,8 +131,11 @@ class Implicit:
         self._bc, self._bv, self._bq, self._bw = np.zeros((nb, 3)), np.zeros((nb, 3)), np.zeros((nb, 4)), np.zeros((nb, 3))
         self._rot, self._force = np.zeros((nb, 3, 3)), np.zeros((n, 3))
         self._generalised, self._residual = np.zeros(self.n_gen), np.zeros(self.n_gen)
-        self._new_velocity = np.zeros((n, 3))
-        self._centre, self._point = np.zeros(3), np.zeros(3)
+        # the step's start (start_step): positions, block centres, attitudes, rotations, centre of mass, new velocities
+        self._start = (np.zeros((n, 3)), np.zeros((nb, 3)), np.zeros((nb, 4)), np.zeros((nb, 3, 3)), np.zeros(3),
+                       np.zeros((n, 3)))
+        self._u_start, self._u = np.zeros(self.n_gen), np.zeros(self.n_gen)  # after the kick; the stage rate
+        self._point = np.zeros(3)
 
     # ------------------------------------------------------------------ Newton matrix
     def _jacobian(self) -> sp.csr_matrix:
@@ -253,55 +253,40 @@ class Implicit:
         return self.contact_dt if self.near_surface(state) else self.dt
 
     def _step(self, state: State, h: float) -> list:
+        """One step of ``h`` [s] (module docstring): the compiled start (checks, kick, first guess:
+        :func:`start_step`), the stage (:meth:`_solve`) and the compiled end (:func:`end_step`)."""
         core, work = self.core, self.work
-        mass_points, block_of, offset = core.points[0], core.points[1], core.points[2]
-        origin, pos, vel = state.origin, state.position, state.velocity
-        bc, bv, bq, bw = state.block_centre, state.block_velocity, state.block_attitude, state.block_rate
-        folded = first_folded_hinge(pos, core.shell[4], math.cos(FOLD_LIMIT))
-        if folded >= 0:
-            raise SimulationError(state.time, f"the shell folded at hinge {folded} (vertices "
-                                  f"{core.shell[4][folded].tolist()}): neighbouring triangles bent by more than "
-                                  f"{math.degrees(FOLD_LIMIT):.0f} degrees (dt = {h:.3g} s)")
-        g_code, poly, field = core.gravity
-        centre_of_mass(origin, pos, mass_points, block_of, bc, core.blocks[0], self._centre)
-        if needs_anchor(g_code, self._centre, field):
-            anchor_gravity(self._centre, poly, field)
-        acc, bacc, balpha, spring_out, spring_rate, in_contact, penetration, energies, powers, nonconservative, \
-            force, rotations = work.outputs()
-        evaluate(origin, pos, vel, bc, bv, bq, bw, state.spring, work.clearance, core.spin, core.points,
-                 self.external_shell, core.blocks, core.gravity, core.surface, core.contact, core.jets, acc, bacc,
-                 balpha, spring_out, spring_rate, in_contact, penetration, energies, powers, nonconservative, force,
-                 rotations, vel, 0.0, in_contact)
-        if not (math.isfinite(energies[0]) and math.isfinite(energies[3])):
-            raise SimulationError(state.time, f"non-finite position or velocity of point {first_non_finite(pos, vel)} "
-                                  f"(dt = {h:.3g} s)")
-        deepest = int(np.argmax(penetration))
-        if penetration[deepest] > PENETRATION_LIMIT:
-            raise SimulationError(state.time, f"point {deepest} is {penetration[deepest]:.3g} m inside the surface "
-                                  f"(limit {PENETRATION_LIMIT} m): the contact model has failed (dt = {h:.3g} s)")
-        # 1. the outside forces' kick (rotations: the blocks' at the start of the step)
-        kick(h, pos, vel, self._new_velocity, acc, block_of, bc, bv, bw, bacc, balpha, rotations, core.spin,
-             state.integrals, nonconservative)
-        vel[:] = self._new_velocity
-        u_start = self._generalised_velocity(vel, bv, bw)
-        # 2. the implicit shell step from (x0, u*)
-        pos0, bc0, bq0, rot0 = pos.copy(), bc.copy(), bq.copy(), rotations.copy()
-        u = u_start + self.theta * h * self._stage_rate
+        outputs = work.outputs()
+        u_start, u = self._u_start, self._u
+        status, where = start_step(h, self.theta, state.origin, state.position, state.velocity, state.block_centre,
+                                   state.block_velocity, state.block_attitude, state.block_rate, state.spring,
+                                   work.clearance, state.integrals, core.spin, core.points, self.external_shell,
+                                   core.blocks, core.gravity, core.surface, core.contact, core.jets, outputs,
+                                   math.cos(FOLD_LIMIT), self.free, self._stage_rate, self._start, u_start, u)
+        if status != OK:
+            self._fail(state, status, where, h)
+        pos0, bc0, bq0, rot0 = self._start[:4]
         power = self._solve(state, u, u_start, h, pos0, bc0, bq0, rot0)
-        state.integrals[DAMPING_WORK] -= h * power
-        self._stage_rate[:] = (u - u_start) / (self.theta * h)
-        finish_step(u, u_start, self.theta, h, pos0, bc0, bq0, rot0, self.free, block_of, offset, core.spin, pos,
-                    vel, bc, bv, bq, bw, rotations)
-        advance_springs_and_clearance(h, vel, state.spring, spring_out, spring_rate, work.clearance)
         state.time += h
         self.steps += 1
-        n_events, self.contacts = record_contact_change(work.events, 0, self.contacts, state.time, origin, pos,
-                                                        in_contact, self._centre, energies[0], self._point)
-        recentre(origin, pos, bc)
+        n_events, self.contacts = end_step(h, self.theta, u, u_start, power, state.time, state.origin, state.position,
+                                           state.velocity, state.block_centre, state.block_velocity,
+                                           state.block_attitude, state.block_rate, state.spring, work.clearance,
+                                           state.integrals, core.spin, core.points, self.free, outputs, self._start,
+                                           self._stage_rate, work.events, self.contacts, self._point)
         return events_list(work.events, n_events)
 
-    def _generalised_velocity(self, vel, bv, bw) -> np.ndarray:
-        return np.concatenate([vel[self.free].ravel(), np.concatenate([bv, bw], axis=1).ravel()])
+    def _fail(self, state: State, status: int, where: int, h: float) -> None:
+        """Raise the :class:`SimulationError` of :func:`start_step`'s failure ``status`` at hinge or point ``where``."""
+        if status == FOLDED:
+            raise SimulationError(state.time, f"the shell folded at hinge {where} (vertices "
+                                  f"{self.core.shell[4][where].tolist()}): neighbouring triangles bent by more than "
+                                  f"{math.degrees(FOLD_LIMIT):.0f} degrees (dt = {h:.3g} s)")
+        if status == NON_FINITE:
+            raise SimulationError(state.time, f"non-finite position or velocity of point "
+                                  f"{first_non_finite(state.position, state.velocity)} (dt = {h:.3g} s)")
+        raise SimulationError(state.time, f"point {where} is {self.work.penetration[where]:.3g} m inside the surface "
+                              f"(limit {PENETRATION_LIMIT} m): the contact model has failed (dt = {h:.3g} s)")
 
     def _solve(self, state: State, u, u_start, h, pos0, bc0, bq0, rot0) -> float:
         """Modified Newton on the stage rate ``u`` (in place); returns the dissipated power [W] at the stage.

@@ -18,8 +18,13 @@ from numba import njit
 
 from ..probe.shell_kernels import (add_bending_damping_forces, add_bending_forces_with_damping,
                                    add_membrane_damping_forces, add_membrane_forces_with_damping)
-from .forces import place_bound_points
+from .fields import anchor_gravity, needs_anchor
+from .forces import evaluate, place_bound_points, query_contacts
+from .integrators import (CLEARANCE_SAFETY, FOLDED, NON_FINITE, OK, PENETRATION_LIMIT, TOO_DEEP,
+                          advance_springs_and_clearance,
+                          centre_of_mass, first_folded_hinge, kick, record_contact_change, recentre)
 from .rigid import rotate_quaternion
+from .state import DAMPING_WORK
 
 
 @njit(cache=True)
@@ -283,3 +288,116 @@ def damping_stage_cg(band_solve, u, u_start, h, mass, pos0, bc0, bq0, rotations0
         rz, rz_old = np.dot(r, z), rz
         p[:] = z + (rz / rz_old) * p
     return False, max_iterations + 1, 0.0, scaled_residual_norm(r, mass, tolerance)
+
+
+@njit(cache=True)
+def start_step(h, theta, origin, pos, vel, bc, bv, bq, bw, spring, clearance, integrals, spin, points, shell, blocks,
+               gravity, surface, contact, jets, outputs, cos_fold, free, stage_rate, start, u_start, u):
+    """The implicit schemes' step of ``h`` [s] up to their implicit stage, in place (``Implicit._step``).
+
+    Checks the shell (``FOLDED``: a hinge bent beyond ``acos(cos_fold)``), re-anchors the gravity at the centre of
+    mass when it must be, evaluates the right-hand side with ``shell`` (the outside forces' shell: none, or the
+    elastic forces alone; :func:`evaluate`'s arguments, ``outputs`` the workspace's outputs), checks it
+    (``NON_FINITE``, ``TOO_DEEP``), kicks the velocities by it (:func:`kick`) and writes ``start`` = (pos0, bc0,
+    bq0, rotations0, centre, new_velocity): the step's start positions, block centres, attitudes and rotations,
+    the centre of mass, and scratch; ``u_start`` the generalised velocities after the kick and ``u`` the first
+    guess of the stage rate, ``u_start + theta h stage_rate``. Returns ``(status, where)``: ``OK`` or the failure,
+    ``where`` its hinge or point.
+    """
+    acc, bacc, balpha, spring_out, spring_rate, in_contact, penetration, energies, powers, nonconservative, force, \
+        rotations = outputs
+    pos0, bc0, bq0, rotations0, centre, new_velocity = start
+    mass, block_of = points[0], points[1]
+    folded = first_folded_hinge(pos, shell[4], cos_fold)
+    if folded >= 0:
+        return FOLDED, folded
+    g_code, poly, field = gravity
+    centre_of_mass(origin, pos, mass, block_of, bc, blocks[0], centre)
+    if needs_anchor(g_code, centre, field):
+        anchor_gravity(centre, poly, field)
+    evaluate(origin, pos, vel, bc, bv, bq, bw, spring, clearance, spin, points, shell, blocks, gravity, surface,
+             contact, jets, acc, bacc, balpha, spring_out, spring_rate, in_contact, penetration, energies, powers,
+             nonconservative, force, rotations, vel, 0.0, in_contact)
+    if not (math.isfinite(energies[0]) and math.isfinite(energies[3])):
+        return NON_FINITE, -1
+    deepest = np.argmax(penetration)
+    if penetration[deepest] > PENETRATION_LIMIT:
+        return TOO_DEEP, deepest
+    kick(h, pos, vel, new_velocity, acc, block_of, bc, bv, bw, bacc, balpha, rotations, spin, integrals,
+         nonconservative)
+    vel[:, :] = new_velocity
+    nf = free.shape[0]
+    for k in range(nf):
+        for a in range(3):
+            u_start[3 * k + a] = vel[free[k], a]
+    for b in range(bc.shape[0]):
+        for a in range(3):
+            u_start[3 * nf + 6 * b + a] = bv[b, a]
+            u_start[3 * nf + 6 * b + 3 + a] = bw[b, a]
+    for j in range(u.shape[0]):
+        u[j] = u_start[j] + theta * h * stage_rate[j]
+    pos0[:, :] = pos
+    bc0[:, :] = bc
+    bq0[:, :] = bq
+    rotations0[:, :, :] = rotations
+    return OK, -1
+
+
+@njit(cache=True)
+def end_step(h, theta, u, u_start, power, time, origin, pos, vel, bc, bv, bq, bw, spring, clearance, integrals, spin,
+             points, free, outputs, start, stage_rate, events, contacts, point):
+    """The implicit schemes' step after the stage rate ``u`` has converged, in place (``Implicit._step``): the
+    damping work ``h power`` [J] counted, the next first guess's ``stage_rate`` kept, the positions and velocities
+    finished (:func:`finish_step`), the tangential springs and broad phase advanced, a contact change at the step's
+    end ``time`` [s] recorded in ``events`` (into ``point`` (3,) scratch) and the origin recentred. ``start`` as
+    :func:`start_step` left it. Returns ``(events recorded, contacts now)``."""
+    spring_out, spring_rate, in_contact, energies, rotations = outputs[3], outputs[4], outputs[5], outputs[7], \
+        outputs[11]
+    pos0, bc0, bq0, rotations0, centre = start[0], start[1], start[2], start[3], start[4]
+    integrals[DAMPING_WORK] -= h * power
+    for j in range(u.shape[0]):
+        stage_rate[j] = (u[j] - u_start[j]) / (theta * h)
+    finish_step(u, u_start, theta, h, pos0, bc0, bq0, rotations0, free, points[1], points[2], spin, pos, vel, bc, bv,
+                bq, bw, rotations)
+    advance_springs_and_clearance(h, vel, spring, spring_out, spring_rate, clearance)
+    n_events, contacts = record_contact_change(events, 0, contacts, time, origin, pos, in_contact, centre,
+                                               energies[0], point)
+    recentre(origin, pos, bc)
+    return n_events, contacts
+
+
+@njit(cache=True)
+def relative_kinetic(u, mass, rotations, spin, nf):
+    """Kinetic energy [J] of the generalised velocities ``u`` relative to the rotating frame, as the ledger counts it:
+    a block's rotation relative to the frame's spin R^T Omega (``rotations`` its matrices, ``spin`` [rad/s], ``nf``
+    free points first)."""
+    kinetic = 0.0
+    for j in range(3 * nf):
+        kinetic += mass[j] * u[j] * u[j]
+    for b in range(rotations.shape[0]):
+        for a in range(6):
+            j = 3 * nf + 6 * b + a
+            w = u[j] - (rotations[b, 2, a - 3] * spin if a >= 3 else 0.0)
+            kinetic += mass[j] * w * w
+    return 0.5 * kinetic
+
+
+@njit(cache=True)
+def surface_within_reach(h, origin, pos, vel, clearance, contact_points, points, surface, depth, normals, radii):
+    """True when one of the ``contact_points`` (indices) could reach the surface within ``h`` [s]: its clearance
+    [m] at most ``CLEARANCE_SAFETY`` times its travel at its speed now. The bounds that stand in the way are
+    first replaced by a fresh surface query of their points (:func:`query_contacts`, its scratch ``depth``,
+    ``normals``, ``radii``): the bounds only shrink between queries, and a stale one would hold the short step
+    long after the point has moved away."""
+    low = False
+    for i in contact_points:
+        if clearance[i] <= CLEARANCE_SAFETY * h * math.sqrt(vel[i, 0] ** 2 + vel[i, 1] ** 2 + vel[i, 2] ** 2):
+            clearance[i] = 0.0
+            low = True
+    if not low:
+        return False
+    query_contacts(origin, pos, clearance, points, surface, depth, normals, radii)
+    for i in contact_points:
+        if clearance[i] <= CLEARANCE_SAFETY * h * math.sqrt(vel[i, 0] ** 2 + vel[i, 1] ** 2 + vel[i, 2] ** 2):
+            return True
+    return False

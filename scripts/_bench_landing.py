@@ -13,7 +13,8 @@
   reference's end time;
 * ``steel``: the steel-chassis probe over the same window, on the rigid rung and on the
   flexible chassis with the implicit scheme at ``--steel-step``, their real-time factors.
-Each run is preceded by a short warm-up so compilation is not timed; times are CPU seconds
+Each run is preceded by a short warm-up so compilation is not timed (the landing by one untimed landing: kernels
+first called late in it, the damped kick's and the ring-down's, would otherwise load inside the timing); times are CPU seconds
 (``time.process_time``) with the wall seconds beside them.
 """
 
@@ -46,13 +47,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="parts to leave out")
 
 
-def warm_simulator(config: str, overrides: dict) -> Simulator:
+def warm_simulator(config: str, overrides: dict, through: float = 0.0) -> Simulator:
     """A new simulator after short compiling runs of three others: one as configured, one with the fast path off
     and one with the damped kick off too (else the fast path or the damped kick takes the warm-up's few steps and
-    the full model's kick-drift compiles inside the timing)."""
+    the full model's kick-drift compiles inside the timing); with ``through`` [s] > 0 the configured one then runs
+    on to that time, so that the kernels only a landing's later phases call (the damped kick's, the ring-down's)
+    are compiled too (a kernel's first call in a process loads its machine code from numba's cache: on the paper
+    landing 0.1 s for five kernels, which the short warm-up left inside the timing)."""
     for warm_up in ({}, {"integrator.fast_flight": False}, {"integrator.fast_flight": False, "integrator.free_dt": None}):
         warm = Simulator(load_scene(config, {**overrides, **warm_up}))
         warm.advance(2 * (warm.dt or 1e-4))
+        if through > 0.0 and not warm_up:
+            warm.run(through)
     return Simulator(load_scene(config, overrides))
 
 
@@ -99,7 +105,7 @@ def _rebound_run(config: str, overrides: dict, window: float, reference: dict) -
 def run(args: argparse.Namespace) -> dict:
     out: dict = {"scene": args.config, "times": "CPU seconds (time.process_time), wall beside"}
     if "landing" not in args.skip:
-        sim = warm_simulator(args.config, {})
+        sim = warm_simulator(args.config, {}, through=args.duration)  # one untimed landing first
         interval = sim.scene.simulation.sample_interval
         spans, start, cpu, wall = [], None, time.process_time(), time.perf_counter()
         while sim.state.time < args.duration - 1e-9:

@@ -59,9 +59,9 @@ def _step(x, v, triangles, tri_rest_sq, tri_stiffness, tri_loss_time, hinges, hi
 def _fused_step(x, v, triangles, tri_rest_sq, tri_stiffness, tri_loss_time, hinges, hinge_stiffness, hinge_rest_phi,
                 curvature, hinge_loss_time, f):
     """The same forces through the two fused kernels; returns W_m + W_b + power."""
-    w_m, p_m = K.add_membrane_forces_with_damping(x, v, triangles, tri_rest_sq, tri_stiffness, tri_loss_time, f)
+    w_m, p_m = K.add_membrane_forces_with_damping(x, v, triangles, tri_rest_sq, tri_stiffness, tri_loss_time, f, f)
     w_b, p_b = K.add_bending_forces_with_damping(x, v, hinges, hinge_stiffness, hinge_rest_phi, curvature,
-                                                 hinge_loss_time, f)
+                                                 hinge_loss_time, f, f)
     return w_m + p_m + w_b + p_b
 
 

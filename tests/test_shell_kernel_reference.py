@@ -118,12 +118,15 @@ def test_fused_kernels_equal_sum_of_separate_ones(curvature):
     shell, x, v = _state(curvature)
     s = shell
     (w_m, f_m), (w_b, f_b), (p_m, fd_m), (p_b, fd_b) = _separate(shell, x, v)
-    f_membrane, f_bending = np.zeros_like(x), np.zeros_like(x)
+    f_membrane, f_bending, fd_membrane, fd_bending = (np.zeros_like(x) for _ in range(4))
     fused_m = K.add_membrane_forces_with_damping(x, v, s.triangles, s.tri_rest_sq, s.tri_stiffness, s.tri_loss_time,
-                                                 f_membrane)
+                                                 f_membrane, fd_membrane)
     fused_b = K.add_bending_forces_with_damping(x, v, s.hinges, s.hinge_stiffness, s.hinge_rest_phi, s.curvature_code,
-                                                s.hinge_loss_time, f_bending)
+                                                s.hinge_loss_time, f_bending, fd_bending)
     assert fused_m == pytest.approx((w_m, p_m), rel=TOL)
     assert fused_b == pytest.approx((w_b, p_b), rel=TOL)
-    _assert_close(f_membrane, f_m + fd_m)
-    _assert_close(f_bending, f_b + fd_b)
+    for fused, separate in ((f_membrane, f_m), (fd_membrane, fd_m), (f_bending, f_b), (fd_bending, fd_b)):
+        _assert_close(fused, separate)
+    one = np.zeros_like(x)  # both forces into one array
+    K.add_membrane_forces_with_damping(x, v, s.triangles, s.tri_rest_sq, s.tri_stiffness, s.tri_loss_time, one, one)
+    _assert_close(one, f_m + fd_m)

@@ -35,8 +35,7 @@ import numpy as np
 from numba import njit
 
 from ..contact import friction_force, hertz_secant_stiffness, normal_force, turn_into_tangent_plane
-from ..probe.shell_kernels import (add_bending_damping_forces, add_bending_forces, add_membrane_damping_forces,
-                                   add_membrane_forces)
+from ..probe.shell_kernels import add_bending_forces_with_damping, add_membrane_forces_with_damping
 from ..asteroid.grid_kernels import grid_point
 from ..asteroid.mesh_kernels import mesh_point
 from ..asteroid.sh_kernels import sh_point
@@ -286,10 +285,11 @@ def evaluate(origin, pos, vel, bc, bv, bq, bw, springs, clearance, spin, points,
     force[:, :] = 0.0
     nonconservative[:, :, :] = 0.0
     damping, contact_force, jet_force_at = nonconservative[0], nonconservative[1], nonconservative[2]
-    membrane = add_membrane_forces(pos, triangles, tri_rest_sq, tri_stiffness, force)
-    bending = add_bending_forces(pos, hinges, hinge_stiffness, hinge_rest_phi, curvature, force)
-    dissipated = add_membrane_damping_forces(pos, vel, triangles, tri_stiffness, tri_loss_time, damping)
-    dissipated += add_bending_damping_forces(pos, vel, hinges, hinge_stiffness, curvature, hinge_loss_time, damping)
+    membrane, dissipated = add_membrane_forces_with_damping(pos, vel, triangles, tri_rest_sq, tri_stiffness,
+                                                            tri_loss_time, force, damping)
+    bending, bending_dissipated = add_bending_forces_with_damping(pos, vel, hinges, hinge_stiffness, hinge_rest_phi,
+                                                                  curvature, hinge_loss_time, force, damping)
+    dissipated += bending_dissipated
 
     potential = add_gravity_forces(g_code, origin, pos, mass, poly, field, force)
 

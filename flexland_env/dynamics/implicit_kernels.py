@@ -96,9 +96,10 @@ def internal_residual(u, u_start, theta_h, mass, pos0, bc0, bq0, rotations0, fre
     stage_state(u, theta_h, pos0, bc0, bq0, rotations0, free, block_of, offset, spin, pos, vel, bc, bv, bq, bw,
                 rotations)
     force[:, :] = 0.0
-    w_m, p_m = add_membrane_forces_with_damping(pos, vel, triangles, tri_rest_sq, tri_stiffness, tri_loss_time, force)
+    w_m, p_m = add_membrane_forces_with_damping(pos, vel, triangles, tri_rest_sq, tri_stiffness, tri_loss_time, force,
+                                                force)
     w_b, p_b = add_bending_forces_with_damping(pos, vel, hinges, hinge_stiffness, hinge_rest_phi, curvature,
-                                               hinge_loss_time, force)
+                                               hinge_loss_time, force, force)
     stage_residual(u, u_start, theta_h, mass, force, pos, bc, rotations, free, block_of, generalised, residual)
     return w_m + w_b, p_m + p_b
 

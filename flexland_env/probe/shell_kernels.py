@@ -36,7 +36,7 @@ dissipated power ``2 R >= 0``.  Both rates vanish for rigid motions.
 
 Fused kernels: :func:`add_membrane_forces_with_damping` and
 :func:`add_bending_forces_with_damping` do the elastic and the damping force of an element in
-one pass (one gather, one scatter, shared geometry) and return ``(energy, power)``.
+one pass (one gather, shared geometry; the two forces may go to two arrays) and return ``(energy, power)``.
 
 Hessians: the membrane Hessian is analytic; the hinge Hessian is an element-local
 central finite difference of the analytic hinge gradient (12 x 12 per hinge,
@@ -296,12 +296,11 @@ def add_membrane_damping_forces(x, v, triangles, tri_stiffness, tri_loss_time, f
 
 
 @njit(cache=True, error_model="numpy")
-def add_membrane_forces_with_damping(x, v, triangles, tri_rest_sq, tri_stiffness, tri_loss_time, f):
+def add_membrane_forces_with_damping(x, v, triangles, tri_rest_sq, tri_stiffness, tri_loss_time, f, f_damping):
     """One pass over the triangles doing :func:`add_membrane_forces` and
-    :func:`add_membrane_damping_forces`: adds the membrane force -dW_m/dx plus the Kelvin–Voigt
-    membrane damping force [N] into ``f``; returns ``(W_m [J], dissipated power [W])``.  Equal
-    to the two separate calls up to round-off (each triangle's two forces are summed before
-    they are added into ``f``)."""
+    :func:`add_membrane_damping_forces`: adds the membrane force -dW_m/dx [N] into ``f`` and the
+    Kelvin–Voigt membrane damping force [N] into ``f_damping`` (which may be ``f`` itself);
+    returns ``(W_m [J], dissipated power [W])``.  Equal to the two separate calls up to round-off."""
     w = 0.0
     power = 0.0
     for t in range(triangles.shape[0]):
@@ -310,7 +309,8 @@ def add_membrane_forces_with_damping(x, v, triangles, tri_rest_sq, tri_stiffness
         tau = tri_loss_time[t]
         w += wt
         power += 2.0 * tau * r
-        _add_edge_forces(f, triangles, t, e, (s[0] + tau * sd[0], s[1] + tau * sd[1], s[2] + tau * sd[2]), -1.0)
+        _add_edge_forces(f, triangles, t, e, s, -1.0)
+        _add_edge_forces(f_damping, triangles, t, e, sd, -tau)
     return w, power
 
 
@@ -410,12 +410,12 @@ def add_bending_damping_forces(x, v, hinges, hinge_stiffness, curvature, hinge_l
 
 
 @njit(cache=True, error_model="numpy")
-def add_bending_forces_with_damping(x, v, hinges, hinge_stiffness, hinge_rest_phi, curvature, hinge_loss_time, f):
+def add_bending_forces_with_damping(x, v, hinges, hinge_stiffness, hinge_rest_phi, curvature, hinge_loss_time, f,
+                                    f_damping):
     """One pass over the hinges doing :func:`add_bending_forces` and
-    :func:`add_bending_damping_forces`: adds the bending force -dW_b/dx plus the Kelvin–Voigt
-    bending damping force [N] into ``f``; returns ``(W_b [J], dissipated power [W])``.  Equal
-    to the two separate calls up to round-off (each hinge's two forces are summed before they
-    are added into ``f``)."""
+    :func:`add_bending_damping_forces`: adds the bending force -dW_b/dx [N] into ``f`` and the
+    Kelvin–Voigt bending damping force [N] into ``f_damping`` (which may be ``f`` itself);
+    returns ``(W_b [J], dissipated power [W])``.  Equal to the two separate calls up to round-off."""
     total = 0.0
     power = 0.0
     for h in range(hinges.shape[0]):
@@ -427,7 +427,8 @@ def add_bending_forces_with_damping(x, v, hinges, hinge_stiffness, hinge_rest_ph
         c = 2.0 * hinge_loss_time[h] * k_e * rate
         total += k_e * dphi * dphi
         power += c * rate
-        _add_hinge_forces(f, hinges, h, g, -(2.0 * k_e * dphi + c) * dphi_dpsi)
+        _add_hinge_forces(f, hinges, h, g, -2.0 * k_e * dphi * dphi_dpsi)
+        _add_hinge_forces(f_damping, hinges, h, g, -c * dphi_dpsi)
     return total, power
 
 

@@ -130,3 +130,19 @@ def test_fused_kernels_equal_sum_of_separate_ones(curvature):
     one = np.zeros_like(x)  # both forces into one array
     K.add_membrane_forces_with_damping(x, v, s.triangles, s.tri_rest_sq, s.tri_stiffness, s.tri_loss_time, one, one)
     _assert_close(one, f_m + fd_m)
+
+
+@pytest.mark.parametrize("curvature", ["angle", "sin", "tan"])
+def test_bending_damping_from_the_rate_gradients_matches_the_numpy_reference(curvature):
+    # the damping stage's form: the hinges' dPhi/dx computed once at the positions, the force then linear in v
+    shell, x, v = _state(curvature)
+    s = shell
+    gradients = np.zeros((len(s.hinges), 4, 3))
+    K.hinge_rate_gradients(x, s.hinges, s.curvature_code, gradients)
+    _, _, power, force = _reference_bending(shell, x, v)
+    for velocities in (v, -2.0 * v):  # linear in the velocities, quadratic in the power
+        f = np.zeros_like(x)
+        got = K.add_bending_damping_forces_at(gradients, velocities, s.hinges, s.hinge_stiffness, s.hinge_loss_time, f)
+        scale = velocities[0, 0] / v[0, 0]
+        assert got == pytest.approx(scale ** 2 * power, rel=TOL)
+        _assert_close(f, scale * force)

@@ -49,6 +49,7 @@ from scipy.linalg import lapack
 from numba.extending import get_cython_function_address
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 
+from ..probe.shell_kernels import hinge_rate_gradients
 from .implicit import ROUNDOFF_FACTOR, Implicit
 from .implicit_kernels import (damping_residual, damping_stage_cg, frame_turns, relative_kinetic, surface_within_reach,
                                vertex_frames)
@@ -141,6 +142,7 @@ class DampedKick(Implicit):
         self._turned = np.zeros(self.n_gen)
         self._lapack = np.zeros(6, dtype=np.int32)  # dpbtrs' integer arguments
         self._cg_scratch = tuple(np.zeros(self.n_gen) for _ in range(5))
+        self._gradients = np.zeros((len(self.core.shell[4]), 4, 3))  # the hinges' dPhi/dx [1/m]
 
     def near_surface(self, state: State) -> bool:
         """:meth:`Implicit.near_surface`, its bounds that stand in the way first replaced by a fresh surface query
@@ -196,8 +198,9 @@ class DampedKick(Implicit):
         adds a constant to the bound points' velocities); its matrix times ``p`` is ``R`` at ``p`` with no
         start rate and no frame rotation."""
         core = self.core
+        hinge_rate_gradients(pos0, core.shell[4], core.shell[8], self._gradients)  # the stage's positions are pos0
         stage = (core.shell, self._pos, self._vel, self._bc, self._bv, self._bq, self._bw, self._rot, self._force,
-                 self._generalised)
+                 self._generalised, self._gradients)
         free, block_of, offset = self.free, core.points[1], core.points[2]
         self._speed = float(np.abs(u_start).max())
         fresh = self.factors is None

@@ -16,7 +16,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ..probe.shell_kernels import (add_bending_damping_forces, add_bending_forces_with_damping,
+from ..probe.shell_kernels import (add_bending_damping_forces_at, add_bending_forces_with_damping,
                                    add_membrane_damping_forces, add_membrane_forces_with_damping)
 from .fields import anchor_gravity, needs_anchor
 from .forces import evaluate, place_bound_points, query_contacts
@@ -106,12 +106,12 @@ def internal_residual(u, u_start, theta_h, mass, pos0, bc0, bq0, rotations0, fre
 
 @njit(cache=True)
 def damping_residual(u, u_start, h, mass, pos0, bc0, bq0, rotations0, free, block_of, offset, spin, shell,
-                     pos, vel, bc, bv, bq, bw, rotations, force, generalised, residual):
+                     pos, vel, bc, bv, bq, bw, rotations, force, generalised, gradients, residual):
     """Residual ``M (u - u_start) - h J^T F_damp(x0, u)`` of the backward-Euler damping stage
     (:class:`flexland_env.dynamics.damped.DampedKick`): the Kelvin-Voigt damping force of the shell at
     the start positions moving at the end rate ``u``. Same arguments and stage arrays as
-    :func:`internal_residual` (the positions stay those of the start); returns ``(0, dissipated
-    power [W] >= 0)`` at ``u``.
+    :func:`internal_residual` (the positions stay those of the start), ``gradients`` the hinges'
+    :func:`hinge_rate_gradients` at the start positions; returns ``(0, dissipated power [W] >= 0)`` at ``u``.
     """
     triangles, tri_rest_sq, tri_stiffness, tri_loss_time, hinges, hinge_stiffness, hinge_rest_phi, \
         hinge_loss_time, curvature = shell
@@ -119,7 +119,7 @@ def damping_residual(u, u_start, h, mass, pos0, bc0, bq0, rotations0, free, bloc
                 rotations)
     force[:, :] = 0.0
     p_m = add_membrane_damping_forces(pos, vel, triangles, tri_stiffness, tri_loss_time, force)
-    p_b = add_bending_damping_forces(pos, vel, hinges, hinge_stiffness, curvature, hinge_loss_time, force)
+    p_b = add_bending_damping_forces_at(gradients, vel, hinges, hinge_stiffness, hinge_loss_time, force)
     stage_residual(u, u_start, h, mass, force, pos, bc, rotations, free, block_of, generalised, residual)
     return 0.0, p_m + p_b
 
@@ -259,16 +259,17 @@ def damping_stage_cg(band_solve, u, u_start, h, mass, pos0, bc0, bq0, rotations0
 
     ``R`` is affine in ``u`` (the frame's rotation adds a constant to the bound points' velocities): its matrix
     times ``p`` is ``R`` at ``p`` with no start rate and no frame rotation. ``stage`` = (shell, then the stage arrays
-    of :func:`damping_residual`: pos, vel, bc, bv, bq, bw, rotations, force, generalised); ``preconditioner`` and
+    of :func:`damping_residual`: pos, vel, bc, bv, bq, bw, rotations, force, generalised, gradients: the hinges'
+    :func:`hinge_rate_gradients` at the start positions, which the caller computes); ``preconditioner`` and
     ``band_solve`` as :func:`precondition`; ``scratch`` five (n,) arrays; converged when the residual as a velocity
     is below ``tolerance`` (n,) [m/s, rad/s] (:func:`scaled_residual_norm`). Returns ``(converged, iterations,
     dissipated power [W] at u, the last residual's scaled norm)``.
     """
-    shell, pos, vel, bc, bv, bq, bw, rotations, force, generalised = stage
+    shell, pos, vel, bc, bv, bq, bw, rotations, force, generalised, gradients = stage
     residual, r, z, p, q = scratch
     no_rate = np.zeros_like(u)
     _, power = damping_residual(u, u_start, h, mass, pos0, bc0, bq0, rotations0, free, block_of, offset, spin,
-                                shell, pos, vel, bc, bv, bq, bw, rotations, force, generalised, residual)
+                                shell, pos, vel, bc, bv, bq, bw, rotations, force, generalised, gradients, residual)
     r[:] = -residual
     precondition(band_solve, preconditioner, r, z)
     p[:] = z
@@ -278,10 +279,10 @@ def damping_stage_cg(band_solve, u, u_start, h, mass, pos0, bc0, bq0, rotations0
             if iterations > 0:
                 _, power = damping_residual(u, u_start, h, mass, pos0, bc0, bq0, rotations0, free, block_of, offset,
                                             spin, shell, pos, vel, bc, bv, bq, bw, rotations, force, generalised,
-                                            residual)
+                                            gradients, residual)
             return True, iterations, power, scaled_residual_norm(r, mass, tolerance)
         damping_residual(p, no_rate, h, mass, pos0, bc0, bq0, rotations0, free, block_of, offset, 0.0, shell, pos,
-                         vel, bc, bv, bq, bw, rotations, force, generalised, q)
+                         vel, bc, bv, bq, bw, rotations, force, generalised, gradients, q)
         alpha = rz / np.dot(p, q)
         u += alpha * p
         r -= alpha * q

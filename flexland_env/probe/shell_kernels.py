@@ -245,15 +245,6 @@ def _bending_element(x, hinges, h, k_e, rest_phi, curvature):
 
 
 @njit(cache=True, error_model="numpy")
-def _bend_rate(v, hinges, h, g):
-    """``dpsi/dt = sum_a g_a . v_a`` [rad/s] of hinge ``h``; ``g`` sums to zero, so velocities are
-    taken relative to ``v0`` (exactly zero for a translation)."""
-    v0 = _row(v, hinges[h, 0])
-    return (_dot(g[1], _sub(_row(v, hinges[h, 1]), v0)) + _dot(g[2], _sub(_row(v, hinges[h, 2]), v0))
-            + _dot(g[3], _sub(_row(v, hinges[h, 3]), v0)))
-
-
-@njit(cache=True, error_model="numpy")
 def _add_hinge_forces(f, hinges, h, g, scale):
     """``f[hinges[h, a]] += scale * g_a`` for the four vertices of hinge ``h``."""
     for a in range(4):
@@ -394,6 +385,26 @@ def add_bending_forces(x, hinges, hinge_stiffness, hinge_rest_phi, curvature, f)
     return total
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _add_hinge_damping(f, v, hinges, h, g, dphi_dpsi, coefficient):
+    """Hinge ``h``'s Kelvin–Voigt damping force into ``f``: with ``g`` its bend-angle gradient [1/m] (or any
+    rows indexable as ``g[a][k]``), its rate ``dPhi/dt = dphi_dpsi sum_a g_a . v_a`` (velocities relative to
+    ``v0``, as :func:`_bend_rate`) and ``c = coefficient dPhi/dt`` (coefficient ``2 tau_e k_e``), ``f_a -= c
+    dphi_dpsi g_a``; returns the dissipated power ``c dPhi/dt`` [W]."""
+    i0 = hinges[h, 0]
+    rate = 0.0
+    for a in range(1, 4):
+        i = hinges[h, a]
+        rate += g[a][0] * (v[i, 0] - v[i0, 0]) + g[a][1] * (v[i, 1] - v[i0, 1]) + g[a][2] * (v[i, 2] - v[i0, 2])
+    rate *= dphi_dpsi
+    c = coefficient * rate
+    for a in range(4):
+        i = hinges[h, a]
+        for k in range(3):
+            f[i, k] -= c * dphi_dpsi * g[a][k]
+    return c * rate
+
+
 @njit(cache=True, error_model="numpy")
 def add_bending_damping_forces(x, v, hinges, hinge_stiffness, curvature, hinge_loss_time, f):
     """Add the Kelvin–Voigt bending damping force [N] into ``f``; return the dissipated
@@ -402,10 +413,30 @@ def add_bending_damping_forces(x, v, hinges, hinge_stiffness, curvature, hinge_l
     for h in range(hinges.shape[0]):
         sin_part, cos_part, g = _hinge_geometry(x, hinges, h)
         dphi_dpsi = _curvature(sin_part, cos_part, curvature)[1]
-        rate = dphi_dpsi * _bend_rate(v, hinges, h, g)
-        c = 2.0 * hinge_loss_time[h] * hinge_stiffness[h] * rate
-        power += c * rate
-        _add_hinge_forces(f, hinges, h, g, -c * dphi_dpsi)
+        power += _add_hinge_damping(f, v, hinges, h, g, dphi_dpsi, 2.0 * hinge_loss_time[h] * hinge_stiffness[h])
+    return power
+
+
+@njit(cache=True, error_model="numpy")
+def hinge_rate_gradients(x, hinges, curvature, out):
+    """Each hinge's ``dPhi/dx`` at positions ``x`` [m] into ``out`` (nh, 4, 3) [1/m]: ``Phi'(psi) grad(psi)`` at
+    its four vertices, so that its rate is ``dPhi/dt = sum_a out[h, a] . v_a`` (:func:`add_bending_damping_forces_at`)."""
+    for h in range(hinges.shape[0]):
+        sin_part, cos_part, g = _hinge_geometry(x, hinges, h)
+        dphi_dpsi = _curvature(sin_part, cos_part, curvature)[1]
+        for a in range(4):
+            for k in range(3):
+                out[h, a, k] = dphi_dpsi * g[a][k]
+
+
+@njit(cache=True, error_model="numpy")
+def add_bending_damping_forces_at(gradients, v, hinges, hinge_stiffness, hinge_loss_time, f):
+    """:func:`add_bending_damping_forces` at the positions whose :func:`hinge_rate_gradients` are ``gradients``:
+    the force is linear in the velocities ``v`` there, so a solver that evaluates it at many velocities and the
+    same positions computes the hinges' geometry once. Returns the dissipated power [W]."""
+    power = 0.0
+    for h in range(hinges.shape[0]):
+        power += _add_hinge_damping(f, v, hinges, h, gradients[h], 1.0, 2.0 * hinge_loss_time[h] * hinge_stiffness[h])
     return power
 
 
@@ -423,12 +454,9 @@ def add_bending_forces_with_damping(x, v, hinges, hinge_stiffness, hinge_rest_ph
         phi, dphi_dpsi = _curvature(sin_part, cos_part, curvature)
         k_e = hinge_stiffness[h]
         dphi = phi - hinge_rest_phi[h]
-        rate = dphi_dpsi * _bend_rate(v, hinges, h, g)
-        c = 2.0 * hinge_loss_time[h] * k_e * rate
         total += k_e * dphi * dphi
-        power += c * rate
         _add_hinge_forces(f, hinges, h, g, -2.0 * k_e * dphi * dphi_dpsi)
-        _add_hinge_forces(f_damping, hinges, h, g, -c * dphi_dpsi)
+        power += _add_hinge_damping(f_damping, v, hinges, h, g, dphi_dpsi, 2.0 * hinge_loss_time[h] * k_e)
     return total, power
 
 

@@ -385,9 +385,9 @@ def test_a_rigid_step_with_no_point_placed_moves_the_probe_as_one_that_queries_e
             bounds[:] = clearance
             status, done, _, contacts, _ = rigid_contact_steps(
                 1, FLIGHT_STEP, 0.0, sim.state.origin, body.centre, body.velocity, body.attitude, body.omega,
-                body.points, body.inertia, body.inverse_inertia, body.mass, core.jet_force, body.jet_arms(), springs,
-                bounds, integrals, core.spin, stepper.points, core.surface, core.contact, core.gravity,
-                stepper.scratch, sim.work.events, 0)
+                body.previous, body.points, body.inertia, body.inverse_inertia, body.mass, core.jet_force,
+                body.jet_arms(), springs, bounds, integrals, core.spin, stepper.points, core.surface, core.contact,
+                core.gravity, stepper.scratch, sim.work.events, 0)
             assert (status, done, contacts) == (OK, 1, 0)
         assert np.all(springs == 0.0)
         runs.append((body.centre, body.velocity, body.attitude, body.omega, integrals))

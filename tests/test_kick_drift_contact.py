@@ -104,3 +104,34 @@ def test_the_onset_time_is_the_depth_over_its_rate_within_the_drift():
     assert onset_time(3e-6, 0.1, dt) == pytest.approx(3e-5, rel=1e-12)  # entered 30 us ago at 0.1 m/s
     assert onset_time(2e-5, 0.1, dt) == dt  # deeper than the drift explains: at its start
     assert onset_time(1e-6, -0.1, dt) == 0.5 * dt  # moving out: the surface's shape, no estimate
+
+
+#: the rigid rung's flat drop (the steel chassis as one rigid body, RigidContact).
+RIGID_DROP = {**COARSE, "probe.model": "rigid", "probe.material": "steel",
+              **flat_drop({**COARSE, "probe.model": "rigid"}, 0.04, 0.3, 0.05)}
+
+
+def _rigid_drop(sim: Simulator, steps_per_call: int, forget: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """Centre of mass [m] and its velocity [m/s] of the rigid rung's drop at ``END`` (to a step), advanced
+    ``steps_per_call`` steps per call; ``forget``: its contact history dropped before every call."""
+    while sim.state.time < END:
+        if forget:
+            sim.integrator.history.forget()
+        sim.advance(sim.state.time + steps_per_call * sim.dt)
+    assert [e[0] for e in sim.events][:2] == [1.0, -1.0], "touched down and lifted off"
+    return sim.centre_of_mass()
+
+
+def test_the_rigid_rungs_contact_history_carries_over_from_call_to_call_and_starts_afresh_after_a_reset():
+    sim = Simulator(load_scene(None, RIGID_DROP))
+    steps = 3 * int(math.ceil(END / sim.dt / 3))  # the same steps as in calls of three
+    centre, velocity = _rigid_drop(sim, steps)
+    sim.reset_state(sim.scene.initial)
+    again = _rigid_drop(sim, steps)
+    assert np.array_equal(again[0], centre) and np.array_equal(again[1], velocity), "a reset starts afresh"
+    sim.reset_state(sim.scene.initial)
+    split = _rigid_drop(sim, 3)  # calls of three steps: the history goes on (to the rounding of each call's body)
+    sim.reset_state(sim.scene.initial)
+    forgotten = _rigid_drop(sim, 3, forget=True)  # the lead lost at every call, and the onsets of its contacts
+    assert np.allclose(split[1], velocity, rtol=0, atol=1e-12), (split[1], velocity)
+    assert np.linalg.norm(forgotten[1] - velocity) > 1e-6, (forgotten[1], velocity)

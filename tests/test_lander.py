@@ -2,15 +2,17 @@
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
 import pytest
 
-from flexland_env.config import ContactParameters, load_scene
+from flexland_env.config import load_scene
 from flexland_env.dynamics import Simulator
 from flexland_env.dynamics.lander import Landers, contact_candidates
-from test_dynamics import flat_over_the_site
+from flexland_env.dynamics.scenarios import LANDER_DROP, flat_drop, footprint, lander_flat_drop, one_point_spread
+from flexland_env.dynamics.stability import damped_limit, rigid_time_step
 
 TILT = [math.cos(math.radians(4.0)), math.sin(math.radians(4.0)), 0.0, 0.0]  # 8 deg about x
 #: a tilted, sliding touchdown 0.3 m above the pole of the built-in body: rim and blocks both touch
@@ -74,51 +76,81 @@ def test_flight_steps_reach_the_same_touchdown_as_contact_steps(simulator):
     events_flying, _ = run(flying, 40.0)
     first_fixed, first_flying = events_fixed[0], events_flying[0]
     assert first_fixed[0] == first_flying[0] == 1.0
-    # touchdown within two contact steps, at the same place and energy (kick-drift's first-order error)
+    # touchdown within two contact steps, at the same place (kick-drift's first-order error), and the same
+    # bounce: the same energy at lift-off (the energy recorded at touchdown follows the first contact kick, whose
+    # onset-weighted impulse stands for the contact since the touchdown: it depends on where that fell in the step)
     assert abs(first_fixed[1] - first_flying[1]) < 2 * fixed.dt
     assert np.linalg.norm(first_fixed[2] - first_flying[2]) < 2e-3
-    assert first_flying[3] == pytest.approx(first_fixed[3], rel=2e-3)
+    assert events_fixed[1][0] == events_flying[1][0] == -1.0
+    assert events_flying[1][3] == pytest.approx(events_fixed[1][3], rel=2e-3)
 
 
-def one_point_restitution(restitution: float, step_fraction: float, phase: float) -> float:
-    """Rebound speed over impact speed of one mass on the contact law's spring-dashpot (clipped, with
-    the damping ratio that gives ``restitution`` exactly in continuous time), stepped by kick-drift
-    at ``step_fraction`` of the undamped period, first touching ``phase`` of a step after a step starts.
+@pytest.mark.parametrize("restitution", [0.3, 0.7])
+def test_one_mass_stepped_like_the_probe_rebounds_alike_wherever_the_touchdown_falls_and_at_second_order(restitution):
+    # without the lead and the onset correction the rebound spans 0.82-1.10 e at 0.0456 of the period (e = 0.3) and
+    # the span halves with the step; with them it spans 0.92-0.95 e, and span and error fall 3.5-3.9 times
+    wide, narrow = one_point_spread(restitution, 0.0456), one_point_spread(restitution, 0.0228)
+    assert np.ptp(wide) < 0.05, wide
+    assert np.ptp(narrow) < 0.3 * np.ptp(wide), (wide, narrow)
+    assert abs(narrow.mean() - 1.0) < 0.3 * abs(wide.mean() - 1.0), (wide, narrow)
 
-    The explicit scheme's error at the dashpot's force jump on touchdown is first order in the step
-    and depends on where in the step the touchdown falls."""
-    damping = 2.0 * ContactParameters(restitution=restitution).damping_ratio  # omega = m = 1
-    dt = step_fraction * 2.0 * math.pi
-    depth, speed = -phase * dt, 1.0  # speed into the surface
-    while depth > 0.0 or speed > 0.0:
-        force = min(0.0, -(depth + damping * speed)) if depth > 0.0 else 0.0
-        speed += dt * force
-        depth += dt * speed
-    return -speed / restitution
+
+def test_a_levelled_flat_drops_rebound_neither_depends_on_where_the_time_grid_falls_nor_stays_first_order():
+    """The landers' flat drop, every point of the footprint touching at once, its time grid moved by quarter steps.
+    Before the contact law's corrections the rebound spanned 0.91-1.03 e at the env's step (safety 0.5) and
+    0.95-1.01 e at half of it; now 0.989-0.993 e, then 0.9987-0.9999 e."""
+    spans = {}
+    for safety in (0.5, 0.25):
+        rebounds = [lander_flat_drop(safety, shift=shift, level=True)["rebound"] for shift in (0.0, 0.25, 0.5, 0.75)]
+        spans[safety] = (np.ptp(rebounds), max(abs(r - 1.0) for r in rebounds))
+    assert spans[0.5][0] < 0.01, spans
+    assert spans[0.25][0] < 0.4 * spans[0.5][0], spans
+    assert spans[0.25][1] < 0.4 * spans[0.5][1], spans
+
+
+@functools.lru_cache
+def converged_rebound(restitution: float) -> float:
+    """The levelled flat drop's rebound [e] at a step a hundredth of the env's (safety 0.005): the probe's own value
+    to 1e-4 (the rigid probe is not quite one mass: it converges to 1.002 e, the one-mass model to e)."""
+    return lander_flat_drop(0.005, restitution, level=True)["rebound"]
 
 
 @pytest.mark.parametrize("restitution, safety", [(0.3, 0.5), (0.3, 0.2), (0.3, 0.05), (0.3, 0.02), (0.7, 0.5)])
 def test_a_flat_drop_rebounds_as_kick_drift_does_on_one_spring_dashpot(restitution, safety):
-    """Flat onto a plane without gravity at 0.3 m/s: the hull points share the mass by stiffness, so the
-    probe should rebound like one mass on one spring-dashpot of the summed stiffness and damping,
-    stepped alike: within the range that model spans over the touchdown's phase in a step (at the
-    env's safety 0.5, 0.73-1.16 e at e = 0.3), and within 1% of e at the smallest step."""
-    base = {"probe.material": "steel", "probe.model": "rigid", "asteroid.surface.model": "plane",
-            "asteroid.gravity.model": "uniform", "asteroid.gravity.uniform_acceleration": [0.0, 0.0, 0.0],
-            "integrator.safety": safety, "contact.restitution": restitution}
-    scene = load_scene(None, {**base, **flat_over_the_site(base)})
-    sim = Simulator(scene)
-    landers = Landers(sim, 1)
-    landers.reset(0, scene.initial)
-    events, _ = run(landers, 1.0, interval=0.05)
-    assert [e[0] for e in events] == [1.0, -1.0], "one touchdown, one lift-off"
-    normal = sim.asteroid.surface.normal
-    measured = landers.velocity[0] @ normal / 0.3 / restitution
-    fraction = landers.dt * landers.stability["omega_translation"] / (2.0 * math.pi)
-    spread = [one_point_restitution(restitution, fraction, phase) for phase in np.linspace(0.0, 1.0, 41)[:-1]]
-    assert min(spread) - 2e-3 <= measured <= max(spread) + 2e-3
+    """Flat onto a plane without gravity at 0.3 m/s, the footprint levelled: its points share the mass by
+    stiffness, so the probe should rebound like one mass on one spring-dashpot of their summed stiffness and
+    damping, stepped alike: the step's error (from the probe's converged rebound) within the range that model's
+    error spans over the touchdown's phase in a step (at the env's safety 0.5, -1.5% to -0.8% at e = 0.3), and the
+    rebound within 1% of e at the smallest step."""
+    drop = lander_flat_drop(safety, restitution, level=True)
+    assert drop["events"] == [1.0, -1.0], "one touchdown, one lift-off"
+    error = drop["rebound"] - converged_rebound(restitution)
+    spread = one_point_spread(restitution, drop["fraction"]) - 1.0
+    assert spread.min() - 2e-3 <= error <= spread.max() + 2e-3, (drop, error, spread.min(), spread.max())
     if safety <= 0.02:
-        assert measured == pytest.approx(1.0, abs=1e-2)
+        assert drop["rebound"] == pytest.approx(1.0, abs=1e-2)
+
+
+def test_the_led_dashpots_stable_step_holds_a_probe_resting_on_its_footprint():
+    """Pressed onto the plane by 1 m/s^2, on the footprint alone: at 0.98 of the rigid rung's stable step for those
+    points (rigid_time_step, with the led dashpots' limit) the probe comes to rest; at the limit of dashpots that
+    do not lead (1.41 times longer) it chatters on the plane."""
+    base = {**LANDER_DROP, "contact.restitution": 0.3}
+    drop = flat_drop(base, 0.04, 0.0)
+    normal = Simulator(load_scene(None, {**base, **drop})).asteroid.surface.normal
+    sim = Simulator(load_scene(None, {**base, **drop, "asteroid.gravity.uniform_acceleration": list(-normal)}))
+    limits = rigid_time_step(sim.probe, sim.scene.contact, footprint(sim))
+    unled = damped_limit(max(limits["omega_translation"], limits["omega_rotation"]), limits["zeta_contact"])
+    speeds = []
+    for dt in (0.98 * limits["limit"], unled):
+        landers = Landers(sim, 1, dt_flight=0.0)
+        landers.dt = dt
+        landers.reset(0, sim.scene.initial)
+        landers.advance(3.0)
+        assert landers.failure(0) is None
+        assert set(np.flatnonzero(landers.work[5][0])) <= set(np.searchsorted(landers.candidates, footprint(sim)))
+        speeds.append(abs(landers.velocity[0] @ normal))
+    assert speeds[0] < 1e-9 < 1e-5 < speeds[1], speeds
 
 
 def test_probes_are_independent_of_each_other_and_of_the_threads(simulator):

@@ -271,10 +271,10 @@ def frozen_rhs(origin, centre, position, velocity, block_centre, block_velocity,
 
 
 @njit(cache=True)
-def flight_steps(until, time, swing, origin, centre, velocity, attitude, omega, shape, blocks, block_attitude0,
-                 inertia, inverse_inertia, mass, radius, jet_arms, springs, clearance, integrals, points, work, events,
-                 contacts, position, point_velocity, block_centre, block_velocity, block_attitude, block_rate, scene,
-                 sample, kept, check):
+def flight_steps(until, time, swing, origin, centre, velocity, attitude, omega, previous, shape, blocks,
+                 block_attitude0, inertia, inverse_inertia, mass, radius, jet_arms, springs, clearance, integrals,
+                 points, work, events, contacts, position, point_velocity, block_centre, block_velocity, block_attitude,
+                 block_rate, scene, sample, kept, check):
     """The flight's rigid steps from ``time`` towards ``until`` [s] (:meth:`Flight.advance`), in place.
 
     With ``check``, first ``NOT_KEPT`` (nothing done) unless the state's watched arrays are the copy in
@@ -303,9 +303,9 @@ def flight_steps(until, time, swing, origin, centre, velocity, attitude, omega, 
         n, dt = (steps, FLIGHT_STEP) if steps > 0 else (1, until - time)
         while n > 0:
             status, done, _, contacts, where = rigid_contact_steps(
-                n, dt, time, origin, centre, velocity, attitude, omega, shape, inertia, inverse_inertia, mass,
-                jet_force, jet_arms, springs, clearance, integrals, spin, points, surface, contact, gravity, work,
-                events, contacts)
+                n, dt, time, origin, centre, velocity, attitude, omega, previous, shape, inertia, inverse_inertia,
+                mass, jet_force, jet_arms, springs, clearance, integrals, spin, points, surface, contact, gravity,
+                work, events, contacts)
             done_total += done
             time += done * dt
             if status == NON_FINITE or status == TOO_DEEP:
@@ -397,10 +397,11 @@ class Flight:
         while True:
             status, done, s.time, threshold, stepper.contacts, where, dt = flight_steps(
                 until, s.time, self.swing, s.origin, flight.centre, flight.velocity, flight.attitude, flight.omega,
-                flight.points, flight.blocks, flight.block_attitude0, flight.inertia, flight.inverse_inertia,
-                flight.mass, flight.radius, flight.jet_arms(), s.spring, clearance, s.integrals, stepper.points,
-                stepper.scratch, sim.work.events, stepper.contacts, s.position, s.velocity, s.block_centre,
-                s.block_velocity, s.block_attitude, s.block_rate, self.scene, self.sample, self.kept, check)
+                flight.previous, flight.points, flight.blocks, flight.block_attitude0, flight.inertia,
+                flight.inverse_inertia, flight.mass, flight.radius, flight.jet_arms(), s.spring, clearance,
+                s.integrals, stepper.points, stepper.scratch, sim.work.events, stepper.contacts, s.position,
+                s.velocity, s.block_centre, s.block_velocity, s.block_attitude, s.block_rate, self.scene, self.sample,
+                self.kept, check)
             if status == NOT_KEPT:
                 return None
             check = False  # the steps went on from the kept state

@@ -221,6 +221,13 @@ def recentre(origin, pos, bc):
 
 
 @njit(cache=True)
+def lead(value, previous):
+    """A kick-drift velocity (or rate) ``value`` led by half a step: ``(3 value - previous) / 2``, ``previous`` its
+    value before the last kick (:func:`lead_velocities`)."""
+    return 1.5 * value - 0.5 * previous
+
+
+@njit(cache=True)
 def lead_velocities(pos, vel, bc, bv, bq, bw, history, block_of, offset, spin, rotations, out, out_bv, out_bw):
     """Kick-drift's velocities led by half a step into ``out`` (np,3) [m/s], ``out_bv``, ``out_bw`` (B,3):
     ``(3 v - v_previous) / 2`` for the free points and the blocks' rates (``history`` of :class:`KickDriftHistory`:
@@ -233,11 +240,11 @@ def lead_velocities(pos, vel, bc, bv, bq, bw, history, block_of, offset, spin, r
     previous, previous_bv, previous_bw = history[1], history[2], history[3]
     for i in range(pos.shape[0]):
         for k in range(3):
-            out[i, k] = 1.5 * vel[i, k] - 0.5 * previous[i, k]
+            out[i, k] = lead(vel[i, k], previous[i, k])
     for b in range(bc.shape[0]):
         for k in range(3):
-            out_bv[b, k] = 1.5 * bv[b, k] - 0.5 * previous_bv[b, k]
-            out_bw[b, k] = 1.5 * bw[b, k] - 0.5 * previous_bw[b, k]
+            out_bv[b, k] = lead(bv[b, k], previous_bv[b, k])
+            out_bw[b, k] = lead(bw[b, k], previous_bw[b, k])
     place_bound_points(pos, out, block_of, offset, bc, out_bv, bq, out_bw, spin, rotations)
 
 
@@ -332,19 +339,36 @@ def events_list(buffer: np.ndarray, n: int) -> list:
     return [(float(e[0]), float(e[1]), e[2:5].copy(), float(e[5])) for e in buffer[:n]]
 
 
-class KickDriftHistory:
+class StepHistory:
+    """What a kick-drift contact law keeps of its last step is valid for the state the steps left at the time they
+    left it: :meth:`stepped` records them, :meth:`continues` checks them (for :class:`KickDriftHistory` and the
+    rigid rung's :class:`flexland_env.dynamics.rigid_probe.RigidHistory`)."""
+
+    def __init__(self):
+        self.forget()
+
+    def continues(self, state: State) -> bool:
+        """True when ``state`` is where the last kick-drift steps left it (nothing else has moved it since)."""
+        return state is self._state and state.time == self._time
+
+    def stepped(self, state: State) -> None:
+        """The steps have left ``state`` at its time."""
+        self._state, self._time = state, state.time
+
+    def forget(self) -> None:
+        """Something else has moved the state the steps left: the next steps start afresh."""
+        self._state, self._time = None, math.nan
+
+
+class KickDriftHistory(StepHistory):
     """What kick-drift's contact law needs of its last step (:func:`symplectic_euler_steps`): ``arrays`` =
     (touching (np,) int8: in contact at its evaluation; the velocities (np,3) [m/s], block velocities (B,3) [m/s] and
     block rates (B,3) [rad/s] before its kick), valid for the state it left at the time it left it."""
 
     def __init__(self, n_points: int, n_blocks: int):
+        super().__init__()
         self.arrays = (np.zeros(n_points, dtype=np.int8), np.zeros((n_points, 3)), np.zeros((n_blocks, 3)),
                        np.zeros((n_blocks, 3)))
-        self._state, self._time = None, math.nan
-
-    def continues(self, state: State) -> bool:
-        """True when ``state`` is where the last kick-drift steps left it (nothing else has moved it since)."""
-        return state is self._state and state.time == self._time
 
     def start(self, state: State, in_contact: np.ndarray) -> None:
         """No last step: the contacts ``in_contact`` the state starts with are no onsets and its velocities lead
@@ -354,9 +378,6 @@ class KickDriftHistory:
         previous[:] = state.velocity
         previous_bv[:] = state.block_velocity
         previous_bw[:] = state.block_rate
-
-    def stepped(self, state: State) -> None:
-        self._state, self._time = state, state.time
 
 
 class SymplecticEuler:

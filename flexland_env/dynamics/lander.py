@@ -81,7 +81,7 @@ def flight_reach(clearance, velocity, omega_rel_norm, radius):
 
 
 @njit(cache=True)
-def advance_lander(until, dt, dt_flight, time, origin, centre, velocity, attitude, omega, shape, inertia,
+def advance_lander(until, dt, dt_flight, time, origin, centre, velocity, attitude, omega, previous, shape, inertia,
                    inverse_inertia, mass, radius, jet_force, jet_arms, springs, clearance, integrals, spin, points,
                    surface, contact, gravity, work, events, contacts, rotation, scratch, point):
     """Advance one rigid probe from ``time`` to ``until`` [s] (arguments of :func:`rigid_step`).
@@ -106,9 +106,9 @@ def advance_lander(until, dt, dt_flight, time, origin, centre, velocity, attitud
             if reach > dt:
                 h = min(dt_flight, reach)
         h = min(h, until - time)
-        status, now, where = rigid_step(h, origin, centre, velocity, attitude, omega, shape, arm_length, inertia,
-                                        inverse_inertia, mass, jet_force, jet_arms, springs, clearance, integrals,
-                                        spin, points, surface, contact, gravity, work, rotation, scratch)
+        status, now, where = rigid_step(h, origin, centre, velocity, attitude, omega, previous, shape, arm_length,
+                                        inertia, inverse_inertia, mass, jet_force, jet_arms, springs, clearance,
+                                        integrals, spin, points, surface, contact, gravity, work, rotation, scratch)
         time += h
         steps += 1
         if status != OK:
@@ -124,13 +124,11 @@ def advance_lander(until, dt, dt_flight, time, origin, centre, velocity, attitud
 
 
 @njit(cache=True, nogil=True)
-def advance_landers(order, until, active, dt, dt_flight, time, origin, centre, velocity, attitude, omega, shape,
-                    inertia,
-                    inverse_inertia, mass, radius, jet_force, jet_arms, springs, clearance, integrals, spin,
-                    mass_c, block_c, offset_c, contact_offset_c, contact_mass, e_star_c, surface, contact, g_code, poly,
-                    fields, pos, vel, force, spring_out, spring_rate, in_contact, penetration, depth, normals, radii,
-                    placed, events,
-                    n_events, contacts, status, where, steps):
+def advance_landers(order, until, active, dt, dt_flight, time, origin, centre, velocity, attitude, omega, previous,
+                    shape, inertia, inverse_inertia, mass, radius, jet_force, jet_arms, springs, clearance, integrals,
+                    spin, mass_c, block_c, offset_c, contact_offset_c, contact_mass, e_star_c, surface, contact,
+                    g_code, poly, fields, pos, vel, force, spring_out, spring_rate, in_contact, penetration, depth,
+                    normals, radii, placed, touching, led, events, n_events, contacts, status, where, steps):
     """Advance every ``active`` probe i of ``order`` (indices) to ``until[i]`` [s] (:func:`advance_lander`).
 
     Releases the GIL, so threads can advance disjoint sets of probes at once. Per-probe arrays have a
@@ -145,27 +143,29 @@ def advance_landers(order, until, active, dt, dt_flight, time, origin, centre, v
         if not active[i]:
             continue
         rotation = np.empty((3, 3))
-        scratch = np.empty((11, 3))
+        scratch = np.empty((13, 3))
         point = np.empty(3)
         # the probe steps on copies of its rows, written back at the end: rows of the (N, ...) arrays
         # share cache lines, and threads writing them at every step would slow each other down
         state = (centre[i].copy(), velocity[i].copy(), attitude[i].copy(), omega[i].copy(), springs[i].copy(),
-                 clearance[i].copy(), integrals[i].copy(), contact_mass[i].copy())
+                 clearance[i].copy(), integrals[i].copy(), contact_mass[i].copy(), previous[i].copy())
         work = (pos[i].copy(), vel[i].copy(), force[i].copy(), spring_out[i].copy(), spring_rate[i].copy(),
                 in_contact[i].copy(), penetration[i].copy(), depth[i].copy(), normals[i].copy(), radii[i].copy(),
-                placed[i].copy())
+                placed[i].copy(), touching[i].copy(), led[i].copy())
         points = (mass_c, block_c, offset_c, contact_offset_c, state[7], e_star_c)
         gravity = (g_code, poly, fields[i])
         s, t, n, c, w, k = advance_lander(until[i], dt, dt_flight, time[i], origin[i], state[0], state[1],
-                                          state[2], state[3], shape, inertia, inverse_inertia, mass, radius,
+                                          state[2], state[3], state[8], shape, inertia, inverse_inertia, mass, radius,
                                           jet_force[i], jet_arms, state[4], state[5], state[6], spin, points,
                                           surface, contact, gravity, work, events[i], contacts[i], rotation,
                                           scratch, point)
         centre[i], velocity[i], attitude[i], omega[i] = state[0], state[1], state[2], state[3]
         springs[i], clearance[i], integrals[i], contact_mass[i] = state[4], state[5], state[6], state[7]
+        previous[i] = state[8]
         pos[i], vel[i], force[i], spring_out[i], spring_rate[i] = work[0], work[1], work[2], work[3], work[4]
         in_contact[i], penetration[i], depth[i], normals[i], radii[i], placed[i] = (work[5], work[6], work[7],
                                                                                     work[8], work[9], work[10])
+        touching[i], led[i] = work[11], work[12]
         time[i], n_events[i], contacts[i], status[i], where[i] = t, n, c, s, w
         steps[i] += k
 
@@ -289,6 +289,7 @@ class Landers:
         self.origin, self.centre, self.velocity = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3))
         self.attitude, self.omega = np.zeros((n, 4)), np.zeros((n, 3))
         self.attitude[:, 0] = 1.0
+        self.previous = np.zeros((n, 2, 3))  # each probe's velocity and omega before its last kick (RigidProbe's)
         self.springs, self.clearance = np.zeros((n, nc, 3)), np.zeros((n, nc))
         self.integrals = np.zeros((n, 3))
         self.fields = np.tile(core.gravity[2], (n, 1))  # each probe anchors its own gravity field
@@ -335,13 +336,14 @@ class Landers:
         self.velocity[i] = body.velocity
         self.attitude[i] = q
         self.omega[i] = to_body.T @ body.omega  # body.omega is in the body frame at the reset
+        self.previous[i] = self.velocity[i], self.omega[i]  # no last kick: the velocities lead themselves
         self.springs[i] = 0.0
         self.clearance[i] = 0.0
         self.integrals[i] = 0.0
         self.fields[i] = sim.core.gravity[2]  # the simulator's field, anchored at this start by reset_state
         self.jet_force[i] = 0.0
         self.contacts[i] = 0
-        self.work[5][i] = 0
+        self.work[5][i] = sim.work.in_contact[self.candidates]  # the contacts it starts with are no onsets
 
     def advance(self, until, active: np.ndarray | None = None) -> list[list]:
         """Advance the ``active`` probes (default all) to ``until`` [s] (a number or one per probe).
@@ -360,12 +362,12 @@ class Landers:
         core = self.sim.core
         while active.any():
             arguments = (until, active, self.dt, self.dt_flight, self.time, self.origin, self.centre,
-                         self.velocity, self.attitude, self.omega, self.shape, self.inertia, self.inverse_inertia,
-                         self.mass, self.radius, self.jet_force, self.jet_arms, self.springs, self.clearance,
-                         self.integrals, self.spin, mass_c, block_c, offset_c, contact_offset_c, self.contact_mass,
-                         e_star_c, core.surface, core.contact, core.gravity[0], core.gravity[1], self.fields,
-                         *self.work, self.events,
-                         self.n_events, self.contacts, self.status, self.where, self.steps)
+                         self.velocity, self.attitude, self.omega, self.previous, self.shape, self.inertia,
+                         self.inverse_inertia, self.mass, self.radius, self.jet_force, self.jet_arms, self.springs,
+                         self.clearance, self.integrals, self.spin, mass_c, block_c, offset_c, contact_offset_c,
+                         self.contact_mass, e_star_c, core.surface, core.contact, core.gravity[0], core.gravity[1],
+                         self.fields, *self.work, self.events, self.n_events, self.contacts, self.status, self.where,
+                         self.steps)
             if self._pool is None:
                 advance_landers(np.flatnonzero(active), *arguments)
             else:
@@ -416,4 +418,5 @@ class Landers:
         sim.state.integrals[:] = self.integrals[i]
         sim.core.jet_force[:] = self.jet_force[i]
         body.hand_back()
+        sim.integrator.history.forget()  # the rigid rung's steps did not leave this state
         sim._refresh()  # energies and contact flags of the written state, as the simulator keeps them

@@ -17,7 +17,7 @@ from numba import njit
 from .fields import POLYHEDRON, anchor_gravity, cheap_gravity_at, gravity_at, needs_anchor
 from .forces import contact_forces, query_contacts
 from .integrators import (CLEARANCE_SAFETY, EVENTS_FULL, NON_FINITE, OK, PENETRATION_LIMIT, TOO_DEEP, SimulationError,
-                          contact_centroid, events_list, record_event)
+                          StepHistory, contact_centroid, events_list, lead, record_event)
 from .frame import frame_acceleration
 from .model import cross_matrix, quaternion_multiply, rotation_matrix
 from .rigid import quaternion_to_matrix, rotate_quaternion
@@ -33,7 +33,8 @@ class RigidProbe:
     Built from the simulator's current state (any deformation is kept as the frozen shape, the
     motion relative to the rigid motion is dropped and measured as ``removed`` [J]); positions are
     relative to the state's origin; ``attitude`` turns the frozen shape into the body frame,
-    ``omega`` is the absolute angular velocity in the frozen-shape frame [rad/s].
+    ``omega`` is the absolute angular velocity in the frozen-shape frame [rad/s]; ``previous`` (2,3) the velocity
+    [m/s] and ``omega`` before the last kick of :func:`rigid_step` (at first the current ones: no last kick).
     """
 
     def __init__(self, sim):
@@ -70,6 +71,7 @@ class RigidProbe:
         rate = self.inverse_inertia @ momentum  # relative angular velocity, body frame
         self.omega = rate + spin  # absolute angular velocity, frozen-shape frame (= body frame now)
         self.attitude = np.array([1.0, 0.0, 0.0, 0.0])  # frozen shape -> body frame since the start
+        self.previous = np.array([self.velocity, self.omega])
         rigid = 0.5 * self.mass * velocity @ velocity + 0.5 * rate @ inertia @ rate
         self.removed = sim.ledger().kinetic - rigid  # vibration kinetic energy [J]
         self.radius = float(np.max(np.linalg.norm(self.points, axis=1)) + probe.contact_offset.max())
@@ -144,7 +146,8 @@ def rigid_scratch(n: int, batch: tuple = ()) -> tuple:
     """Zeroed work arrays of :func:`rigid_step` for ``n`` points (with leading axes ``batch``)."""
     vectors = [np.zeros((*batch, n, 3)) for _ in range(5)]
     return (*vectors, np.zeros((*batch, n), dtype=np.int8), np.zeros((*batch, n)), np.zeros((*batch, n)),
-            np.zeros((*batch, n, 3)), np.zeros((*batch, n)), np.zeros((*batch, n), dtype=np.bool_))
+            np.zeros((*batch, n, 3)), np.zeros((*batch, n)), np.zeros((*batch, n), dtype=np.bool_),
+            np.zeros((*batch, n), dtype=np.int8), np.zeros((*batch, n, 3)))
 
 
 @njit(cache=True)
@@ -174,22 +177,29 @@ def arm_lengths(shape):
 
 
 @njit(cache=True)
-def rigid_step(dt, origin, centre, velocity, attitude, omega, shape, arm_length, inertia, inverse_inertia, mass,
-               jet_force, jet_arms, springs, clearance, integrals, spin, points, surface, contact, gravity, work,
+def rigid_step(dt, origin, centre, velocity, attitude, omega, previous, shape, arm_length, inertia, inverse_inertia,
+               mass, jet_force, jet_arms, springs, clearance, integrals, spin, points, surface, contact, gravity, work,
                rotation, scratch):
     """One kick-drift step of ``dt`` [s] of the rigid probe with contact, in place.
 
     Arguments as :func:`rigid_contact_steps`, ``arm_length`` the shape's :func:`arm_lengths` [m], computed once
-    for the steps of one shape; ``rotation`` (3,3) and ``scratch`` (11,3) are
+    for the steps of one shape; ``rotation`` (3,3) and ``scratch`` (13,3) are
     scratch; on return ``rotation`` is the attitude's matrix at the start of the step and
     ``scratch[7]`` the relative rate omega - R^T Omega [rad/s, shape frame] used to turn the
     attitude. Returns ``(status, contacts_now, where)``.
+
+    The contact law is kick-drift's of the flexible model (:func:`flexland_env.dynamics.integrators.
+    symplectic_euler_steps`): its dashpots see the point velocities led by half a step, those of the centre
+    velocity and omega led by :func:`flexland_env.dynamics.integrators.lead` from ``previous`` (written here for
+    the next step), and a point not in contact at the last step's evaluation (``in_contact`` on entry) gets the
+    onset correction of :func:`flexland_env.dynamics.forces.contact_forces` for this step of ``dt``.
     """
-    pos, vel, force, spring_out, spring_rate, in_contact, penetration, depth, normals, radii, placed = work
+    pos, vel, force, spring_out, spring_rate, in_contact, penetration, depth, normals, radii, placed, touching, \
+        led = work
     g_code, poly, field = gravity
     arm, f_total, torque, g, frame, x, rel = (scratch[0], scratch[1], scratch[2], scratch[3], scratch[4],
                                               scratch[5], scratch[7])
-    w_old, w_new, new_velocity = scratch[8], scratch[9], scratch[10]
+    w_old, w_new, new_velocity, led_centre, w_led = scratch[8], scratch[9], scratch[10], scratch[11], scratch[12]
     n_points = shape.shape[0]
     contact_offset, contact_mass, e_star = points[3], points[4], points[5]
     quaternion_to_matrix(attitude, rotation)
@@ -201,6 +211,13 @@ def rigid_step(dt, origin, centre, velocity, attitude, omega, shape, arm_length,
     for k in range(3):
         w_old[k] = rotation[k, 0] * omega[0] + rotation[k, 1] * omega[1] + rotation[k, 2] * omega[2]
     w_old[2] -= spin
+    # the contact law's led centre velocity and rate relative to the rotating frame, body frame (rel: led omega)
+    for k in range(3):
+        led_centre[k] = lead(velocity[k], previous[0, k])
+        rel[k] = lead(omega[k], previous[1, k])
+    for k in range(3):
+        w_led[k] = rotation[k, 0] * rel[0] + rotation[k, 1] * rel[1] + rotation[k, 2] * rel[2]
+    w_led[2] -= spin
     # broad phase: only the points it cannot rule out are placed and queried; at the end of the step the
     # others' clearance falls by a bound of their travel, (|v| + |w| |r|) dt, the placed ones' by their own
     speed_centre = math.sqrt(velocity[0] ** 2 + velocity[1] ** 2 + velocity[2] ** 2)
@@ -217,17 +234,21 @@ def rigid_step(dt, origin, centre, velocity, attitude, omega, shape, arm_length,
         vel[i, 0] = velocity[0] + w_old[1] * arm[2] - w_old[2] * arm[1]
         vel[i, 1] = velocity[1] + w_old[2] * arm[0] - w_old[0] * arm[2]
         vel[i, 2] = velocity[2] + w_old[0] * arm[1] - w_old[1] * arm[0]
+        led[i, 0] = led_centre[0] + w_led[1] * arm[2] - w_led[2] * arm[1]
+        led[i, 1] = led_centre[1] + w_led[2] * arm[0] - w_led[0] * arm[2]
+        led[i, 2] = led_centre[2] + w_led[0] * arm[1] - w_led[1] * arm[0]
     # which points press; then their share of the mass; then the forces. With no point placed none presses, and
     # the step reads nothing of the contact scratch but the contacts (none): the forces, springs' rates and
     # penetrations are neither computed nor read, the loops over the points below skip them
     if queried:
         query_contacts(origin, pos, clearance, points, surface, depth, normals, radii)
         for i in range(n_points):
+            touching[i] = in_contact[i]  # the last step's contacts: a point not among them may have just touched
             in_contact[i] = 1 if depth[i] > 0.0 else 0
         share_mass(mass, in_contact, contact_offset, e_star, contact_mass)
         force[:, :] = 0.0
-        contact_forces(vel, springs, points, contact, depth, normals, radii, force, spring_out, spring_rate,
-                       in_contact, penetration, 0.0, in_contact)
+        contact_forces(led, springs, points, contact, depth, normals, radii, force, spring_out, spring_rate,
+                       in_contact, penetration, dt, touching)
     else:
         in_contact[:] = 0
     if g_code == POLYHEDRON:
@@ -253,7 +274,10 @@ def rigid_step(dt, origin, centre, velocity, attitude, omega, shape, arm_length,
         torque[0] += arm[1] * jet_force[b, 2] - arm[2] * jet_force[b, 1]
         torque[1] += arm[2] * jet_force[b, 0] - arm[0] * jet_force[b, 2]
         torque[2] += arm[0] * jet_force[b, 1] - arm[1] * jet_force[b, 0]
-    # kick: translation, then Euler's equations in the shape frame
+    # kick: translation, then Euler's equations in the shape frame (what it starts from kept for the next lead)
+    for k in range(3):
+        previous[0, k] = velocity[k]
+        previous[1, k] = omega[k]
     for k in range(3):
         new_velocity[k] = velocity[k] + dt * (f_total[k] / mass + g[k] + frame[k])
         rel[k] = rotation[0, k] * torque[0] + rotation[1, k] * torque[1] + rotation[2, k] * torque[2]
@@ -342,13 +366,14 @@ def record_contact_change(events, n_events, now, time, origin, centre, pos, in_c
 
 
 @njit(cache=True)
-def rigid_contact_steps(n_steps, dt, time, origin, centre, velocity, attitude, omega, shape, inertia,
+def rigid_contact_steps(n_steps, dt, time, origin, centre, velocity, attitude, omega, previous, shape, inertia,
                         inverse_inertia, mass, jet_force, jet_arms, springs, clearance, integrals, spin, points,
                         surface, contact, gravity, work, events, contacts_before):
     """Advance the rigid probe ``n_steps`` kick-drift steps of ``dt`` [s] with contact, in place.
 
     ``centre`` (3,) [m, relative to ``origin``], ``velocity`` (3,), ``attitude`` (4,) frozen
-    shape -> body frame, ``omega`` (3,) absolute angular velocity in the shape frame; ``shape``
+    shape -> body frame, ``omega`` (3,) absolute angular velocity in the shape frame; ``previous`` (2,3) the
+    velocity and omega before the last step's kick (:attr:`RigidProbe.previous`); ``shape``
     (np,3) point offsets from the centre of mass in the shape frame; ``inertia`` and its inverse
     (3,3) about the centre of mass in the shape frame; ``jet_force`` (B,3) [N, body frame] at
     ``jet_arms`` (B,3) [shape frame]. The contact forces of every contact point come from
@@ -356,21 +381,23 @@ def rigid_contact_steps(n_steps, dt, time, origin, centre, velocity, attitude, o
     ``contact_mass`` :func:`share_mass` rewrites every step); their work
     is added to ``integrals[1]`` with the mean point velocities of each step, the jets' to
     ``integrals[2]``. ``work`` = (pos, vel, force, spring_out, spring_rate, in_contact,
-    penetration, depth, normals, radii, placed) scratch of shape (np,...) (:func:`rigid_scratch`). Returns
+    penetration, depth, normals, radii, placed, touching, led) scratch of shape (np,...) (:func:`rigid_scratch`),
+    whose ``in_contact`` (the last step's contacts, which the contact law's onset correction reads) is kept
+    across calls. Returns
     ``(status, steps_done, n_events, contacts_after, where)`` with the codes of
     :mod:`flexland_env.dynamics.integrators`. ``placed`` flags the points placed and queried in a step:
     those whose ``clearance`` is not positive.
     """
     rotation = np.empty((3, 3))
-    scratch = np.empty((11, 3))
+    scratch = np.empty((13, 3))
     point = np.empty(3)
     arm_length = arm_lengths(shape)
     n_events = 0
     contacts = contacts_before
     for step in range(n_steps):
-        status, now, where = rigid_step(dt, origin, centre, velocity, attitude, omega, shape, arm_length, inertia,
-                                        inverse_inertia, mass, jet_force, jet_arms, springs, clearance, integrals,
-                                        spin, points, surface, contact, gravity, work, rotation, scratch)
+        status, now, where = rigid_step(dt, origin, centre, velocity, attitude, omega, previous, shape, arm_length,
+                                        inertia, inverse_inertia, mass, jet_force, jet_arms, springs, clearance,
+                                        integrals, spin, points, surface, contact, gravity, work, rotation, scratch)
         time += dt
         if status != OK:
             return status, step + 1, n_events, contacts, where
@@ -384,13 +411,31 @@ def rigid_contact_steps(n_steps, dt, time, origin, centre, velocity, attitude, o
     return OK, n_steps, n_events, contacts, -1
 
 
+class RigidHistory(StepHistory):
+    """What the rigid rung's contact law keeps of its last step from one ``advance`` call to the next
+    (:class:`RigidContact`): ``previous`` (2,3), the centre velocity [m/s] and the absolute angular velocity
+    [rad/s] before its kick, the latter in the body frame (the frozen-shape frame of a :class:`RigidProbe` built
+    from the state it left); the contacts of its evaluation stay in the stepper's scratch."""
+
+    def __init__(self):
+        super().__init__()
+        self.previous = np.zeros((2, 3))
+
+    def keep(self, body: RigidProbe, state) -> None:
+        """Keep ``body``'s :attr:`RigidProbe.previous` in the body frame, for ``state`` as the steps left it."""
+        self.previous[0] = body.previous[0]
+        self.previous[1] = rotation_matrix(body.attitude) @ body.previous[1]
+        self.stepped(state)
+
+
 class RigidContact:
     """The rigid rung: the whole probe as one rigid body, contact at every chassis point.
 
     For chassis so stiff that their deformation does not matter to the landing (steel): the
     step is set by the contact springs (``stability.rigid_time_step``), not by the shell. The
     shape is the probe's shape when each ``advance`` starts (the rest shape for a run that is
-    rigid from the start).
+    rigid from the start). ``history`` (:class:`RigidHistory`) carries the contact law's view of the
+    last step across calls, and starts afresh whenever something else has moved the state.
     """
 
     name = "rigid"
@@ -402,6 +447,7 @@ class RigidContact:
         n = sim.probe.n_points
         self.points = self.contact_points(sim)
         self.scratch = rigid_scratch(n)
+        self.history = RigidHistory()
 
     @staticmethod
     def contact_points(sim) -> tuple:
@@ -412,12 +458,17 @@ class RigidContact:
     def advance(self, state, until: float) -> list:
         """Step ``dt`` up to ``until`` [s] (the last step shortened to land on it); returns events."""
         body = RigidProbe(self.sim)
+        if self.history.continues(state):
+            body.previous[:] = self.history.previous
+        else:  # no last step: the contacts the state starts with are no onsets, its velocities lead themselves
+            self.scratch[5][:] = self.sim.work.in_contact
         n_full = int(math.floor((until - state.time) / self.dt + 1e-9))
         events = self.advance_body(body, n_full, self.dt)
         remainder = until - state.time
         if remainder > 1e-9 * self.dt:
             events += self.advance_body(body, 1, remainder)
         body.hand_back(reset_springs=False)
+        self.history.keep(body, state)
         return events
 
     def advance_body(self, body: RigidProbe, n_steps: int, dt: float) -> list:
@@ -429,9 +480,9 @@ class RigidContact:
         while n_steps > 0:
             status, done, n_events, self.contacts, where = rigid_contact_steps(
                 n_steps, dt, state.time, state.origin, body.centre, body.velocity, body.attitude, body.omega,
-                body.points, body.inertia, body.inverse_inertia, body.mass, core.jet_force, jet_arms, state.spring,
-                work.clearance, state.integrals, core.spin, self.points, core.surface, core.contact, core.gravity,
-                self.scratch, work.events, self.contacts)
+                body.previous, body.points, body.inertia, body.inverse_inertia, body.mass, core.jet_force, jet_arms,
+                state.spring, work.clearance, state.integrals, core.spin, self.points, core.surface, core.contact,
+                core.gravity, self.scratch, work.events, self.contacts)
             self.steps += done
             state.time += done * dt
             events += events_list(work.events, n_events)

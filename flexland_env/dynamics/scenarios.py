@@ -1,4 +1,5 @@
-"""Small scenes of the integrator tests and benchmarks: a flat drop onto a plane, one free shell mode."""
+"""Small scenes of the integrator tests and benchmarks: a flat drop onto a plane (of the full model or of the
+environment's landers), one free shell mode."""
 
 from __future__ import annotations
 
@@ -6,9 +7,19 @@ import math
 
 import numpy as np
 
-from ..config import load_scene
+from ..config import ContactParameters, load_scene
+from .forces import onset_time
+from .integrators import lead
+from .lander import Landers
+from .model import quaternion_multiply
 from .simulator import Simulator
-from .stability import shell_modes
+from .stability import rigid_time_step, shell_modes
+
+#: a steel rigid probe without gravity over the plane at the site (the landers' flat drop, :func:`lander_flat_drop`).
+LANDER_DROP = {"probe.material": "steel", "probe.model": "rigid",
+               "asteroid.gravity.uniform_acceleration": [0.0, 0.0, 0.0]}
+#: the contact points within this height [m] of the lowest make the touchdown of :func:`lander_flat_drop`.
+FOOTPRINT_DEPTH = 1e-3
 
 
 def flat_drop(base: dict, height: float, speed: float, sideways: float = 0.0) -> dict:
@@ -26,6 +37,93 @@ def flat_drop(base: dict, height: float, speed: float, sideways: float = 0.0) ->
     along = np.cross(n, axis) / np.linalg.norm(axis)
     return {**local, "initial.attitude": [math.cos(angle / 2), *(math.sin(angle / 2) * axis / np.linalg.norm(axis))],
             "initial.position": list(site + height * n), "initial.velocity": list(-speed * n + sideways * along)}
+
+
+def footprint(sim: Simulator) -> np.ndarray:
+    """Indices of the contact points of ``sim``'s state within ``FOOTPRINT_DEPTH`` of the lowest along the plane's
+    normal (a flat drop's touchdown points: the blocks' bottoms)."""
+    height = sim.state.position @ sim.asteroid.surface.normal - sim.probe.contact_offset
+    contact = sim.probe.contact_offset >= 0.0
+    return np.flatnonzero(contact & (height <= height[contact].min() + FOOTPRINT_DEPTH))
+
+
+def levelled(sim: Simulator) -> list:
+    """The scene's initial attitude turned so that the plane through the footprint
+    points (:func:`footprint`, fitted) is parallel to the surface: they then all touch at once. (flat_drop's
+    attitude leaves the footprint of the default probe 24 urad off, which spreads its touchdown over 28 um.)"""
+    points = sim.state.position[footprint(sim)]
+    normal = sim.asteroid.surface.normal
+    fitted = np.linalg.svd(points - points.mean(axis=0))[2][2]
+    fitted *= np.sign(fitted @ normal)
+    axis = np.cross(fitted, normal)
+    angle = math.asin(min(1.0, float(np.linalg.norm(axis))))
+    turn = [math.cos(angle / 2), *(math.sin(angle / 2) * axis / max(np.linalg.norm(axis), 1e-300))]
+    return list(quaternion_multiply(turn, sim.scene.initial.attitude))
+
+
+def lander_flat_drop(safety: float, restitution: float = 0.3, shift: float | None = None, level: bool = False,
+                     speed: float = 0.3, duration: float = 1.0, interval: float = 0.05) -> dict:
+    """One of the environment's landers (:class:`flexland_env.dynamics.lander.Landers`) dropped flat onto the plane
+    at the site at ``speed`` [m/s] from 10 cm, without gravity (``LANDER_DROP``), its step ``safety`` times its
+    stable contact step, advanced in calls of ``interval`` [s] (each call's last step shortened to land on it)
+    for ``duration`` [s].
+
+    ``shift`` None: the landers' own steps (flight steps shrinking towards the surface, as in the env); a number:
+    every step the contact step, the time grid (and the calls) first moved by ``shift`` steps. ``level``: the
+    footprint turned parallel to the plane (:func:`levelled`). Returns ``rebound`` (the normal velocity after
+    the bounce over ``speed`` times ``restitution``), the events' kinds, ``dt`` [s] and ``fraction``, the step
+    over the translational contact period of the footprint (:func:`footprint`) pressed alone.
+    """
+    base = {**LANDER_DROP, "integrator.safety": safety, "contact.restitution": restitution}
+    overrides = {**base, **flat_drop(base, 0.1, speed)}
+    sim = Simulator(load_scene(None, overrides))
+    if level:
+        sim = Simulator(load_scene(None, {**overrides, "initial.attitude": levelled(sim)}))
+    touching = footprint(sim)
+    omega = rigid_time_step(sim.probe, sim.scene.contact, touching)["omega_translation"]
+    landers = Landers(sim, 1, **({} if shift is None else {"dt_flight": 0.0}))
+    landers.reset(0, sim.scene.initial)
+    start = 0.0 if shift is None else shift * landers.dt
+    events = landers.advance(start)[0] if start > 0.0 else []
+    for k in range(1, int(round(duration / interval)) + 1):
+        events += landers.advance(start + k * interval)[0]
+        if landers.failure(0) is not None:
+            raise landers.failure(0)
+    rebound = landers.velocity[0] @ sim.asteroid.surface.normal / (speed * restitution)
+    return {"rebound": float(rebound), "events": [e[0] for e in events], "dt": landers.dt,
+            "fraction": landers.dt * omega / (2.0 * math.pi)}
+
+
+def one_point_restitution(restitution: float, step_fraction: float, phase: float) -> float:
+    """Rebound speed over impact speed of one mass on the contact law's spring-dashpot (clipped, with
+    the damping ratio that gives ``restitution`` exactly in continuous time), stepped by kick-drift
+    at ``step_fraction`` of the undamped period, first touching ``phase`` of a step after a step starts.
+
+    Stepped as the rigid probe is (:func:`flexland_env.dynamics.rigid_probe.rigid_step`): the dashpot sees the
+    velocity led by half a step, (3 v - v_previous) / 2, and the force of the first step in contact is weighted
+    by 1/2 + s/dt, s the time since the touchdown (:func:`flexland_env.dynamics.forces.onset_time`)."""
+    damping = 2.0 * ContactParameters(restitution=restitution).damping_ratio  # omega = m = 1
+    dt = step_fraction * 2.0 * math.pi
+    depth, speed = -phase * dt, 1.0  # speed into the surface
+    previous, touching = speed, False  # the speed before the last kick; in contact at the last step
+    while depth > 0.0 or speed > 0.0:
+        force = 0.0
+        if depth > 0.0:
+            led = lead(speed, previous)
+            force = min(0.0, -(depth + damping * led))
+            if not touching:
+                force *= 0.5 + onset_time(depth, led, dt) / dt
+        touching = depth > 0.0
+        previous = speed
+        speed += dt * force
+        depth += dt * speed
+    return -speed / restitution
+
+
+def one_point_spread(restitution: float, step_fraction: float) -> np.ndarray:
+    """:func:`one_point_restitution` over 40 phases of the touchdown in a step."""
+    return np.array([one_point_restitution(restitution, step_fraction, phase)
+                     for phase in np.linspace(0.0, 1.0, 41)[:-1]])
 
 
 def free_mode_scene(theta: float, edge: float = 0.15) -> dict:

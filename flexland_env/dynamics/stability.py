@@ -125,7 +125,8 @@ def rigid_time_step(probe: ProbeModel, contact: ContactParameters, subset: np.nd
     ``subset``: indices of the points that make contact (default: every contact point).
 
     Translation: omega_t^2 = sum K_i / M; rotation: omega_r^2 = sum K_i |r_i|^2 / I_min (r_i from
-    the centre of mass); damping: the contact dampers together, zeta = sum C_i / (2 M omega_t).
+    the centre of mass); damping: the contact dampers together, zeta = sum C_i / (2 M omega_t), which see the
+    velocities led by half a step (:func:`led_damped_limit`, :func:`flexland_env.dynamics.rigid_probe.rigid_step`).
     All contact points pressed at once is the stiffest case, so this bounds every landing.
     """
     is_contact = probe.contact_offset >= 0
@@ -145,7 +146,7 @@ def rigid_time_step(probe: ProbeModel, contact: ContactParameters, subset: np.nd
     omega_t = math.sqrt(stiffness.sum() / mass)
     omega_r = math.sqrt((stiffness * (arms[is_contact] ** 2).sum(axis=1)).sum() / np.linalg.eigvalsh(inertia)[0])
     zeta = damping.sum() / (2.0 * mass * omega_t)
-    limit = damped_limit(max(omega_t, omega_r), zeta)
+    limit = led_damped_limit(max(omega_t, omega_r), zeta)
     return {"limit": limit, "omega_translation": omega_t, "omega_rotation": omega_r, "zeta_contact": zeta}
 
 

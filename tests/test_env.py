@@ -148,11 +148,15 @@ def test_pressing_down_settles_the_probe_and_pays_the_bonus():
     assert info["landing"]["rest_time"] is not None and info["landing"]["overturned"] is False
 
 
-@pytest.mark.parametrize("model, dt", [("flexible", 0.01), ("rigid", 0.05)])
-def test_a_numerical_failure_truncates_with_the_reason(model, dt):
-    # both steps lie far above the model's stable limit; the jets press the probe onto the ground
+@pytest.mark.parametrize("model, dt, descent", [("flexible", 0.01, SHORT["reset.descent_speed"]),
+                                                ("rigid", 0.05, [4.5, 5.0])])
+def test_a_numerical_failure_truncates_with_the_reason(model, dt, descent):
+    # both steps lie far above the model's stable limit; the jets press the probe onto the ground. The rigid probe
+    # comes down at 4.5-5 m/s: its first step into the ground ends more than 0.1 m deep, whatever the seed (at
+    # 0.05-0.1 m/s its first contact step flings it off the plane, an escape, or sinks it, by the seed)
     env = FlexProbeLanding(overrides={**SHORT, "scene.probe.model": model, "scene.integrator.dt": dt,
-                                      "scene.integrator.unsafe": True, "scene.integrator.fast_flight": False})
+                                      "reset.descent_speed": descent, "scene.integrator.unsafe": True,
+                                      "scene.integrator.fast_flight": False})
     obs, _ = env.reset(seed=0)
     for _ in range(12):
         obs, reward, terminated, truncated, info = env.step(np.array([0.0, 0.0, -1.0] * 3, np.float32))

@@ -87,7 +87,7 @@ def test_flight_steps_reach_the_same_touchdown_as_contact_steps(simulator):
 
 @pytest.mark.parametrize("restitution", [0.3, 0.7])
 def test_one_mass_stepped_like_the_probe_rebounds_alike_wherever_the_touchdown_falls_and_at_second_order(restitution):
-    # without the lead and the onset correction the rebound spans 0.82-1.10 e at 0.0456 of the period (e = 0.3) and
+    # without the lead and the onset correction the rebound spans 0.80-1.10 e at 0.0456 of the period (e = 0.3) and
     # the span halves with the step; with them it spans 0.92-0.95 e, and span and error fall 3.5-3.9 times
     wide, narrow = one_point_spread(restitution, 0.0456), one_point_spread(restitution, 0.0228)
     assert np.ptp(wide) < 0.05, wide

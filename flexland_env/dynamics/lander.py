@@ -132,7 +132,8 @@ def advance_landers(order, until, active, dt, dt_flight, time, origin, centre, v
     """Advance every ``active`` probe i of ``order`` (indices) to ``until[i]`` [s] (:func:`advance_lander`).
 
     Releases the GIL, so threads can advance disjoint sets of probes at once. Per-probe arrays have a
-    leading axis N (``contact_mass`` (N, nc) is each probe's share of
+    leading axis N (``previous`` (N, 2, 3) each probe's velocity and omega before its last kick, as
+    :attr:`flexland_env.dynamics.rigid_probe.RigidProbe.previous`; ``contact_mass`` (N, nc) is each probe's share of
     the mass, ``fields`` (N, 17) each probe's gravity field and anchor,
     :func:`flexland_env.dynamics.fields.gravity_bundle`); the model
     (``shape``, ``inertia``, contact arrays ``*_c``, the polyhedron ``poly``) is shared. Writes
@@ -322,7 +323,8 @@ class Landers:
         return int(self.candidates.size)
 
     def reset(self, i: int, initial) -> None:
-        """Place probe ``i`` at ``initial`` (an :class:`flexland_env.config.InitialConfig`), springs unloaded."""
+        """Place probe ``i`` at ``initial`` (an :class:`flexland_env.config.InitialConfig`), springs unloaded, its
+        contact law's history started afresh (no last kick, the contacts it starts with no onsets)."""
         sim = self.sim
         sim.reset_state(initial)
         body = RigidProbe(sim)

@@ -56,6 +56,7 @@ from .integrators import CLEARANCE_SAFETY, NON_FINITE, TOO_DEEP
 from .model import quaternion_from_matrix, quaternion_multiply, rotation_matrix
 from .rigid import quaternion_to_matrix
 from .rigid_probe import RigidContact, RigidProbe, rigid_contact_steps, write_rigid
+from .sample import sample_reads
 
 #: the rigid step [s] in flight.
 FLIGHT_STEP = 0.02
@@ -238,15 +239,16 @@ def frozen_rhs(origin, centre, position, velocity, block_centre, block_velocity,
     ``origin``], where the anchored gravity is re-anchored when it must be); ``points`` :func:`evaluate`'s (only the
     masses, blocks and offsets are read); ``scene`` = (spin [rad/s], blocks (mass, inertia), gravity, surface,
     contact, jet forces) as :class:`Flight` holds them; ``sample`` = (elastic (2,) [J] the frozen shape's membrane
-    and bending energies, then the workspace's energies, in_contact, penetration, force and rotations). The bound
+    and bending energies, then the workspace's energies, in_contact, penetration, force and rotations, then the
+    simulator's ``read_args`` but the surface: mass shares, rim, reads, rim ends). The bound
     points are placed from their blocks (positions, velocities, ``rotations``) and the six energies [J] written
     as :func:`evaluate` sums them, with its kernels: kinetic and centrifugal (:func:`kinetic_and_centrifugal`), the
     frozen elastic energies, gravitational (every point, through :func:`add_gravity_forces`, which leaves m g in
-    ``force``), contact springs (0); no point is in
-    contact. The accelerations, spring rates and powers, which no sample reads, are not computed.
+    ``force``), contact springs (0); no point is in contact. Then what a sample reads there (:func:`sample_reads`).
+    The accelerations, spring rates and powers, which no sample reads, are not computed.
     """
     spin, (block_mass, block_inertia), (g_code, poly, field) = scene[0], scene[1], scene[2]
-    elastic, energies, in_contact, penetration, force, rotations = sample
+    elastic, energies, in_contact, penetration, force, rotations, shares, rim, reads, rim_ends = sample
     mass, block_of, offset = points[0], points[1], points[2]
     x = np.empty(3)  # a point's position [m], body frame
     for k in range(3):
@@ -268,6 +270,8 @@ def frozen_rhs(origin, centre, position, velocity, block_centre, block_velocity,
     energies[3] = potential
     energies[4] = centrifugal
     energies[5] = 0.0
+    sample_reads(origin, position, velocity, block_centre, block_velocity, in_contact, shares, rim, scene[3], reads,
+                 rim_ends)
 
 
 @njit(cache=True)
@@ -376,7 +380,9 @@ class Flight:
         self.elastic = work.energies[1:3].copy()  # membrane, bending of the frozen shape [J]
         # the steps' and frozen_rhs' scene, and what frozen_rhs writes of the workspace
         self.scene = (core.spin, core.blocks, core.gravity, core.surface, core.contact, core.jet_force)
-        self.sample = (self.elastic, work.energies, work.in_contact, work.penetration, work.force, work.rotations)
+        shares, rim, _, reads, rim_ends = sim.read_args  # the surface is the scene's
+        self.sample = (self.elastic, work.energies, work.in_contact, work.penetration, work.force, work.rotations,
+                       shares, rim, reads, rim_ends)
         # the outputs no sample reads are not computed on the path: NaN until the full model evaluates again
         for unread in (work.acc, work.bacc, work.balpha, work.spring_out, work.spring_rate, work.powers,
                        work.nonconservative):
@@ -432,7 +438,8 @@ class Flight:
 
     def refresh(self) -> None:
         """What a sample reads of the simulator's right-hand side at the written state (:func:`frozen_rhs`: the
-        energies, the elastic ones the frozen shape's, and no contact: none is near the surface on the path).
+        energies, the elastic ones the frozen shape's, no contact: none is near the surface on the path, and the
+        sample's reads).
         :meth:`advance` computes it when it reaches its ``until`` (in the same compiled call); here it is computed
         again only when the state object or its time changed since."""
         if self.written_now():

@@ -28,11 +28,12 @@ from .flight import fly
 from .forces import evaluate
 from .frame import centrifugal_potential
 from .implicit import Implicit
-from .integrators import ScipyRK45, SimulationError, SymplecticEuler, Workspace, contact_centroid
+from .integrators import ScipyRK45, SimulationError, SymplecticEuler, Workspace
 from .ledger import EnergyLedger
 from .metrics import LandingMetrics, landing_metrics
 from .model import ProbeModel, build_probe_model, quaternion_multiply, rotation_matrix
 from .rigid_probe import RigidContact
+from .sample import COM, COM_VELOCITY, CONTACT_POINT, CONTACTS, N_READS, NORMAL, rim_normal, rim_rows, sample_reads
 from .stability import implicit_time_step, rigid_time_step, stable_time_step
 from .state import CONTACT_WORK, DAMPING_WORK, JET_WORK, State, mass_centre
 from .threads import one_blas_thread
@@ -85,6 +86,12 @@ class Simulator:
         self.probe = build_probe_model(self.scene.probe, self.scene.contact)
         self.core = Core.build(self.probe, self.asteroid, self.scene.contact)
         self.work = Workspace(self.probe.n_points, self.probe.n_blocks)
+        # what a sample reads, written where the right-hand side is refreshed (sample.sample_reads): its arguments
+        # after the state's and the contact flags are (mass shares, rim edges, surface, reads, rim end points)
+        rim = np.array(self._rim)
+        self._reads, self._rim_ends = np.full(N_READS, np.nan), np.zeros((2, rim.shape[1], 3))
+        self._rim_rows = rim_rows(self._rim_ends)
+        self.read_args = (self._mass_shares, rim, self.core.surface, self._reads, self._rim_ends)
         config = self.scene.integrator
         self.dt = None
         if self.scene.probe.model == "rigid":
@@ -218,7 +225,8 @@ class Simulator:
 
     # ------------------------------------------------------------------ reading
     def _refresh(self) -> None:
-        """Evaluate the right-hand side at the current state (energies, contacts, bound points)."""
+        """Evaluate the right-hand side at the current state (energies, contacts, bound points) and what a sample
+        reads there (:func:`sample_reads`)."""
         s, core = self.state, self.core
         g_code, poly, field = core.gravity
         centre = self.centre_of_mass()[0]
@@ -228,6 +236,8 @@ class Simulator:
                  s.block_rate, s.spring, np.zeros(self.probe.n_points), core.spin, core.points, core.shell,
                  core.blocks, core.gravity, core.surface, core.contact, core.jets, *self.work.outputs(), s.velocity,
                  0.0, self.work.in_contact)
+        sample_reads(s.origin, s.position, s.velocity, s.block_centre, s.block_velocity, self.work.in_contact,
+                     *self.read_args)
 
     def _ledger_now(self) -> EnergyLedger:
         e, integrals = self.work.energies.tolist(), self.state.integrals.tolist()
@@ -273,27 +283,22 @@ class Simulator:
         """The chassis' area-weighted mean normal (its +z in the probe frame), unit vector.
 
         The sum over the triangles of (x1 - x0) x (x2 - x0) = x0 x x1 + x1 x x2 + x2 x x0 is the sum of
-        x_i x x_j over the directed edges, where the interior ones cancel: the sum over the rim's edges.
+        x_i x x_j over the directed edges, where the interior ones cancel: the sum over the rim's edges
+        (:func:`rim_normal`).
         """
-        start, end = self._rim
-        a0, a1, a2 = self.state.position.take(start, axis=0).T
-        b0, b1, b2 = self.state.position.take(end, axis=0).T
-        normal = np.array([a1.dot(b2) - a2.dot(b1), a2.dot(b0) - a0.dot(b2), a0.dot(b1) - a1.dot(b0)])
-        return normal / math.sqrt(normal.dot(normal))
+        return rim_normal(rim_rows(self.state.position.take(self.read_args[1], axis=0)))
 
     def _record_sample(self, ledger: EnergyLedger) -> None:
-        """Append the sample of the state now to the samples, ``ledger`` the ledger now."""
-        com, velocity = self.centre_of_mass()
-        point, normal, scratch = np.empty(3), np.empty(3), np.empty((3, 3))
-        contacts = contact_centroid(self.state.origin, self.state.position, self.work.in_contact, point)
+        """Append the sample of the state now to the samples, ``ledger`` the ledger now, from what the last
+        refresh read there (:func:`sample_reads`; the chassis normal summed from its rim's end points)."""
+        reads = self._reads
+        com, velocity = reads[COM:COM + 3].copy(), reads[COM_VELOCITY:COM_VELOCITY + 3]
         if not math.isfinite(com[0] + com[1] + com[2]):
             raise SimulationError(self.state.time, f"the probe's centre of mass is not finite: {com}")
-        surface = self.asteroid.surface
-        surface.kernel(com, surface.kernel_args, normal, *scratch)  # surface.query(com).normal[0], one point
         self._samples.append({
             "time": self.state.time, "com": com, "com_speed": math.sqrt(velocity.dot(velocity)),
-            "contacts": contacts, "contact_point": point if contacts else com,
-            "up_dot_normal": float(self.up_direction().dot(normal)),
+            "contacts": int(reads[CONTACTS]), "contact_point": reads[CONTACT_POINT:CONTACT_POINT + 3].copy(),
+            "up_dot_normal": float(rim_normal(self._rim_rows).dot(reads[NORMAL:NORMAL + 3])),
             "kinetic": ledger.kinetic, "balance": ledger.balance,
             "material_dissipation": ledger.material_dissipation,
             "collision_dissipation": ledger.collision_dissipation,

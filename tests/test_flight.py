@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
@@ -11,9 +13,10 @@ from flexland_env.dynamics import Simulator
 from flexland_env.dynamics.flight import (FLIGHT_STEP, ballistic_flight_time, hand_back_gap, lowest_frequency,
                                           point_gaps, relax, rest_fit, ring_down, vibration_amplitude)
 from flexland_env.dynamics.forces import evaluate
-from flexland_env.dynamics.integrators import OK, Workspace
+from flexland_env.dynamics.integrators import OK, SimulationError, Workspace, contact_centroid
 from flexland_env.dynamics.model import quaternion_from_matrix, rotation_matrix
 from flexland_env.dynamics.rigid_probe import RigidContact, RigidProbe, rigid_contact_steps
+from flexland_env.dynamics.sample import NORMAL, sample_reads
 from flexland_env.dynamics.stability import shell_modes
 
 #: far above the pole of the built-in body, rising at 0.1 m/s (a hop of about 2500 s), tumbling slowly
@@ -385,9 +388,9 @@ def test_a_rigid_step_with_no_point_placed_moves_the_probe_as_one_that_queries_e
             bounds[:] = clearance
             status, done, _, contacts, _ = rigid_contact_steps(
                 1, FLIGHT_STEP, 0.0, sim.state.origin, body.centre, body.velocity, body.attitude, body.omega,
-                body.points, body.inertia, body.inverse_inertia, body.mass, core.jet_force, body.jet_arms(), springs,
-                bounds, integrals, core.spin, stepper.points, core.surface, core.contact, core.gravity,
-                stepper.scratch, sim.work.events, 0)
+                body.points, body.arm_length, body.inertia, body.inverse_inertia, body.mass, core.jet_force,
+                body.jet_arms(), springs, bounds, integrals, core.spin, stepper.points, core.surface, core.contact,
+                core.gravity, stepper.scratch, sim.work.events, 0)
             assert (status, done, contacts) == (OK, 1, 0)
         assert np.all(springs == 0.0)
         runs.append((body.centre, body.velocity, body.attitude, body.omega, integrals))
@@ -397,9 +400,53 @@ def test_a_rigid_step_with_no_point_placed_moves_the_probe_as_one_that_queries_e
 
 
 def test_a_non_finite_flight_stops_with_a_simulation_error():
-    from flexland_env.dynamics.integrators import SimulationError
-
     sim = on_the_path()
     sim.flight.body.velocity[0] = np.nan
     with pytest.raises(SimulationError, match="non-finite rigid-probe state"):
         sim.flight.advance(0.3)
+
+
+def read_in_python(sim) -> dict:
+    """What a sample reads of the simulator now, read in Python from its state (the simulator's own reads before
+    they were compiled): the centre of mass and its speed, the contacts, and the chassis normal's (summed over the
+    rim's edges with NumPy's dot products) component along the surface normal under the centre of mass."""
+    s, surface = sim.state, sim.asteroid.surface
+    com, velocity = sim.centre_of_mass()
+    point, normal, scratch = np.empty(3), np.empty(3), np.empty((3, 3))
+    contacts = contact_centroid(s.origin, s.position, sim.work.in_contact, point)
+    surface.kernel(com, surface.kernel_args, normal, *scratch)
+    start, end = sim._rim
+    a0, a1, a2 = s.position.take(start, axis=0).T
+    b0, b1, b2 = s.position.take(end, axis=0).T
+    up = np.array([a1.dot(b2) - a2.dot(b1), a2.dot(b0) - a0.dot(b2), a0.dot(b1) - a1.dot(b0)])
+    up /= math.sqrt(up.dot(up))
+    return {"com": com, "com_speed": math.sqrt(velocity.dot(velocity)), "contacts": contacts,
+            "contact_point": point if contacts else com, "up_dot_normal": float(up.dot(normal))}
+
+
+def test_every_sample_is_what_the_state_reads_then_bit_for_bit():
+    """The samples' reads, computed where the right-hand side is refreshed (compiled, on the fast path inside the
+    flight's call), are those read in Python from the state each sample leaves, bit for bit: in free fall, in
+    contact, after the ring-down and on the path (the paper landing's first 14 s)."""
+    sim = Simulator("configs/paper_silicone.yaml")
+    interval, seen = sim.scene.simulation.sample_interval, set()
+    while sim.state.time < 14.0:
+        sim.advance(sim.state.time + interval)
+        sample, expected = sim._samples[-1], read_in_python(sim)
+        for key, value in expected.items():
+            assert np.array_equal(sample[key], value), (sim.state.time, key, sample[key], value)
+        seen.add("path" if sim.flight is not None else "contact" if sample["contacts"] else "full model")
+    assert seen == {"full model", "contact", "path"}
+
+
+def test_a_non_finite_centre_of_mass_stops_the_sample_naming_it():
+    """Reads of a state whose centre of mass is not finite leave the surface unqueried (NaN normal), and the
+    sample is refused, naming the centre of mass."""
+    sim = on_the_path()
+    s = sim.state
+    position = np.full_like(s.position, np.nan)
+    sample_reads(s.origin, position, s.velocity, s.block_centre, s.block_velocity, sim.work.in_contact,
+                 *sim.read_args)
+    assert np.all(np.isnan(sim._reads[NORMAL:NORMAL + 3]))
+    with pytest.raises(SimulationError, match="centre of mass is not finite"):
+        sim._record_sample(sim.ledger())

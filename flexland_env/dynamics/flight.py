@@ -48,7 +48,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import literal_unroll, njit
+from numba import literal_unroll, njit, types
+from numba.experimental import structref
 
 from .fields import add_gravity_forces, anchor_gravity, gravity_at, needs_anchor
 from .forces import kinetic_and_centrifugal, place_bound_points
@@ -274,26 +275,63 @@ def frozen_rhs(origin, centre, position, velocity, block_centre, block_velocity,
                  rim_ends)
 
 
+@structref.register
+class FlightArraysType(types.StructRef):
+    """The numba type of :class:`FlightArrays`."""
+
+    def preprocess_fields(self, fields):
+        return tuple((name, types.unliteral(typ)) for name, typ in fields)
+
+
+class FlightArrays(structref.StructRefProxy):
+    """What a kept flight hands :func:`flight_steps` at every call and that stays the same while it is kept,
+    in one object (a call's arguments are unboxed one array at a time: these would cost it some 6 us):
+
+    ``body`` = (centre (3,) [m, relative to the origin], velocity (3,) [m/s], attitude (4,), omega (3,) [rad/s,
+    shape frame], shape (np,3) [m] about the centre of mass and its arm_length (np,) [m], blocks (B,3) [m] about
+    the centre of mass, block_attitude0 (B,4), inertia and
+    its inverse (3,3) [kg m^2, shape frame], mass [kg], radius [m] (:func:`travel_bound`), jet_arms (B,3) [m],
+    swing [m]) the frozen probe (:class:`RigidProbe`, updated in place); ``stepper`` = (points, scratch, events,
+    clearance) the rigid loop's contact arrays and work arrays (:class:`RigidContact`), the simulator's event
+    buffer and broad-phase clearances [m]; ``scene`` and ``sample`` as :func:`frozen_rhs` takes them; ``kept``
+    the copy of the watched arrays (:func:`keep_or_match_state`). Built by :func:`flight_arrays`.
+    """
+
+
+structref.define_proxy(FlightArrays, FlightArraysType, ["body", "stepper", "scene", "sample", "kept"])
+
+
 @njit(cache=True)
-def flight_steps(until, time, swing, origin, centre, velocity, attitude, omega, shape, blocks, block_attitude0,
-                 inertia, inverse_inertia, mass, radius, jet_arms, springs, clearance, integrals, points, work, events,
-                 contacts, position, point_velocity, block_centre, block_velocity, block_attitude, block_rate, scene,
-                 sample, kept, check):
+def flight_arrays(body, stepper, scene, sample, kept):
+    """A :class:`FlightArrays` of these tuples and ``kept`` (built in a cached compiled call: the proxy's own
+    constructor is compiled afresh in every process)."""
+    return FlightArrays(body, stepper, scene, sample, kept)
+
+
+@njit(cache=True)
+def flight_steps(until, time, arrays, origin, position, point_velocity, block_centre, block_velocity, block_attitude,
+                 block_rate, springs, integrals, contacts, check):
     """The flight's rigid steps from ``time`` towards ``until`` [s] (:meth:`Flight.advance`), in place.
 
-    With ``check``, first ``NOT_KEPT`` (nothing done) unless the state's watched arrays are the copy in
-    ``kept`` (:func:`keep_or_match_state`). Steps of ``FLIGHT_STEP`` (the last one shortened to land on
-    ``until``), as many at a time as cannot take any point's broad-phase bound below the hand-back gap
-    with ``swing`` [m] (half of them: the speed may grow), through :func:`rigid_contact_steps` (its
-    arguments, ``contacts`` its ``contacts_before``; the spin, gravity, surface, contact and jet forces
-    those in ``scene``); ``radius`` [m] the frozen shape's reach (:func:`travel_bound`). At ``until``
-    the rigidly moved probe is written into the state's arrays (:func:`write_rigid`, the springs
-    reset), the right-hand side a sample reads refreshed there (:func:`frozen_rhs` with ``points``,
-    ``scene``, ``sample``) and the state's watched arrays copied into ``kept``. Returns ``(status,
-    steps, time, threshold, contacts, where, dt)``: ``REACHED``, ``BOUND_LOW`` when a bound fell to the
-    hand-back gap ``threshold`` [m] (nothing written), or the failure of :func:`rigid_contact_steps` at
-    point ``where`` with step ``dt`` [s]; ``steps`` done and the new ``time`` [s].
+    ``arrays`` the flight's :class:`FlightArrays`; the state's origin and integrated arrays; ``contacts`` the
+    points in contact before. With ``check``, first ``NOT_KEPT`` (nothing done) unless the state's watched
+    arrays are the copy in ``kept`` (:func:`keep_or_match_state`). Steps of ``FLIGHT_STEP`` (the last one
+    shortened to land on ``until``), as many at a time as cannot take any point's broad-phase bound below the
+    hand-back gap with the flight's ``swing`` [m] (half of them: the speed may grow), through
+    :func:`rigid_contact_steps` (the body's and stepper's arrays, ``contacts`` its ``contacts_before``; the
+    spin, gravity, surface, contact and jet forces those in ``scene``); the body's ``radius`` [m] the frozen
+    shape's reach (:func:`travel_bound`). At ``until`` the rigidly moved probe is written into the state's
+    arrays (:func:`write_rigid`, the springs reset), the right-hand side a sample reads refreshed there
+    (:func:`frozen_rhs` with the stepper's ``points``, ``scene``, ``sample``) and the state's watched arrays
+    copied into ``kept``. Returns ``(status, steps, time, threshold, contacts, where, dt)``: ``REACHED``,
+    ``BOUND_LOW`` when a bound fell to the hand-back gap ``threshold`` [m] (nothing written), or the failure
+    of :func:`rigid_contact_steps` at point ``where`` with step ``dt`` [s]; ``steps`` done and the new
+    ``time`` [s].
     """
+    centre, velocity, attitude, omega, shape, arm_length, blocks, block_attitude0, inertia, inverse_inertia, mass, \
+        radius, jet_arms, swing = arrays.body
+    points, work, events, clearance = arrays.stepper
+    scene, sample, kept = arrays.scene, arrays.sample, arrays.kept
     spin, gravity, surface, contact, jet_force = scene[0], scene[2], scene[3], scene[4], scene[5]
     if check and not keep_or_match_state(kept, False, origin, position, point_velocity, block_centre, block_velocity,
                                          block_attitude, block_rate, springs, integrals, jet_force):
@@ -307,9 +345,9 @@ def flight_steps(until, time, swing, origin, centre, velocity, attitude, omega, 
         n, dt = (steps, FLIGHT_STEP) if steps > 0 else (1, until - time)
         while n > 0:
             status, done, _, contacts, where = rigid_contact_steps(
-                n, dt, time, origin, centre, velocity, attitude, omega, shape, inertia, inverse_inertia, mass,
-                jet_force, jet_arms, springs, clearance, integrals, spin, points, surface, contact, gravity, work,
-                events, contacts)
+                n, dt, time, origin, centre, velocity, attitude, omega, shape, arm_length, inertia, inverse_inertia,
+                mass, jet_force, jet_arms, springs, clearance, integrals, spin, points, surface, contact, gravity,
+                work, events, contacts)
             done_total += done
             time += done * dt
             if status == NON_FINITE or status == TOO_DEEP:
@@ -374,7 +412,7 @@ class Flight:
     """
 
     def __init__(self, sim, body: RigidProbe, swing: float):
-        self.sim, self.body, self.swing = sim, body, swing
+        self.sim, self.body = sim, body
         self.stepper = RigidContact(sim, FLIGHT_STEP)  # the rigid rung's loop; no point is near the surface here
         core, work = sim.core, sim.work
         self.elastic = work.energies[1:3].copy()  # membrane, bending of the frozen shape [J]
@@ -389,6 +427,11 @@ class Flight:
             unread.fill(np.nan)
         self.written = None  # (state object, time) at the last refresh, None until then
         self.kept = np.empty(sum(a.size for a in self.watched()))  # the copy of the watched arrays then
+        self.arrays = flight_arrays(
+            (body.centre, body.velocity, body.attitude, body.omega, body.points, body.arm_length, body.blocks,
+             body.block_attitude0, body.inertia, body.inverse_inertia, body.mass, body.radius, body.jet_arms(), swing),
+            (self.stepper.points, self.stepper.scratch, work.events, work.clearance), self.scene, self.sample,
+            self.kept)
 
     def advance(self, until: float) -> bool | None:
         """Fly towards ``until`` [s]; True when it got there on the path (the state written, its right-hand side
@@ -402,11 +445,8 @@ class Flight:
             return None
         while True:
             status, done, s.time, threshold, stepper.contacts, where, dt = flight_steps(
-                until, s.time, self.swing, s.origin, flight.centre, flight.velocity, flight.attitude, flight.omega,
-                flight.points, flight.blocks, flight.block_attitude0, flight.inertia, flight.inverse_inertia,
-                flight.mass, flight.radius, flight.jet_arms(), s.spring, clearance, s.integrals, stepper.points,
-                stepper.scratch, sim.work.events, stepper.contacts, s.position, s.velocity, s.block_centre,
-                s.block_velocity, s.block_attitude, s.block_rate, self.scene, self.sample, self.kept, check)
+                until, s.time, self.arrays, s.origin, s.position, s.velocity, s.block_centre, s.block_velocity,
+                s.block_attitude, s.block_rate, s.spring, s.integrals, stepper.contacts, check)
             if status == NOT_KEPT:
                 return None
             check = False  # the steps went on from the kept state

@@ -73,6 +73,7 @@ class RigidProbe:
         rigid = 0.5 * self.mass * velocity @ velocity + 0.5 * rate @ inertia @ rate
         self.removed = sim.ledger().kinetic - rigid  # vibration kinetic energy [J]
         self.radius = float(np.max(np.linalg.norm(self.points, axis=1)) + probe.contact_offset.max())
+        self.arm_length = arm_lengths(self.points)  # each point's distance from the centre of mass [m]
         self._jet_arms = None  # jet_arms(), on first use
 
     def jet_arms(self) -> np.ndarray:
@@ -342,14 +343,15 @@ def record_contact_change(events, n_events, now, time, origin, centre, pos, in_c
 
 
 @njit(cache=True)
-def rigid_contact_steps(n_steps, dt, time, origin, centre, velocity, attitude, omega, shape, inertia,
+def rigid_contact_steps(n_steps, dt, time, origin, centre, velocity, attitude, omega, shape, arm_length, inertia,
                         inverse_inertia, mass, jet_force, jet_arms, springs, clearance, integrals, spin, points,
                         surface, contact, gravity, work, events, contacts_before):
     """Advance the rigid probe ``n_steps`` kick-drift steps of ``dt`` [s] with contact, in place.
 
     ``centre`` (3,) [m, relative to ``origin``], ``velocity`` (3,), ``attitude`` (4,) frozen
     shape -> body frame, ``omega`` (3,) absolute angular velocity in the shape frame; ``shape``
-    (np,3) point offsets from the centre of mass in the shape frame; ``inertia`` and its inverse
+    (np,3) point offsets from the centre of mass in the shape frame, ``arm_length`` their :func:`arm_lengths` [m]
+    (the frozen shape's, computed once: :class:`RigidProbe`); ``inertia`` and its inverse
     (3,3) about the centre of mass in the shape frame; ``jet_force`` (B,3) [N, body frame] at
     ``jet_arms`` (B,3) [shape frame]. The contact forces of every contact point come from
     :func:`add_contact_forces` with the flexible model's contact arrays (``points``, whose
@@ -364,7 +366,6 @@ def rigid_contact_steps(n_steps, dt, time, origin, centre, velocity, attitude, o
     rotation = np.empty((3, 3))
     scratch = np.empty((11, 3))
     point = np.empty(3)
-    arm_length = arm_lengths(shape)
     n_events = 0
     contacts = contacts_before
     for step in range(n_steps):
@@ -429,9 +430,9 @@ class RigidContact:
         while n_steps > 0:
             status, done, n_events, self.contacts, where = rigid_contact_steps(
                 n_steps, dt, state.time, state.origin, body.centre, body.velocity, body.attitude, body.omega,
-                body.points, body.inertia, body.inverse_inertia, body.mass, core.jet_force, jet_arms, state.spring,
-                work.clearance, state.integrals, core.spin, self.points, core.surface, core.contact, core.gravity,
-                self.scratch, work.events, self.contacts)
+                body.points, body.arm_length, body.inertia, body.inverse_inertia, body.mass, core.jet_force, jet_arms,
+                state.spring, work.clearance, state.integrals, core.spin, self.points, core.surface, core.contact,
+                core.gravity, self.scratch, work.events, self.contacts)
             self.steps += done
             state.time += done * dt
             events += events_list(work.events, n_events)

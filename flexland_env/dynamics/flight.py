@@ -33,7 +33,9 @@ Between ``Simulator.advance`` calls: a flight that reaches the call's end on the
 (:class:`Flight`) with its frozen probe and broad-phase clearances, its state written for every
 reader; the next call goes on with it while the state and the jets are exactly what it left,
 and the sample's right-hand side is only what a sample reads: the energies, the elastic ones the
-frozen shape's, and no contact (:meth:`Flight.refresh`, :func:`frozen_rhs`).
+frozen shape's, no contact, and the sample's reads of the state (:meth:`Flight.refresh`, :func:`frozen_rhs`,
+:func:`flexland_env.dynamics.sample.sample_reads`), all in the flight's one compiled call (:func:`flight_steps`,
+its fixed arrays held in one :class:`FlightArrays`).
 
 What the fast path changes, and how the ledger shows it: the kinetic energy of the probe's
 motion relative to its rigid motion (its vibration) is removed when the path starts, the elastic

@@ -88,10 +88,10 @@ class Simulator:
         self.work = Workspace(self.probe.n_points, self.probe.n_blocks)
         # what a sample reads, written where the right-hand side is refreshed (sample.sample_reads): its arguments
         # after the state's and the contact flags are (mass shares, rim edges, surface, reads, rim end points)
-        rim = np.array(self._rim)
-        self._reads, self._rim_ends = np.full(N_READS, np.nan), np.zeros((2, rim.shape[1], 3))
+        self._rim_edges = np.array(self._rim)  # (2, n_rim): the rim edges' start and end points
+        self._reads, self._rim_ends = np.full(N_READS, np.nan), np.zeros((2, self._rim_edges.shape[1], 3))
         self._rim_rows = rim_rows(self._rim_ends)
-        self.read_args = (self._mass_shares, rim, self.core.surface, self._reads, self._rim_ends)
+        self.read_args = (self._mass_shares, self._rim_edges, self.core.surface, self._reads, self._rim_ends)
         config = self.scene.integrator
         self.dt = None
         if self.scene.probe.model == "rigid":
@@ -286,7 +286,7 @@ class Simulator:
         x_i x x_j over the directed edges, where the interior ones cancel: the sum over the rim's edges
         (:func:`rim_normal`).
         """
-        return rim_normal(rim_rows(self.state.position.take(self.read_args[1], axis=0)))
+        return rim_normal(rim_rows(self.state.position.take(self._rim_edges, axis=0)))
 
     def _record_sample(self, ledger: EnergyLedger) -> None:
         """Append the sample of the state now to the samples, ``ledger`` the ledger now, from what the last

@@ -380,13 +380,15 @@ def keep_or_match(kept, arrays, copy):
         n = flat.shape[0]
         if start + n > kept.shape[0]:
             return False
+        part = kept[start:start + n]
         if copy:
-            kept[start:start + n] = flat
+            for i in range(n):  # a loop: numba's slice assignment costs a fifth more
+                part[i] = flat[i]
         else:
-            differ = 0  # counted without an early exit, which would keep the loop from vectorising
+            same = True  # without an early exit, which would keep the loop from vectorising
             for i in range(n):
-                differ += kept[start + i] != flat[i]
-            if differ:
+                same &= part[i] == flat[i]
+            if not same:
                 return False
         start += n
     return start == kept.shape[0]

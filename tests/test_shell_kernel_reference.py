@@ -127,9 +127,13 @@ def test_fused_kernels_equal_sum_of_separate_ones(curvature):
     assert fused_b == pytest.approx((w_b, p_b), rel=TOL)
     for fused, separate in ((f_membrane, f_m), (fd_membrane, fd_m), (f_bending, f_b), (fd_bending, fd_b)):
         _assert_close(fused, separate)
-    one = np.zeros_like(x)  # both forces into one array
-    K.add_membrane_forces_with_damping(x, v, s.triangles, s.tri_rest_sq, s.tri_stiffness, s.tri_loss_time, one, one)
-    _assert_close(one, f_m + fd_m)
+    one_m, one_b = np.zeros_like(x), np.zeros_like(x)  # both forces into one array (its own branch)
+    assert K.add_membrane_forces_with_damping(x, v, s.triangles, s.tri_rest_sq, s.tri_stiffness, s.tri_loss_time,
+                                              one_m, one_m) == pytest.approx((w_m, p_m), rel=TOL)
+    assert K.add_bending_forces_with_damping(x, v, s.hinges, s.hinge_stiffness, s.hinge_rest_phi, s.curvature_code,
+                                             s.hinge_loss_time, one_b, one_b) == pytest.approx((w_b, p_b), rel=TOL)
+    _assert_close(one_m, f_m + fd_m)
+    _assert_close(one_b, f_b + fd_b)
 
 
 @pytest.mark.parametrize("curvature", ["angle", "sin", "tan"])

@@ -290,8 +290,10 @@ def add_membrane_damping_forces(x, v, triangles, tri_stiffness, tri_loss_time, f
 def add_membrane_forces_with_damping(x, v, triangles, tri_rest_sq, tri_stiffness, tri_loss_time, f, f_damping):
     """One pass over the triangles doing :func:`add_membrane_forces` and
     :func:`add_membrane_damping_forces`: adds the membrane force -dW_m/dx [N] into ``f`` and the
-    Kelvin–Voigt membrane damping force [N] into ``f_damping`` (which may be ``f`` itself);
-    returns ``(W_m [J], dissipated power [W])``.  Equal to the two separate calls up to round-off."""
+    Kelvin–Voigt membrane damping force [N] into ``f_damping`` (which may be ``f`` itself: then
+    each element's two forces are summed and added once); returns ``(W_m [J], dissipated power
+    [W])``.  Equal to the two separate calls up to round-off."""
+    one = _same_array(f, f_damping)
     w = 0.0
     power = 0.0
     for t in range(triangles.shape[0]):
@@ -300,8 +302,11 @@ def add_membrane_forces_with_damping(x, v, triangles, tri_rest_sq, tri_stiffness
         tau = tri_loss_time[t]
         w += wt
         power += 2.0 * tau * r
-        _add_edge_forces(f, triangles, t, e, s, -1.0)
-        _add_edge_forces(f_damping, triangles, t, e, sd, -tau)
+        if one:
+            _add_edge_forces(f, triangles, t, e, (s[0] + tau * sd[0], s[1] + tau * sd[1], s[2] + tau * sd[2]), -1.0)
+        else:
+            _add_edge_forces(f, triangles, t, e, s, -1.0)
+            _add_edge_forces(f_damping, triangles, t, e, sd, -tau)
     return w, power
 
 
@@ -386,11 +391,12 @@ def add_bending_forces(x, hinges, hinge_stiffness, hinge_rest_phi, curvature, f)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _add_hinge_damping(f, v, hinges, h, g, dphi_dpsi, coefficient):
-    """Hinge ``h``'s Kelvin–Voigt damping force into ``f``: with ``g`` its bend-angle gradient [1/m] (or any
-    rows indexable as ``g[a][k]``), its rate ``dPhi/dt = dphi_dpsi sum_a g_a . v_a`` (velocities relative to
-    ``v0``, as :func:`_bend_rate`) and ``c = coefficient dPhi/dt`` (coefficient ``2 tau_e k_e``), ``f_a -= c
-    dphi_dpsi g_a``; returns the dissipated power ``c dPhi/dt`` [W]."""
+def _hinge_damping(v, hinges, h, g, dphi_dpsi, coefficient):
+    """Hinge ``h``'s Kelvin–Voigt damping: with ``g`` its bend-angle gradient [1/m] (or any rows
+    indexable as ``g[a][k]``), its rate ``dPhi/dt = dphi_dpsi sum_a g_a . v_a`` (velocities relative
+    to ``v0``: ``g`` sums to zero, so a translation gives exactly zero) and ``c = coefficient dPhi/dt``
+    (coefficient ``2 tau_e k_e``); returns ``(dissipated power c dPhi/dt [W], c)``, the force being
+    ``-c dphi_dpsi g_a`` on vertex ``a``."""
     i0 = hinges[h, 0]
     rate = 0.0
     for a in range(1, 4):
@@ -398,11 +404,24 @@ def _add_hinge_damping(f, v, hinges, h, g, dphi_dpsi, coefficient):
         rate += g[a][0] * (v[i, 0] - v[i0, 0]) + g[a][1] * (v[i, 1] - v[i0, 1]) + g[a][2] * (v[i, 2] - v[i0, 2])
     rate *= dphi_dpsi
     c = coefficient * rate
+    return c * rate, c
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _add_hinge_damping(f, v, hinges, h, g, dphi_dpsi, coefficient):
+    """Add hinge ``h``'s Kelvin–Voigt damping force (:func:`_hinge_damping`) into ``f``; returns its power [W]."""
+    power, c = _hinge_damping(v, hinges, h, g, dphi_dpsi, coefficient)
     for a in range(4):
         i = hinges[h, a]
         for k in range(3):
             f[i, k] -= c * dphi_dpsi * g[a][k]
-    return c * rate
+    return power
+
+
+@njit(cache=True, inline="always")
+def _same_array(a, b):
+    """True when ``a`` and ``b`` are views of the same memory (the fused kernels' one-array case)."""
+    return a.ctypes.data == b.ctypes.data
 
 
 @njit(cache=True, error_model="numpy")
@@ -445,8 +464,10 @@ def add_bending_forces_with_damping(x, v, hinges, hinge_stiffness, hinge_rest_ph
                                     f_damping):
     """One pass over the hinges doing :func:`add_bending_forces` and
     :func:`add_bending_damping_forces`: adds the bending force -dW_b/dx [N] into ``f`` and the
-    Kelvin–Voigt bending damping force [N] into ``f_damping`` (which may be ``f`` itself);
-    returns ``(W_b [J], dissipated power [W])``.  Equal to the two separate calls up to round-off."""
+    Kelvin–Voigt bending damping force [N] into ``f_damping`` (which may be ``f`` itself: then
+    each hinge's two forces are summed and added once); returns ``(W_b [J], dissipated power
+    [W])``.  Equal to the two separate calls up to round-off."""
+    one = _same_array(f, f_damping)
     total = 0.0
     power = 0.0
     for h in range(hinges.shape[0]):
@@ -455,8 +476,13 @@ def add_bending_forces_with_damping(x, v, hinges, hinge_stiffness, hinge_rest_ph
         k_e = hinge_stiffness[h]
         dphi = phi - hinge_rest_phi[h]
         total += k_e * dphi * dphi
-        _add_hinge_forces(f, hinges, h, g, -2.0 * k_e * dphi * dphi_dpsi)
-        power += _add_hinge_damping(f_damping, v, hinges, h, g, dphi_dpsi, 2.0 * hinge_loss_time[h] * k_e)
+        if one:
+            p, c = _hinge_damping(v, hinges, h, g, dphi_dpsi, 2.0 * hinge_loss_time[h] * k_e)
+            _add_hinge_forces(f, hinges, h, g, -(2.0 * k_e * dphi + c) * dphi_dpsi)
+        else:
+            _add_hinge_forces(f, hinges, h, g, -2.0 * k_e * dphi * dphi_dpsi)
+            p = _add_hinge_damping(f_damping, v, hinges, h, g, dphi_dpsi, 2.0 * hinge_loss_time[h] * k_e)
+        power += p
     return total, power
 
 

@@ -9,6 +9,7 @@ import pytest
 from flexland_env.config import ConfigError, load_scene
 from flexland_env.dynamics import SimulationError, Simulator, damped
 from flexland_env.dynamics.damped import DampedKick
+from flexland_env.dynamics.implicit import CorotatedFactors, frame_neighbours
 from flexland_env.dynamics.implicit_kernels import frame_turns, turn_generalised, vertex_frames
 from flexland_env.dynamics.model import quaternion_multiply, rotation_matrix
 from flexland_env.dynamics.scenarios import flat_drop, free_mode_scene
@@ -166,8 +167,9 @@ def test_vertex_frames_turn_with_the_chassis_and_the_generalised_turn_is_orthogo
     turn, _ = random_turn(rng, 0.7)
     frames, turned = np.empty((2, len(stepper.free), 3, 3))
     triangles = sim.core.shell[0]
-    vertex_frames(position, triangles, stepper._neighbour, stepper.free, frames)
-    vertex_frames(position @ turn.T, triangles, stepper._neighbour, stepper.free, turned)
+    neighbour = frame_neighbours(triangles, len(position))
+    vertex_frames(position, triangles, neighbour, stepper.free, frames)
+    vertex_frames(position @ turn.T, triangles, neighbour, stepper.free, turned)
     assert np.allclose(np.einsum("kji,kjl->kil", frames, frames), np.eye(3), atol=1e-12)  # orthonormal
     assert np.allclose(np.linalg.det(frames), 1.0)
     assert np.allclose(turned, turn @ frames, atol=1e-12)
@@ -197,25 +199,30 @@ def turn_the_probe(sim, angle: float) -> None:
     s.block_attitude[:] = [quaternion_multiply(quaternion, q) for q in s.block_attitude]
 
 
+@pytest.mark.parametrize("method", ["damped_kick", "implicit"])
 @pytest.mark.parametrize("co_rotated", [True, False])
-def test_the_co_rotated_preconditioner_stays_exact_when_the_chassis_turns(co_rotated, monkeypatch):
-    # the damping stage's matrix turns with a rigidly turned chassis (Q A Q^T), so its co-rotated factors stay exact:
-    # one conjugate-gradient iteration after a turn of 0.5 rad; left unturned (the control) they are far off and
-    # the stage needs a new factorisation
+def test_the_co_rotated_factors_stay_good_when_the_chassis_turns(method, co_rotated, monkeypatch):
+    # the stage's matrix turns with a rigidly turned chassis (Q A Q^T), so its co-rotated factors stay exact: after a
+    # turn of 0.5 rad the damped kick's conjugate gradients converge in one iteration on the old factor, and the
+    # implicit scheme's modified Newton needs no new one; left unturned (the control) both must be renewed
     if not co_rotated:
-        def unturned(self, pos0, rot0):
-            self._turn_free[:] = np.eye(3)
-            self._turn_block[:] = np.eye(3)
-        monkeypatch.setattr(DampedKick, "_turn_preconditioner", unturned)
-    sim = Simulator(load_scene(None, {**COARSE, **TUMBLING, "integrator.free_dt": 4e-3}))
-    sim.run(0.02)
-    stepper = sim.integrator.free
+        def unturned(self, positions, rotations):
+            self.turn_free[:] = np.eye(3)
+            self.turn_block[:] = np.eye(3)
+        monkeypatch.setattr(CorotatedFactors, "turn_to", unturned)
+    step = 4e-3
+    scheme = {"integrator.free_dt": step} if method == "damped_kick" else \
+        {"integrator.method": "implicit", "integrator.dt": step, "integrator.newton_tol": 1e-9}
+    sim = Simulator(load_scene(None, {**COARSE, **TUMBLING, **scheme}))
+    sim.run(5 * step)
+    stepper = sim.integrator.free if method == "damped_kick" else sim.integrator
     factorisations, iterations = stepper.factorisations, stepper.newton_iterations
     turn_the_probe(sim, 0.5)
-    sim.integrator.advance(sim.state, sim.state.time + stepper.dt)
+    sim.integrator.advance(sim.state, sim.state.time + step)
     if co_rotated:
         assert stepper.factorisations == factorisations
-        assert stepper.newton_iterations - iterations == 1
+        if method == "damped_kick":
+            assert stepper.newton_iterations - iterations == 1
     else:
         assert stepper.factorisations == factorisations + 1
 

@@ -51,8 +51,7 @@ from scipy.sparse.csgraph import reverse_cuthill_mckee
 
 from ..probe.shell_kernels import hinge_rate_gradients
 from .implicit import ROUNDOFF_FACTOR, Implicit
-from .implicit_kernels import (damping_residual, damping_stage_cg, frame_turns, relative_kinetic, surface_within_reach,
-                               vertex_frames)
+from .implicit_kernels import damping_residual, damping_stage_cg, relative_kinetic, surface_within_reach
 from .integrators import SimulationError
 from .state import State
 
@@ -131,15 +130,7 @@ class DampedKick(Implicit):
         n = sim.probe.n_points
         self._depth, self._normals, self._radii = np.zeros(n), np.zeros((n, 3)), np.zeros(n)
         self._contact_points = np.flatnonzero(self.contact_point)
-        # the preconditioner's co-rotation (_turn_preconditioner): each vertex's frame neighbour, the frames and block
-        # rotations at the last factorisation, now, and the turns between them
-        triangles = self.core.shell[0]
-        self._neighbour = np.zeros(n, dtype=np.int64)
-        self._neighbour[triangles[::-1].ravel()] = np.roll(triangles[::-1], -1, axis=1).ravel()
-        nf, nb = len(self.free), sim.probe.n_blocks
-        self._frames_factorised, self._frames_now, self._turn_free = (np.zeros((nf, 3, 3)) for _ in range(3))
-        self._rotations_factorised, self._turn_block = np.zeros((nb, 3, 3)), np.zeros((nb, 3, 3))
-        self._turned = np.zeros(self.n_gen)
+        self._turned = np.zeros(self.n_gen)  # the compiled preconditioner's scratch
         self._lapack = np.zeros(6, dtype=np.int32)  # dpbtrs' integer arguments
         self._cg_scratch = tuple(np.zeros(self.n_gen) for _ in range(5))
         self._gradients = np.zeros((len(self.core.shell[4]), 4, 3))  # the hinges' dPhi/dx [1/m]
@@ -156,29 +147,12 @@ class DampedKick(Implicit):
         return self.dt
 
     def _factors_of(self, matrix: sp.csc_matrix) -> BandedCholesky:
-        """The band Cholesky factors of ``matrix``, M + h J^T C J at the stage arrays, whose vertex frames and block
-        rotations are kept for the co-rotation (:meth:`_turn_preconditioner`)."""
-        vertex_frames(self._pos, self.core.shell[0], self._neighbour, self.free, self._frames_factorised)
-        self._rotations_factorised[:] = self._rot
+        """The band Cholesky factors of ``matrix``, M + h J^T C J at the stage arrays (co-rotated by
+        :class:`CorotatedFactors`, which :meth:`Implicit._factorise` wraps them in)."""
         try:
             return BandedCholesky(matrix)
         except np.linalg.LinAlgError as error:  # M + h C is positive definite unless the state is broken
             raise SimulationError(self._state.time, f"the damping stage's preconditioner: {error}") from error
-
-    def _turn_preconditioner(self, pos0: np.ndarray, rot0: np.ndarray) -> None:
-        """Co-rotate the factorised matrix to the step's start positions ``pos0`` and block rotations ``rot0``.
-
-        The thin shell's damping matrix is stiff along its surface and soft across it (membrane against bending),
-        so a turn by a small angle e of the shell's elements since the factorisation mixes the stiff directions into
-        the soft ones with an error of order e times their ratio: without this the conjugate gradients slow down
-        within tens of milliseconds of a flapping chassis' motion. With Q the rotations that take each free vertex's
-        frame (:func:`vertex_frames`) and each block's rotation at the factorisation into the ones now, the
-        preconditioner is Q (M + h J^T C J) Q^T (the lumped masses are isotropic, so Q leaves M as it is):
-        :func:`implicit_kernels.precondition`. (On the paper landing's ring-down: 3.3 conjugate-gradient iterations a step instead
-        of 5.9 and no refactorisation in 2.5 s instead of 11; ``docs/SPEED_ACCURACY.md``, "Damped kick".)"""
-        vertex_frames(pos0, self.core.shell[0], self._neighbour, self.free, self._frames_now)
-        frame_turns(self._frames_now, self._frames_factorised, self._turn_free)
-        frame_turns(rot0, self._rotations_factorised, self._turn_block)
 
     def _shell_matrix_values(self, h: float) -> np.ndarray:
         """h C at the start positions (the stage arrays)."""
@@ -208,11 +182,12 @@ class DampedKick(Implicit):
             damping_residual(u, u_start, h, self.mass, pos0, bc0, bq0, rot0, free, block_of, offset, core.spin,
                              *stage, self._residual)
             self._factorise(h)
-        self._turn_preconditioner(pos0, rot0)
+        self.factors.turn_to(pos0, rot0)
         while True:
             tolerance = np.maximum(self._tolerance, STAGE_RTOL * self._speed)
-            preconditioner = (self.factors.factor.T, self.factors.order, self._turn_free, self._turn_block,
-                              self._turned, self._lapack, LAPACK_UPPER)
+            band, turns = self.factors.factors, self.factors
+            preconditioner = (band.factor.T, band.order, turns.turn_free, turns.turn_block, self._turned,
+                              self._lapack, LAPACK_UPPER)
             converged, iterations, power, norm = damping_stage_cg(
                 DPBTRS, u, u_start, h, self.mass, pos0, bc0, bq0, rot0, free, block_of, offset, core.spin, stage,
                 preconditioner, self._cg_scratch, tolerance, self.max_iterations)
@@ -228,6 +203,6 @@ class DampedKick(Implicit):
                                       f"{norm:.3g} times its tolerance: newton_tol = {self.newton_tol:.3g} m/s, "
                                       f"{STAGE_RTOL:.0e} of the largest rate or the round-off floor; dt = {h:.3g} s)")
             self._factorise(h)  # at the stage arrays of the last residual: the start positions
-            self._turn_preconditioner(pos0, rot0)
+            self.factors.turn_to(pos0, rot0)
             fresh = True
 

@@ -55,7 +55,8 @@ import scipy.sparse as sp
 from scipy.sparse.linalg import splu
 
 from ..probe.shell_kernels import bending_hessian_triplets, hinge_curvatures, membrane_hessian_triplets
-from .implicit_kernels import end_step, internal_residual, scaled_residual_norm, start_step
+from .implicit_kernels import (end_step, frame_turns, internal_residual, scaled_residual_norm, start_step,
+                               turn_generalised, vertex_frames)
 from .integrators import (CLEARANCE_SAFETY, FOLD_LIMIT, FOLDED, NON_FINITE, OK, PENETRATION_LIMIT, SimulationError,
                           events_list, first_non_finite)
 from .state import State
@@ -83,6 +84,58 @@ def theta_amplification(omega_h: float, theta: float) -> complex:
 def _empty_shell(shell: tuple) -> tuple:
     """The shell argument tuple with no triangles and no hinges (same dtypes): ``evaluate`` without the shell."""
     return tuple(np.ascontiguousarray(a[:0]) if isinstance(a, np.ndarray) else a for a in shell)
+
+
+class CorotatedFactors:
+    """Factors of a stage matrix, co-rotated from the chassis' pose at the factorisation to its pose now.
+
+    The thin shell's stiffness and damping are stiff along its surface and soft across it (membrane against
+    bending), so a factor whose elements have turned by a small angle e since it was made mixes the stiff
+    directions into the soft ones with an error of order e times their ratio: modified Newton and the conjugate
+    gradients slow down within tens of milliseconds of a flapping or tumbling chassis' motion and the matrix must
+    be renewed. With Q the rotations that take each free vertex's frame (:func:`vertex_frames`: its normal and the
+    direction to a neighbour) and each block's rotation at the factorisation into the ones now (:meth:`turn_to`),
+    the matrix used is Q A Q^T (the lumped masses are isotropic, so Q leaves M as it is): :meth:`solve`, or the
+    compiled :func:`flexland_env.dynamics.implicit_kernels.precondition` with ``turn_free`` and ``turn_block``.
+    Measured in ``docs/SPEED_ACCURACY.md`` ("Damped kick", "Landing benchmarks").
+
+    Args: ``factors`` of A (with ``solve(r)`` for :meth:`solve`); the stage's ``positions`` (np,3) [m] and block
+    ``rotations`` (B,3,3) A was made at; the mesh ``triangles``, each vertex's frame ``neighbour`` (np,) and the
+    ``free`` points (the generalised vector's, :mod:`flexland_env.dynamics.implicit_kernels`).
+    """
+
+    def __init__(self, factors, positions, rotations, triangles, neighbour, free):
+        self.factors = factors
+        self._mesh = (triangles, neighbour, free)
+        self.frames = np.empty((len(free), 3, 3))
+        vertex_frames(positions, triangles, neighbour, free, self.frames)
+        self.rotations = rotations.copy()
+        self.turn_free, self.turn_block = np.empty_like(self.frames), np.empty_like(self.rotations)
+        self._now = np.empty_like(self.frames)
+        self._turned = np.empty(3 * len(free) + 6 * len(rotations))
+        self.turn_to(positions, rotations)
+
+    def turn_to(self, positions: np.ndarray, rotations: np.ndarray) -> None:
+        """Co-rotate to the chassis at ``positions`` (np,3) [m] with block ``rotations`` (B,3,3)."""
+        triangles, neighbour, free = self._mesh
+        vertex_frames(positions, triangles, neighbour, free, self._now)
+        frame_turns(self._now, self.frames, self.turn_free)
+        frame_turns(rotations, self.rotations, self.turn_block)
+
+    def solve(self, r: np.ndarray) -> np.ndarray:
+        """Q A^{-1} Q^T ``r``."""
+        turn_generalised(self.turn_free, self.turn_block, r, True, self._turned)
+        z = self.factors.solve(self._turned)
+        turn_generalised(self.turn_free, self.turn_block, z, False, z)
+        return z
+
+
+def frame_neighbours(triangles: np.ndarray, n_points: int) -> np.ndarray:
+    """For each point, a vertex it shares a triangle with (the direction of its frame's tangent:
+    :func:`vertex_frames`; 0 for the points in no triangle)."""
+    neighbour = np.zeros(n_points, dtype=np.int64)
+    neighbour[triangles[::-1].ravel()] = np.roll(triangles[::-1], -1, axis=1).ravel()
+    return neighbour
 
 
 class Implicit:
@@ -122,7 +175,7 @@ class Implicit:
         self._elastic = np.empty(len(self._rows))
         self._damping = np.empty(len(self._rows))
         self.matrix, self.factors = None, None
-        self._factors = {}  # step [s] -> (SuperLU factors, tolerances) of the last few step sizes (so a short
+        self._factors = {}  # step [s] -> (CorotatedFactors, tolerances) of the last few step sizes (so a short
         # last step before a sample keeps the main step's)
         self._stage_rate = np.zeros(self.n_gen)  # last step's (u - u*) / (theta h): the next guess
         self._state = None  # the state last advanced
@@ -136,6 +189,7 @@ class Implicit:
                        np.zeros((n, 3)))
         self._u_start, self._u = np.zeros(self.n_gen), np.zeros(self.n_gen)  # after the kick; the stage rate
         self._point = np.zeros(3)
+        self._neighbour = frame_neighbours(self.core.shell[0], n)  # the co-rotation's vertex frames (CorotatedFactors)
 
     # ------------------------------------------------------------------ Newton matrix
     def _jacobian(self) -> sp.csr_matrix:
@@ -209,7 +263,8 @@ class Implicit:
         matrix = (sp.diags(self.mass) + jac.T @ a @ jac).tocsc()
         self._tolerance = np.maximum(self.newton_tol, self._roundoff_floor(matrix, h))
         self.matrix = matrix  # the last factorised Newton matrix and (below) its factors, for diagnostics
-        self.factors = self._factors_of(matrix)
+        self.factors = CorotatedFactors(self._factors_of(matrix), self._pos, self._rot, self.core.shell[0],
+                                        self._neighbour, self.free)
         self._factors.pop(h, None)
         if len(self._factors) >= KEPT_FACTORISATIONS:
             del self._factors[next(iter(self._factors))]  # the least recently used
@@ -306,6 +361,7 @@ class Implicit:
             internal_residual(u, u_start, theta_h, self.mass, pos0, bc0, bq0, rot0, *args)
             self._factorise(h)
             fresh = True
+        self.factors.turn_to(pos0, rot0)
         iterations, previous = 0, math.inf
         while True:
             _, power = internal_residual(u, u_start, theta_h, self.mass, pos0, bc0, bq0, rot0, *args)
@@ -322,6 +378,7 @@ class Implicit:
                 u[:] = guess  # a stale matrix: refresh it at the first guess and start again
                 internal_residual(u, u_start, theta_h, self.mass, pos0, bc0, bq0, rot0, *args)
                 self._factorise(h)
+                self.factors.turn_to(pos0, rot0)
                 fresh, iterations, previous = True, 0, math.inf
                 continue
             u -= self.factors.solve(self._residual)

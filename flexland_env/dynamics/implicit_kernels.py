@@ -231,7 +231,8 @@ def turn_generalised(turn_free, turn_block, vector, transpose, out):
 
 @njit(cache=True)
 def precondition(band_solve, preconditioner, r, out):
-    """``out`` = Q A^{-1} Q^T ``r``, the damped kick's co-rotated preconditioner (``DampedKick._turn_preconditioner``).
+    """``out`` = Q A^{-1} Q^T ``r``, the damped kick's co-rotated preconditioner
+    (:class:`flexland_env.dynamics.implicit.CorotatedFactors`).
 
     ``band_solve`` is LAPACK's dpbtrs (a ctypes function); ``preconditioner`` = (factor (n, w + 1): A's upper band
     Cholesky factor in LAPACK's band storage, read as C-ordered rows (column j of the LAPACK array is row j here),

@@ -10,7 +10,8 @@ surface, :class:`DampedKick` takes steps ``free_dt`` of
 2. the **damping stage**, backward Euler at the start positions: ``M (u - u*) = h J^T F_damp(x0, u)``,
    ``u*`` the generalised velocities after the kick (free points' 3, each rigid block's 6), the
    damping force linear in ``u``; solved by conjugate gradients preconditioned with the matrix
-   ``M + h J^T C(x) J`` of an earlier step (band Cholesky, refactorised when the iteration gets
+   ``M + h J^T C(x) J`` of an earlier step (band Cholesky, co-rotated to the chassis' pose now:
+   :class:`flexland_env.dynamics.implicit.CorotatedFactors`; refactorised when the iteration gets
    slow) to ``STAGE_RTOL`` of the largest rate;
 3. the **drift** of the positions by ``h u`` (blocks: centre and attitude), as kick-drift.
 
@@ -164,8 +165,9 @@ class DampedKick(Implicit):
         return ROUNDOFF_FACTOR * np.finfo(float).eps * self._speed * (matrix.diagonal() - self.mass) / self.mass
 
     def _solve(self, state: State, u, u_start, h, pos0, bc0, bq0, rot0) -> float:
-        """The damping stage's linear system by conjugate gradients, preconditioned with the last factorised
-        ``M + h' J^T C J`` (refactorised when it needs more than ``max_iterations``); ``u`` in place;
+        """The damping stage's linear system by compiled conjugate gradients (:func:`damping_stage_cg`),
+        preconditioned with the last factorised ``M + h' J^T C J`` co-rotated to the step's start (refactorised
+        when it needs more than ``max_iterations``); ``u`` in place;
         returns the dissipated power [W] at the solution.
 
         The system is ``R(u) = 0``, ``R`` :func:`damping_residual` (affine in ``u``: the frame's rotation

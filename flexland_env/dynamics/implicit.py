@@ -22,9 +22,9 @@ Newton: modified Newton on ``u`` with the matrix ``M + J^T (theta h C + theta^2 
 (``K`` the shell Hessian, ``C`` the Kelvin-Voigt damping matrix, both from
 :mod:`flexland_env.probe.shell_kernels`; the damping force's dependence on positions and the
 bound points' geometric terms are left out of the matrix, which changes the convergence rate
-only, not the converged answer). It is factorised once (``scipy.sparse.linalg.splu``) and
-reused across steps until a step needs more than :data:`REFACTOR_ITERATIONS` iterations or
-the step size changes, or its iteration grows or passes ``newton_max_iterations`` (then it is
+only, not the converged answer). It is factorised once (``scipy.sparse.linalg.splu``),
+co-rotated to the chassis' pose at each step (:class:`CorotatedFactors`) and reused across
+steps until a step needs more than :data:`REFACTOR_ITERATIONS` iterations or the step size changes, or its iteration grows or passes ``newton_max_iterations`` (then it is
 refreshed at the first guess and the step restarted). Converged when the residual as a
 velocity (``max |r_j / M_j|``) is below ``newton_tol`` [m/s] or, per unknown, below its
 round-off floor (:data:`ROUNDOFF_FACTOR`); a step that does not converge even with a fresh

@@ -57,8 +57,8 @@ from scipy.sparse.linalg import splu
 from ..probe.shell_kernels import bending_hessian_triplets, hinge_curvatures, membrane_hessian_triplets
 from .implicit_kernels import (end_step, frame_turns, internal_residual, scaled_residual_norm, start_step,
                                turn_generalised, vertex_frames)
-from .integrators import (CLEARANCE_SAFETY, FOLD_LIMIT, FOLDED, NON_FINITE, OK, PENETRATION_LIMIT, SimulationError,
-                          events_list, first_non_finite)
+from .integrators import (CLEARANCE_SAFETY, FOLD_LIMIT, NON_FINITE, OK, SimulationError, events_list,
+                          first_non_finite, step_error)
 from .state import State
 
 #: a step needing more Newton iterations than this refactorises the matrix for the next one.
@@ -319,7 +319,9 @@ class Implicit:
                                    core.blocks, core.gravity, core.surface, core.contact, core.jets, outputs,
                                    math.cos(FOLD_LIMIT), self.free, self._stage_rate, self._start, u_start, u)
         if status != OK:
-            self._fail(state, status, where, h)
+            if status == NON_FINITE:
+                where = first_non_finite(state.position, state.velocity)
+            raise step_error(state.time, status, where, h, core.shell[4], work.penetration, "the step diverged")
         pos0, bc0, bq0, rot0 = self._start[:4]
         power = self._solve(state, u, u_start, h, pos0, bc0, bq0, rot0)
         state.time += h
@@ -330,18 +332,6 @@ class Implicit:
                                            state.integrals, core.spin, core.points, self.free, outputs, self._start,
                                            self._stage_rate, work.events, self.contacts, self._point)
         return events_list(work.events, n_events)
-
-    def _fail(self, state: State, status: int, where: int, h: float) -> None:
-        """Raise the :class:`SimulationError` of :func:`start_step`'s failure ``status`` at hinge or point ``where``."""
-        if status == FOLDED:
-            raise SimulationError(state.time, f"the shell folded at hinge {where} (vertices "
-                                  f"{self.core.shell[4][where].tolist()}): neighbouring triangles bent by more than "
-                                  f"{math.degrees(FOLD_LIMIT):.0f} degrees (dt = {h:.3g} s)")
-        if status == NON_FINITE:
-            raise SimulationError(state.time, f"non-finite position or velocity of point "
-                                  f"{first_non_finite(state.position, state.velocity)} (dt = {h:.3g} s)")
-        raise SimulationError(state.time, f"point {where} is {self.work.penetration[where]:.3g} m inside the surface "
-                              f"(limit {PENETRATION_LIMIT} m): the contact model has failed (dt = {h:.3g} s)")
 
     def _solve(self, state: State, u, u_start, h, pos0, bc0, bq0, rot0) -> float:
         """Modified Newton on the stage rate ``u`` (in place); returns the dissipated power [W] at the stage.

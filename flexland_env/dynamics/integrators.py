@@ -335,6 +335,22 @@ class SimulationError(RuntimeError):
         self.reason = reason
 
 
+def step_error(time: float, status: int, where: int, dt: float, hinges: np.ndarray, penetration: np.ndarray,
+               non_finite_cause: str) -> SimulationError:
+    """The :class:`SimulationError` of a step's failure ``status`` (``NON_FINITE``, ``FOLDED`` or ``TOO_DEEP``) at
+    point or hinge ``where`` at ``time`` [s] with step ``dt`` [s]; ``hinges`` and ``penetration`` [m] name the
+    folded hinge's vertices and the point's depth, ``non_finite_cause`` says what a non-finite state means."""
+    if status == NON_FINITE:
+        return SimulationError(time, f"non-finite position or velocity of point {where} ({non_finite_cause}; "
+                               f"dt = {dt:.3g} s)")
+    if status == FOLDED:
+        return SimulationError(time, f"the shell folded at hinge {where} (vertices {hinges[where].tolist()}): "
+                               f"neighbouring triangles bent by more than {math.degrees(FOLD_LIMIT):.0f} degrees "
+                               f"(dt = {dt:.3g} s)")
+    return SimulationError(time, f"point {where} is {penetration[where]:.3g} m inside the surface (limit "
+                           f"{PENETRATION_LIMIT} m): the contact model has failed (dt = {dt:.3g} s)")
+
+
 def events_list(buffer: np.ndarray, n: int) -> list:
     return [(float(e[0]), float(e[1]), e[2:5].copy(), float(e[5])) for e in buffer[:n]]
 
@@ -450,17 +466,9 @@ class SymplecticEuler:
             self.steps += done
             state.time += done * dt
             events += events_list(work.events, n_events)
-            if status == NON_FINITE:
-                raise SimulationError(state.time, f"non-finite position or velocity of point {where} (the explicit "
-                                      f"step dt = {dt:.3g} s is above the stability limit, or a force blew up)")
-            if status == FOLDED:
-                raise SimulationError(state.time, f"the shell folded at hinge {where} (vertices "
-                                      f"{core.shell[4][where].tolist()}): neighbouring triangles bent by more than "
-                                      f"{math.degrees(FOLD_LIMIT):.0f} degrees (dt = {dt:.3g} s)")
-            if status == TOO_DEEP:
-                raise SimulationError(state.time, f"point {where} is {work.penetration[where]:.3g} m inside the "
-                                      f"surface (limit {PENETRATION_LIMIT} m): the contact model has failed "
-                                      f"(dt = {dt:.3g} s)")
+            if status in (NON_FINITE, FOLDED, TOO_DEEP):
+                raise step_error(state.time, status, where, dt, core.shell[4], work.penetration,
+                                 "the explicit step is above the stability limit, or a force blew up")
             n_steps -= done
         self.history.stepped(state)
         return events

@@ -227,6 +227,19 @@ def test_the_co_rotated_factors_stay_good_when_the_chassis_turns(method, co_rota
         assert stepper.factorisations == factorisations + 1
 
 
+def test_a_fresh_newton_matrix_is_used_unturned():
+    # the implicit scheme factorises at the first guess' stage (x0 + theta h u), and co-rotates to that same stage:
+    # a fresh matrix gets no turn (turned to the step's start instead, by theta h times the tumble's rate, a stiff
+    # chassis' fresh matrix can make Newton diverge)
+    sim = Simulator(load_scene(None, {**COARSE, **TUMBLING, "integrator.method": "implicit", "integrator.dt": 4e-3}))
+    sim.integrator._state = sim.state
+    sim.integrator._step(sim.state, 4e-3)  # one step, its matrix made fresh
+    assert sim.integrator.steps == 1 and sim.integrator.factorisations == 1
+    factors = sim.integrator.factors
+    assert np.abs(factors.turn_free - np.eye(3)).max() < 1e-12
+    assert np.abs(factors.turn_block - np.eye(3)).max() < 1e-12
+
+
 def test_a_damping_stage_that_does_not_converge_stops_the_run_with_a_simulation_error(monkeypatch):
     monkeypatch.setattr(damped, "REFACTOR_CG_ITERATIONS", 0)
     monkeypatch.setattr(damped, "STAGE_RTOL", 1e-16)

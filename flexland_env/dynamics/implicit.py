@@ -351,10 +351,11 @@ class Implicit:
             internal_residual(u, u_start, theta_h, self.mass, pos0, bc0, bq0, rot0, *args)
             self._factorise(h)
             fresh = True
-        self.factors.turn_to(pos0, rot0)
         iterations, previous = 0, math.inf
         while True:
             _, power = internal_residual(u, u_start, theta_h, self.mass, pos0, bc0, bq0, rot0, *args)
+            if iterations == 0:  # co-rotated to the first guess' stage (a fresh matrix was made there: no turn)
+                self.factors.turn_to(self._pos, self._rot)
             norm = scaled_residual_norm(self._residual, self.mass, self._tolerance)
             if norm <= 1.0:
                 break
@@ -368,7 +369,6 @@ class Implicit:
                 u[:] = guess  # a stale matrix: refresh it at the first guess and start again
                 internal_residual(u, u_start, theta_h, self.mass, pos0, bc0, bq0, rot0, *args)
                 self._factorise(h)
-                self.factors.turn_to(pos0, rot0)
                 fresh, iterations, previous = True, 0, math.inf
                 continue
             u -= self.factors.solve(self._residual)

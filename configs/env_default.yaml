@@ -5,6 +5,7 @@
 scene_file: null            # scene YAML, relative to this file (null: the built-in default scene)
 scene:                      # scene fields set over it
   probe: {edge_length: 0.15, model: rigid}                # the rigid rung on the coarse chassis (docs/ENV.md)
+  integrator: {safety: 0.7}                               # its contact step: 0.7 of its limit (docs/ENV.md, restitution)
   simulation: {rest_speed: 0.003, rest_duration: 5.0}     # "settled": < 3 mm/s in contact for 5 s
 control_interval: 0.5       # s of simulated time per env step
 time_limit: 300.0           # s of simulated time per episode (truncation)

@@ -133,7 +133,7 @@ class DampedKick(Implicit):
         self._contact_points = np.flatnonzero(self.contact_point)
         self._turned = np.zeros(self.n_gen)  # the compiled preconditioner's scratch
         self._lapack = np.zeros(6, dtype=np.int32)  # dpbtrs' integer arguments
-        self._cg_scratch = tuple(np.zeros(self.n_gen) for _ in range(5))
+        self._cg_scratch = tuple(np.zeros(self.n_gen) for _ in range(6))
         self._gradients = np.zeros((len(self.core.shell[4]), 4, 3))  # the hinges' dPhi/dx [1/m]
 
     def near_surface(self, state: State) -> bool:

@@ -262,13 +262,13 @@ def damping_stage_cg(band_solve, u, u_start, h, mass, pos0, bc0, bq0, rotations0
     times ``p`` is ``R`` at ``p`` with no start rate and no frame rotation. ``stage`` = (shell, then the stage arrays
     of :func:`damping_residual`: pos, vel, bc, bv, bq, bw, rotations, force, generalised, gradients: the hinges'
     :func:`hinge_rate_gradients` at the start positions, which the caller computes); ``preconditioner`` and
-    ``band_solve`` as :func:`precondition`; ``scratch`` five (n,) arrays; converged when the residual as a velocity
+    ``band_solve`` as :func:`precondition`; ``scratch`` six (n,) arrays; converged when the residual as a velocity
     is below ``tolerance`` (n,) [m/s, rad/s] (:func:`scaled_residual_norm`). Returns ``(converged, iterations,
     dissipated power [W] at u, the last residual's scaled norm)``.
     """
     shell, pos, vel, bc, bv, bq, bw, rotations, force, generalised, gradients = stage
-    residual, r, z, p, q = scratch
-    no_rate = np.zeros_like(u)
+    residual, r, z, p, q, no_rate = scratch
+    no_rate[:] = 0.0
     _, power = damping_residual(u, u_start, h, mass, pos0, bc0, bq0, rotations0, free, block_of, offset, spin,
                                 shell, pos, vel, bc, bv, bq, bw, rotations, force, generalised, gradients, residual)
     r[:] = -residual
@@ -285,11 +285,14 @@ def damping_stage_cg(band_solve, u, u_start, h, mass, pos0, bc0, bq0, rotations0
         damping_residual(p, no_rate, h, mass, pos0, bc0, bq0, rotations0, free, block_of, offset, 0.0, shell, pos,
                          vel, bc, bv, bq, bw, rotations, force, generalised, gradients, q)
         alpha = rz / np.dot(p, q)
-        u += alpha * p
-        r -= alpha * q
+        for j in range(u.shape[0]):
+            u[j] += alpha * p[j]
+            r[j] -= alpha * q[j]
         precondition(band_solve, preconditioner, r, z)
         rz, rz_old = np.dot(r, z), rz
-        p[:] = z + (rz / rz_old) * p
+        beta = rz / rz_old
+        for j in range(u.shape[0]):
+            p[j] = z[j] + beta * p[j]
     return False, max_iterations + 1, 0.0, scaled_residual_norm(r, mass, tolerance)
 
 

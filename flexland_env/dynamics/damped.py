@@ -130,8 +130,6 @@ class DampedKick(Implicit):
         self._speed = 0.0  # the largest start rate of the step being solved, for the round-off floor
         n = sim.probe.n_points
         self._depth, self._normals, self._radii = np.zeros(n), np.zeros((n, 3)), np.zeros(n)
-        self._contact_points = np.flatnonzero(self.contact_point)
-        self._turned = np.zeros(self.n_gen)  # the compiled preconditioner's scratch
         self._lapack = np.zeros(6, dtype=np.int32)  # dpbtrs' integer arguments
         self._cg_scratch = tuple(np.zeros(self.n_gen) for _ in range(6))
         self._gradients = np.zeros((len(self.core.shell[4]), 4, 3))  # the hinges' dPhi/dx [1/m]
@@ -188,7 +186,7 @@ class DampedKick(Implicit):
         while True:
             tolerance = np.maximum(self._tolerance, STAGE_RTOL * self._speed)
             band, turns = self.factors.factors, self.factors
-            preconditioner = (band.factor.T, band.order, turns.turn_free, turns.turn_block, self._turned,
+            preconditioner = (band.factor.T, band.order, turns.turn_free, turns.turn_block, turns.turned,
                               self._lapack, LAPACK_UPPER)
             converged, iterations, power, norm = damping_stage_cg(
                 DPBTRS, u, u_start, h, self.mass, pos0, bc0, bq0, rot0, free, block_of, offset, core.spin, stage,

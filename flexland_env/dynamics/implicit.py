@@ -55,9 +55,9 @@ import scipy.sparse as sp
 from scipy.sparse.linalg import splu
 
 from ..probe.shell_kernels import bending_hessian_triplets, hinge_curvatures, membrane_hessian_triplets
-from .implicit_kernels import (end_step, frame_turns, internal_residual, scaled_residual_norm, start_step,
-                               turn_generalised, vertex_frames)
-from .integrators import (CLEARANCE_SAFETY, FOLD_LIMIT, NON_FINITE, OK, SimulationError, events_list,
+from .implicit_kernels import (any_within_reach, end_step, frame_turns, internal_residual, scaled_residual_norm,
+                               start_step, turn_generalised, vertex_frames)
+from .integrators import (FOLD_LIMIT, NON_FINITE, OK, SimulationError, events_list,
                           first_non_finite, step_error)
 from .state import State
 
@@ -112,7 +112,7 @@ class CorotatedFactors:
         self.rotations = rotations.copy()
         self.turn_free, self.turn_block = np.empty_like(self.frames), np.empty_like(self.rotations)
         self._now = np.empty_like(self.frames)
-        self._turned = np.empty(3 * len(free) + 6 * len(rotations))
+        self.turned = np.empty(3 * len(free) + 6 * len(rotations))  # Q^T r, scratch of the solves (and precondition)
         self.turn_to(positions, rotations)
 
     def turn_to(self, positions: np.ndarray, rotations: np.ndarray) -> None:
@@ -124,8 +124,8 @@ class CorotatedFactors:
 
     def solve(self, r: np.ndarray) -> np.ndarray:
         """Q A^{-1} Q^T ``r``."""
-        turn_generalised(self.turn_free, self.turn_block, r, True, self._turned)
-        z = self.factors.solve(self._turned)
+        turn_generalised(self.turn_free, self.turn_block, r, True, self.turned)
+        z = self.factors.solve(self.turned)
         turn_generalised(self.turn_free, self.turn_block, z, False, z)
         return z
 
@@ -167,7 +167,7 @@ class Implicit:
                                                     for m, i in zip(probe.block_mass, probe.block_inertia)])
                                     if nb else np.zeros(0)])
         self.external_shell = _empty_shell(self.core.shell)  # what the kick evaluates of the shell: nothing
-        self.contact_point = probe.contact_offset >= 0
+        self._contact_points = np.flatnonzero(probe.contact_offset >= 0)  # the points that make contact
         s = probe.shell
         n, nt, nh = probe.n_points, len(s.triangles), len(s.hinges)
         self._rows = np.empty(81 * nt + 144 * nh, dtype=np.int64)
@@ -296,12 +296,9 @@ class Implicit:
 
     def near_surface(self, state: State) -> bool:
         """True while a point is in contact or its broad-phase bound says it could reach the surface within
-        ``dt`` (``CLEARANCE_SAFETY`` times its travel at its speed now)."""
-        return self.contacts > 0 or bool(np.any(self.work.clearance[self.contact_point] <= self._reach(state)))
-
-    def _reach(self, state: State) -> np.ndarray:
-        """How far [m] each contact point may get towards the surface within ``dt``, as the broad phase counts it."""
-        return CLEARANCE_SAFETY * np.sqrt((state.velocity[self.contact_point] ** 2).sum(axis=1)) * self.dt
+        ``dt`` (:func:`any_within_reach`)."""
+        return self.contacts > 0 or any_within_reach(self.dt, state.velocity, self.work.clearance,
+                                                     self._contact_points)
 
     def _step_size(self, state: State) -> float:
         """``dt`` clear of the surface, ``contact_dt`` in contact or when a point could reach it within ``dt``."""

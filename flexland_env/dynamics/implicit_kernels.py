@@ -389,21 +389,32 @@ def relative_kinetic(u, mass, rotations, spin, nf):
 
 
 @njit(cache=True)
+def within_reach(h, vel, clearance, i):
+    """True when point ``i`` could reach the surface within ``h`` [s] as the broad phase counts it: its clearance
+    [m] at most ``CLEARANCE_SAFETY`` times its travel at its speed now (``vel`` (np,3) [m/s])."""
+    return clearance[i] <= CLEARANCE_SAFETY * math.sqrt(vel[i, 0] ** 2 + vel[i, 1] ** 2 + vel[i, 2] ** 2) * h
+
+
+@njit(cache=True)
+def any_within_reach(h, vel, clearance, contact_points):
+    """True when one of the ``contact_points`` (indices) is :func:`within_reach`."""
+    for i in contact_points:
+        if within_reach(h, vel, clearance, i):
+            return True
+    return False
+
+
+@njit(cache=True)
 def surface_within_reach(h, origin, pos, vel, clearance, contact_points, points, surface, depth, normals, radii):
-    """True when one of the ``contact_points`` (indices) could reach the surface within ``h`` [s]: its clearance
-    [m] at most ``CLEARANCE_SAFETY`` times its travel at its speed now. The bounds that stand in the way are
-    first replaced by a fresh surface query of their points (:func:`query_contacts`, its scratch ``depth``,
-    ``normals``, ``radii``): the bounds only shrink between queries, and a stale one would hold the short step
-    long after the point has moved away."""
+    """:func:`any_within_reach`, the bounds that stand in the way first replaced by a fresh surface query of their
+    points (:func:`query_contacts`, its scratch ``depth``, ``normals``, ``radii``): the bounds only shrink
+    between queries, and a stale one would hold the short step long after the point has moved away."""
     low = False
     for i in contact_points:
-        if clearance[i] <= CLEARANCE_SAFETY * h * math.sqrt(vel[i, 0] ** 2 + vel[i, 1] ** 2 + vel[i, 2] ** 2):
+        if within_reach(h, vel, clearance, i):
             clearance[i] = 0.0
             low = True
     if not low:
         return False
     query_contacts(origin, pos, clearance, points, surface, depth, normals, radii)
-    for i in contact_points:
-        if clearance[i] <= CLEARANCE_SAFETY * h * math.sqrt(vel[i, 0] ** 2 + vel[i, 1] ** 2 + vel[i, 2] ** 2):
-            return True
-    return False
+    return any_within_reach(h, vel, clearance, contact_points)

@@ -16,8 +16,8 @@ import gymnasium as gym
 import yaml
 from gymnasium.vector import AutoresetMode
 
-from flexland_env.config import ConfigError, apply_overrides, build, read_yaml, require, require_choice
-from flexland_env.envs.config import _flatten
+from flexland_env.config import ConfigError, apply_overrides, build, config_path, read_yaml, require, require_choice
+from flexland_env.envs.config import _flatten, load_env_config
 
 from .sb3_vec import GymnasiumVecEnv
 
@@ -44,9 +44,14 @@ class EnvSection:
     overrides: dict = dataclasses.field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        require(self.config is None or Path(self.config).is_file(), "env.config", self.config,
-                "an existing env YAML or null")
+        require(self.config is None or isinstance(self.config, str), "env.config", self.config,
+                "an env YAML, the name of a built-in one, or null")
         require(isinstance(self.overrides, dict), "env.overrides", self.overrides, "a mapping of env fields")
+        if (self.config is None or isinstance(self.config, str)) and isinstance(self.overrides, dict):
+            try:  # the env this section builds, checked before a run writes anything
+                load_env_config(self.config, _flatten(self.overrides))
+            except ConfigError as exc:
+                raise ConfigError(f"env (env.config, env.overrides): {exc}") from None
 
     def kwargs(self) -> dict:
         """Keyword arguments of ``gym.make`` / ``gym.make_vec`` (nested overrides flattened to dotted fields)."""
@@ -192,24 +197,28 @@ class RunConfig:
 
 
 def load_run_config(path: str | Path | None, overrides: dict | None = None) -> RunConfig:
-    """Load a PPO run YAML (None: the defaults) and apply dotted ``overrides``; errors name the field.
+    """Load a PPO run YAML (a file or a built-in config's name, e.g. "ppo"; None: the defaults) and apply
+    dotted ``overrides``; errors start with "PPO config" and name every wrong field.
 
-    ``env.config`` is taken relative to the YAML's folder.
+    ``env.config`` is taken relative to the YAML's folder when such a file is there (else as given: a path
+    from the current folder or a built-in config's name).
     """
-    where = str(path) if path is not None else "ppo defaults"
-    if path is not None and not Path(path).is_file():
-        raise ConfigError(f"PPO config file not found: {path}")
-    data = read_yaml(path) if path is not None else {}
+    where = "PPO config" if path is None else f"PPO config {path}"
+    if path is not None:
+        path = config_path(path, "PPO config")
+    data = read_yaml(path, "PPO config") if path is not None else {}
     try:
         if overrides:
             apply_overrides(data, dict(overrides))
         env = data.get("env")
         if path is not None and isinstance(env, dict) and isinstance(env.get("config"), str):
             env_file = Path(env["config"]).expanduser()
-            env["config"] = str(env_file if env_file.is_absolute() else (Path(path).parent / env_file).resolve())
-        return build(RunConfig, data)
+            beside = env_file if env_file.is_absolute() else Path(path).parent / env_file
+            if beside.is_file():
+                env["config"] = str(beside.resolve())
+        return build(RunConfig, data, label=where)
     except ConfigError as exc:
-        raise ConfigError(f"{where}: {exc}") from None
+        raise ConfigError(str(exc) if str(exc).startswith(where) else f"{where}: {exc}") from None
 
 
 def make_vector_env(cfg: RunConfig, num_envs: int) -> GymnasiumVecEnv:

@@ -2,15 +2,23 @@
 
 Every section is a frozen dataclass whose ``__post_init__`` checks its values; a wrong value
 fails at load with a :class:`ConfigError` naming the field (as a dotted path such as
-``asteroid.gravity.model``), its value and what is allowed. Unknown keys are refused, so a
-typo never silently falls back to a default.
+``asteroid.gravity.model``), its value and what is allowed. Unknown keys are refused (with the
+closest allowed name), so a typo never silently falls back to a default; ``true``/``false`` are
+refused where a number is expected. :func:`build` reports every error of a file at once.
+
+A config is a file path or the name of a built-in one (``paper_silicone``, ``env_default``,
+``ppo``: :func:`config_path`), the files of the repository's ``configs/`` folder, which the wheel
+ships inside the package (:mod:`flexland_env.resources`).
 """
 
 from __future__ import annotations
 
+import contextvars
 import dataclasses
+import difflib
 import math
 import re
+import types
 import typing
 from pathlib import Path
 from typing import Any
@@ -19,20 +27,40 @@ import yaml
 
 from .constants import BENNU_GM, BENNU_ROTATION_PERIOD
 from .contact import ContactParameters
+from .resources import builtin_folder
+
+#: the chassis material presets a scene may name (the materials table, ``flexland_env.probe.materials.PRESETS``,
+#: holds their properties; a test keeps the two equal).
+MATERIAL_PRESETS = ("polyurethane", "silicone_rubber", "steel", "vulcanised_rubber")
 
 
 class ConfigError(ValueError):
     """A scene file or override is wrong; the message names the field, value and allowed range."""
 
 
+#: the errors :func:`require` collects while :func:`build` validates a section (None: raise at once).
+_COLLECTED: contextvars.ContextVar[list | None] = contextvars.ContextVar("config_errors", default=None)
+
+
 def require(condition: bool, field: str, value: Any, allowed: str) -> None:
-    """Raise :class:`ConfigError` unless ``condition``: "field=value: must be allowed"."""
-    if not condition:
-        raise ConfigError(f"{field}={value!r}: must be {allowed}")
+    """Unless ``condition``: the error "field=value: must be allowed", raised as a :class:`ConfigError`, or
+    collected while :func:`build` validates a section (so that a file's errors are reported together)."""
+    if condition:
+        return
+    message = f"{field}={value!r}: must be {allowed}"
+    collected = _COLLECTED.get()
+    if collected is None:
+        raise ConfigError(message)
+    collected.append(message)
+
+
+def is_number(value: Any) -> bool:
+    """True for an int or float that is not a bool (YAML's ``true`` is no number)."""
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
 
 
 def require_positive(field: str, value: float) -> None:
-    require(isinstance(value, (int, float)) and math.isfinite(value) and value > 0, field, value, "a finite number > 0")
+    require(is_number(value) and math.isfinite(value) and value > 0, field, value, "a finite number > 0")
 
 
 def require_choice(field: str, value: Any, choices: tuple) -> None:
@@ -41,7 +69,7 @@ def require_choice(field: str, value: Any, choices: tuple) -> None:
 
 def require_vector(field: str, value: Any, length: int = 3) -> None:
     require(isinstance(value, (list, tuple)) and len(value) == length
-            and all(isinstance(c, (int, float)) and math.isfinite(c) for c in value),
+            and all(is_number(c) and math.isfinite(c) for c in value),
             field, value, f"a list of {length} finite numbers")
 
 
@@ -86,8 +114,8 @@ class SurfaceConfig:
 
     def __post_init__(self) -> None:
         require_choice("asteroid.surface.model", self.model, self.MODELS)
-        require(isinstance(self.degree, int) and 0 <= self.degree <= 60, "asteroid.surface.degree", self.degree,
-                "an integer in [0, 60]")
+        require(isinstance(self.degree, int) and not isinstance(self.degree, bool) and 0 <= self.degree <= 60,
+                "asteroid.surface.degree", self.degree, "an integer in [0, 60]")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -133,35 +161,75 @@ class AsteroidConfig:
         return BENNU_GM if self.gm is None and self.density is None else self.gm
 
 
-def _field_types(cls) -> dict[str, Any]:
-    return typing.get_type_hints(cls)
+def _expects_number(kind: Any) -> bool:
+    """True when a field's type admits an int or a float but not a bool (``float``, ``float | None``, ...)."""
+    options = typing.get_args(kind) if isinstance(kind, types.UnionType) or typing.get_origin(kind) is typing.Union \
+        else (kind,)
+    return bool({int, float} & set(options)) and bool not in options
 
 
-def build(cls, data: Any, where: str = ""):
+def unknown_fields(where: str, names: list, allowed: list[str]) -> str:
+    """The error of the unknown fields ``names`` of section ``where``, each with its closest allowed names."""
+    described = []
+    for name in names:
+        close = difflib.get_close_matches(str(name), allowed, n=2, cutoff=0.6)
+        described.append(repr(name) + (f" (did you mean {' or '.join(repr(c) for c in close)}?)" if close else ""))
+    return f"{where}: unknown field{'s' if len(names) > 1 else ''} {', '.join(described)}; allowed: {allowed}"
+
+
+def build(cls, data: Any, where: str = "", label: str = "scene"):
     """Build dataclass ``cls`` from a mapping, refusing unknown keys; nested sections recurse.
 
-    ``where`` is the dotted path of the section ("" for the top level), used in errors.
+    ``where`` is the dotted path of the section ("" for the top level, called ``label`` in errors).
+    Every error found (unknown fields, booleans given for numbers, each section's own checks) is
+    reported at once, in one :class:`ConfigError` whose message joins them with "; ".
     """
+    errors: list[str] = []
+    built = _build(cls, data, where, label, errors)
+    if errors:
+        raise ConfigError(errors[0] if len(errors) == 1 else f"{len(errors)} errors: " + "; ".join(errors))
+    return built
+
+
+def _build(cls, data: Any, where: str, label: str, errors: list[str]):
+    """:func:`build` with the errors appended to ``errors``; returns None when the section is wrong."""
+    section = where or label
     if data is None:
         data = {}
     if not isinstance(data, dict):
-        raise ConfigError(f"{where or 'scene'}: expected a mapping of fields, got {type(data).__name__} {data!r}")
-    fields = {f.name: f for f in dataclasses.fields(cls)}
-    unknown = sorted(set(data) - set(fields))
+        errors.append(f"{section}: expected a mapping of fields, got {type(data).__name__} {data!r}")
+        return None
+    fields = sorted(f.name for f in dataclasses.fields(cls))
+    hints = typing.get_type_hints(cls)
+    values, count = {}, len(errors)
+    unknown = [name for name in data if name not in fields]
     if unknown:
-        raise ConfigError(f"{where or 'scene'}: unknown field(s) {unknown}; allowed: {sorted(fields)}")
-    hints = _field_types(cls)
-    values = {}
+        errors.append(unknown_fields(section, unknown, fields))
     for name, value in data.items():
-        kind = hints[name]
-        path = f"{where}.{name}" if where else name
-        values[name] = build(kind, value, path) if dataclasses.is_dataclass(kind) else value
+        path = f"{where}.{name}" if where else str(name)
+        if name in unknown:
+            continue
+        if dataclasses.is_dataclass(hints[name]):
+            nested = _build(hints[name], value, path, label, errors)
+            if nested is not None:
+                values[name] = nested
+        elif isinstance(value, bool) and _expects_number(hints[name]):
+            errors.append(f"{path}={value!r}: must be a number, not true/false")
+        else:
+            values[name] = value
+    collected: list[str] = []
+    token = _COLLECTED.set(collected)
     try:
-        return cls(**values)
-    except ConfigError:
-        raise
+        built = cls(**values)
+    except ConfigError as exc:
+        collected.append(str(exc))
     except (TypeError, ValueError) as exc:  # a section validating itself (ContactParameters) or a wrong kind
-        raise ConfigError(f"{where or 'scene'}: {exc}") from None
+        if not collected:  # else a consequence of the errors collected so far
+            collected.append(f"{section}: {exc}")
+    finally:
+        _COLLECTED.reset(token)
+    errors += collected
+    return built if len(errors) == count else None
 
 
 def resolve_paths(data: dict, base: Path) -> dict:
@@ -202,11 +270,31 @@ def parse_set(items: list[str]) -> dict:
     return overrides
 
 
-def read_yaml(path: str | Path) -> dict:
-    """Read a YAML mapping with a safe loader; errors name the file."""
-    path = Path(path)
-    if not path.is_file():
-        raise ConfigError(f"scene file not found: {path}")
+def builtin_configs() -> list[str]:
+    """The names of the built-in configs (the ``.yaml`` files of ``configs/``)."""
+    return sorted(p.stem for p in builtin_folder("configs").glob("*.yaml"))
+
+
+def config_path(name_or_path: str | Path, kind: str = "scene") -> Path:
+    """The file of a config: ``name_or_path`` itself when it is a file, else the built-in config of that name
+    (``paper_silicone`` or ``paper_silicone.yaml``, from :func:`builtin_configs`); a :class:`ConfigError` naming
+    ``kind`` ("scene", "env config", ...), the closest built-in names and the others."""
+    path = Path(name_or_path).expanduser()
+    if path.is_file():
+        return path
+    names = builtin_configs()
+    name = path.stem if path.suffix in ("", ".yaml") else path.name
+    if path.parent == Path(".") and name in names:
+        return builtin_folder("configs") / f"{name}.yaml"
+    close = difflib.get_close_matches(name, names, n=2, cutoff=0.6)
+    hint = f"; did you mean {' or '.join(close)}?" if close and path.parent == Path(".") else ""
+    raise ConfigError(f"{kind} file not found: {name_or_path}{hint} (built-in configs by name: {', '.join(names)})")
+
+
+def read_yaml(path: str | Path, kind: str = "scene") -> dict:
+    """Read a YAML mapping (a file or a built-in config's name, :func:`config_path`) with a safe loader;
+    errors name the file. Relative ``asteroid.shape_file`` paths are taken from the file's folder."""
+    path = config_path(path, kind)
     try:
         data = yaml.load(path.read_text(), Loader=_SceneLoader)  # noqa: S506 (a SafeLoader)
     except yaml.YAMLError as exc:
@@ -251,34 +339,32 @@ class ProbeConfig:
     SHAPES = ("disk", "dome")
 
     def __post_init__(self) -> None:
-        require(isinstance(self.material, (str, int, float)) and not isinstance(self.material, bool),
-                "probe.material", self.material, "a preset name or a Young's modulus [Pa]")
         if not isinstance(self.material, str):
-            require_positive("probe.material", self.material)
+            require(is_number(self.material) and math.isfinite(self.material) and self.material > 0,
+                    "probe.material", self.material, "a preset name or a Young's modulus [Pa] > 0")
         else:
-            from .probe.materials import PRESETS
-
             key = self.material.strip().lower().replace(" ", "_").replace("-", "_")
-            require(key in PRESETS, "probe.material", self.material, f"one of {sorted(PRESETS)} or a number [Pa]")
+            require(key in MATERIAL_PRESETS, "probe.material", self.material,
+                    f"one of {list(MATERIAL_PRESETS)} or a number [Pa]")
         if self.young_modulus is not None:
             require_positive("probe.young_modulus", self.young_modulus)
         if self.poisson_ratio is not None:
-            require(isinstance(self.poisson_ratio, (int, float)) and -1.0 < self.poisson_ratio < 0.5,
+            require(is_number(self.poisson_ratio) and -1.0 < self.poisson_ratio < 0.5,
                     "probe.poisson_ratio", self.poisson_ratio, "in (-1, 0.5)")
         if self.loss_time is not None:
-            require(isinstance(self.loss_time, (int, float)) and 0.0 <= self.loss_time < math.inf,
+            require(is_number(self.loss_time) and 0.0 <= self.loss_time < math.inf,
                     "probe.loss_time", self.loss_time, "a finite number >= 0 [s]")
         require_positive("probe.thickness", self.thickness)
-        require(self.thickness <= 0.2, "probe.thickness", self.thickness, "at most 0.2 m (a shell)")
-        require(isinstance(self.edge_length, (int, float)) and 0.02 <= self.edge_length <= 0.5,
+        require(not is_number(self.thickness) or self.thickness <= 0.2, "probe.thickness", self.thickness,
+                "at most 0.2 m (a shell)")
+        require(is_number(self.edge_length) and 0.02 <= self.edge_length <= 0.5,
                 "probe.edge_length", self.edge_length, "in [0.02, 0.5] m")
         require_choice("probe.blocks", self.blocks, self.BLOCK_MODES)
         require_choice("probe.curvature", self.curvature, self.CURVATURES)
         require_choice("probe.model", self.model, self.MODELS)
         require_choice("probe.shape", self.shape, self.SHAPES)
         if self.shape == "dome":
-            require(isinstance(self.dome_height, (int, float)) and not isinstance(self.dome_height, bool)
-                    and 0.0 < self.dome_height <= 1.0, "probe.dome_height", self.dome_height,
+            require(is_number(self.dome_height) and 0.0 < self.dome_height <= 1.0, "probe.dome_height", self.dome_height,
                     "a number in (0, 1] m with probe.shape: dome (the apex's rise over the 1 m rim)")
         else:
             require(self.dome_height is None, "probe.dome_height", self.dome_height,
@@ -304,7 +390,8 @@ class InitialConfig:
         require_vector("initial.position", self.position)
         require_vector("initial.velocity", self.velocity)
         require_vector("initial.attitude", self.attitude, 4)
-        require(abs(math.sqrt(sum(c * c for c in self.attitude)) - 1.0) < 1e-6, "initial.attitude",
+        require(not all(is_number(c) for c in self.attitude)
+                or abs(math.sqrt(sum(c * c for c in self.attitude)) - 1.0) < 1e-6, "initial.attitude",
                 self.attitude, "a unit quaternion (w, x, y, z)")
         require_vector("initial.angular_velocity", self.angular_velocity)
 
@@ -357,7 +444,7 @@ class IntegratorConfig:
         require_choice("integrator.method", self.method, self.METHODS)
         if self.dt is not None:
             require_positive("integrator.dt", self.dt)
-        require(isinstance(self.safety, (int, float)) and 0.0 < self.safety <= 1.0, "integrator.safety",
+        require(is_number(self.safety) and 0.0 < self.safety <= 1.0, "integrator.safety",
                 self.safety, "in (0, 1]")
         require_positive("integrator.rtol", self.rtol)
         require_positive("integrator.atol", self.atol)
@@ -368,7 +455,7 @@ class IntegratorConfig:
             require_positive("integrator.contact_dt", self.contact_dt)
         if self.free_dt is not None:
             require_positive("integrator.free_dt", self.free_dt)
-        require(isinstance(self.theta, (int, float)) and 0.5 <= self.theta <= 1.0, "integrator.theta", self.theta,
+        require(is_number(self.theta) and 0.5 <= self.theta <= 1.0, "integrator.theta", self.theta,
                 "in [0.5, 1]")
         require_positive("integrator.newton_tol", self.newton_tol)
         require(isinstance(self.newton_max_iterations, int) and not isinstance(self.newton_max_iterations, bool)
@@ -429,8 +516,8 @@ def load_scene(path: str | Path | None = None, overrides: dict | None = None) ->
     ``overrides`` of dotted field names (relative shape paths in overrides are taken from the
     current folder)."""
     where = str(path) if path is not None else "default scene"
+    data = read_yaml(path) if path is not None else {}
     try:
-        data = read_yaml(path) if path is not None else {}
         if overrides:
             overrides = dict(overrides)
             if isinstance(overrides.get("asteroid.shape_file"), str):

@@ -128,7 +128,7 @@ def test_run_config_errors_name_the_field():
     cfg = load_run_config(ROOT / "configs" / "ppo.yaml")
     assert cfg.vectorization_mode == "vector_entry_point" and cfg.ppo.net_arch == (64, 64)
     assert cfg == RunConfig(), "configs/ppo.yaml writes out the defaults of agents/ppo_config.py"
-    with pytest.raises(ConfigError, match=r"ppo: unknown field\(s\) \['gama'\]"):
+    with pytest.raises(ConfigError, match=r"ppo: unknown field 'gama' \(did you mean 'gamma'\?\)"):
         load_run_config(ROOT / "configs" / "ppo.yaml", {"ppo.gama": 0.9})
     with pytest.raises(ConfigError, match="ppo.gamma=1.5"):
         load_run_config(None, {"ppo.gamma": 1.5})

@@ -32,8 +32,8 @@ def test_relative_shape_file_is_taken_from_the_scene_folder(tmp_path, bennu_rada
         ("asteroid:\n  gm: 4.9\n  density: 1190\n", r"asteroid.density=1190: must be left out"),
         ("asteroid:\n  surface:\n    degree: 99\n", r"asteroid.surface.degree=99: must be an integer in \[0, 60\]"),
         ("asteroid:\n  shape_file: missing.obj\n", r"asteroid.shape_file=.*missing.obj'?: must be an existing file"),
-        ("asteroid:\n  spin: 3\n", r"asteroid: unknown field\(s\) \['spin'\]"),
-        ("astroid: {}\n", r"scene: unknown field\(s\) \['astroid'\]"),
+        ("asteroid:\n  spin: 3\n", r"asteroid: unknown field 'spin'; allowed"),
+        ("astroid: {}\n", r"scene: unknown field 'astroid' \(did you mean 'asteroid'\?\)"),
         ("asteroid: [1, 2]\n", r"asteroid: expected a mapping"),
         ("asteroid: {gm: [}\n", r"not valid YAML"),
     ],
@@ -68,3 +68,47 @@ def test_missing_scene_file():
 def test_bad_probe_contact_and_run_sections_fail_at_load(tmp_path, text, message):
     with pytest.raises(ConfigError, match=message):
         load_scene(write(tmp_path, text))
+
+
+@pytest.mark.parametrize("field", ["simulation.duration", "asteroid.rotation_period", "contact.restitution",
+                                   "probe.material", "initial.position", "integrator.safety", "asteroid.surface.degree"])
+def test_booleans_are_refused_where_numbers_are_expected(field):
+    value = [True, 0.0, 1.0] if field == "initial.position" else True
+    with pytest.raises(ConfigError, match=rf"{field}=.*True.*: must be"):
+        load_scene(None, {field: value})
+
+
+def test_every_error_of_a_file_is_reported_at_once(tmp_path):
+    text = ("astroid: {}\nprobe:\n  matrial: steel\n  thickness: -1\nsimulation:\n  duration: true\n"
+            "  rest_speed: -1\n")
+    with pytest.raises(ConfigError) as error:
+        load_scene(write(tmp_path, text))
+    message = str(error.value)
+    assert "5 errors" in message and "\n" not in message
+    for part in ("'astroid' (did you mean 'asteroid'?)", "'matrial' (did you mean 'material'?)", "probe.thickness=-1",
+                 "simulation.duration=True", "simulation.rest_speed=-1"):
+        assert part in message, part
+
+
+def test_builtin_configs_load_by_name_and_a_near_miss_is_named():
+    assert load_scene("paper_silicone") == load_scene("paper_silicone.yaml")
+    assert load_scene("paper_steel").probe.material == "steel"
+    with pytest.raises(ConfigError, match="scene file not found: paper_silicon; did you mean paper_silicone"):
+        load_scene("paper_silicon")
+
+
+def test_the_schema_names_the_materials_table_presets():
+    from flexland_env.config import MATERIAL_PRESETS
+    from flexland_env.probe.materials import PRESETS
+
+    assert sorted(MATERIAL_PRESETS) == sorted(PRESETS)
+
+
+def test_the_schema_does_not_import_model_code():
+    import subprocess
+    import sys
+
+    code = ("import sys, flexland_env.config; "
+            "print(sorted(m for m in sys.modules if m.startswith('flexland_env.probe')))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]", out

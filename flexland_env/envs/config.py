@@ -3,7 +3,8 @@
 The defaults below are the environment's defaults; ``configs/env_default.yaml`` writes the same
 values out with their reasons (a test keeps the two equal). Like the scene files
 (:mod:`flexland_env.config`), unknown keys are refused and a wrong value fails naming the field,
-its value and the allowed range.
+its value and the allowed range, every error of a file at once, in messages that start with
+"env config"; the scene the config builds is validated with it.
 """
 
 from __future__ import annotations
@@ -12,7 +13,8 @@ import dataclasses
 import math
 from pathlib import Path
 
-from ..config import ConfigError, apply_overrides, build, read_yaml, require, require_positive
+from ..config import ConfigError, apply_overrides, build, config_path, is_number, load_scene, read_yaml, require, \
+    require_positive
 from ..dynamics.metrics import ESCAPE_ALTITUDE
 
 #: the env's default scene fields: the rigid rung (the probe as one rigid body, stepped by
@@ -26,12 +28,12 @@ _DEFAULT_SCENE = {"probe": {"edge_length": 0.15, "model": "rigid"}, "integrator"
 
 def _range(field: str, value, low: float = 0.0) -> None:
     require(isinstance(value, (list, tuple)) and len(value) == 2
-            and all(isinstance(v, (int, float)) and math.isfinite(v) for v in value)
+            and all(is_number(v) and math.isfinite(v) for v in value)
             and low <= value[0] <= value[1], field, value, f"[low, high] with {low} <= low <= high")
 
 
 def _non_negative(field: str, value) -> None:
-    require(isinstance(value, (int, float)) and math.isfinite(value) and value >= 0, field, value,
+    require(is_number(value) and math.isfinite(value) and value >= 0, field, value,
             "a finite number >= 0")
 
 
@@ -104,9 +106,9 @@ class ResetConfig:
         _range("reset.descent_speed", self.descent_speed)
         for name in ("lateral_offset", "lateral_speed", "spin"):
             _non_negative(f"reset.{name}", getattr(self, name))
-        require(isinstance(self.tilt, (int, float)) and 0 <= self.tilt <= 180, "reset.tilt", self.tilt,
+        require(is_number(self.tilt) and 0 <= self.tilt <= 180, "reset.tilt", self.tilt,
                 "in [0, 180] degrees")
-        require(isinstance(self.site_angle, (int, float)) and 0 <= self.site_angle < 90, "reset.site_angle",
+        require(is_number(self.site_angle) and 0 <= self.site_angle < 90, "reset.site_angle",
                 self.site_angle, "in [0, 90) degrees")
         require(isinstance(self.materials, (list, tuple)) and len(self.materials) > 0, "reset.materials",
                 self.materials, "a non-empty list of chassis materials")
@@ -141,7 +143,8 @@ class EnvConfig:
         require(isinstance(self.scene, dict), "scene", self.scene, "a mapping of scene fields")
         require_positive("control_interval", self.control_interval)
         require_positive("time_limit", self.time_limit)
-        require(self.time_limit >= self.control_interval, "time_limit", self.time_limit,
+        require(not (is_number(self.time_limit) and is_number(self.control_interval))
+                or self.time_limit >= self.control_interval, "time_limit", self.time_limit,
                 f"at least control_interval ({self.control_interval} s)")
         require_positive("escape_altitude", self.escape_altitude)
         require(isinstance(self.paper_case, bool), "paper_case", self.paper_case, "true or false")
@@ -172,10 +175,13 @@ def _as_tuples(data):
 
 
 def load_env_config(path: str | Path | None = None, overrides: dict | None = None) -> EnvConfig:
-    """Load an env YAML (None: the defaults) and apply dotted ``overrides``
-    (``{"reset.height": [1, 2], "scene.probe.edge_length": 0.2}``); errors name the field."""
-    where = str(path) if path is not None else "env defaults"
-    data = read_yaml(path) if path is not None else {}
+    """Load an env YAML (a file or a built-in config's name; None: the defaults) and apply dotted ``overrides``
+    (``{"reset.height": [1, 2], "scene.probe.edge_length": 0.2}``), then check the scene it builds; errors
+    start with "env config" and name every wrong field."""
+    where = "env config" if path is None else f"env config {path}"
+    if path is not None:
+        path = config_path(path, "env config")
+    data = read_yaml(path, "env config") if path is not None else {}
     if path is not None and isinstance(data.get("scene_file"), str):
         scene = Path(data["scene_file"]).expanduser()
         data["scene_file"] = str(scene if scene.is_absolute() else (Path(path).parent / scene).resolve())
@@ -184,9 +190,14 @@ def load_env_config(path: str | Path | None = None, overrides: dict | None = Non
     try:
         if overrides:
             apply_overrides(data, dict(overrides))
-        return build(EnvConfig, _as_tuples(data))
+        config = build(EnvConfig, _as_tuples(data), label=where)
     except ConfigError as exc:
-        raise ConfigError(f"{where}: {exc}") from None
+        raise ConfigError(str(exc) if str(exc).startswith(where) else f"{where}: {exc}") from None
+    try:
+        load_scene(config.scene_file, config.scene_overrides())
+    except ConfigError as exc:
+        raise ConfigError(f"{where}: scene: {str(exc).removeprefix('default scene: ')}") from None
+    return config
 
 
 def _deep_copy(mapping: dict) -> dict:

@@ -1,10 +1,11 @@
 """Evaluate a trained PPO policy against the passive probe on the same initial conditions.
 
-    python -m agents.evaluate --policy runs/NAME/final --episodes 20 --seed 0 [--json FILE] [--figure FILE.png]
+    flexland evaluate --policy runs/NAME/final --episodes 20 --seed 0 [--json FILE] [--figure FILE.png]
         [--rerun FILE.rrd] [--set FIELD=VALUE ...]
 
-``--policy`` is a policy directory written by ``agents.train_ppo`` (``final/`` or a checkpoint) or the
-``model.zip`` in one; the VecNormalize statistics (``vecnormalize.pkl``) and the run config
+(``python -m agents.evaluate`` is the same command.) ``--policy`` is a policy directory written by
+``flexland train`` (``final/`` or a checkpoint), the ``model.zip`` in one, or the name of a committed
+policy (``ppo50``, from ``policies/``); the VecNormalize statistics (``vecnormalize.pkl``) and the run config
 (``config.yaml``, whose ``env`` section builds the env) are read from beside it. Episode i of both
 controllers is reset with seed ``seed + i``, so the two start from the same state (checked: the first
 observations must be equal). The policy acts deterministically (the mean action).
@@ -13,7 +14,7 @@ Prints a table and (``--json``) writes, for each controller, the outcome rates (
 escape, overturn, time limit, numerical failure), the drift of the settled episodes (first contact
 point to rest point, m; mean, median, 90th percentile), the time to rest [s], the propellant used
 [N s] and the horizontal distance from the site at the end [m], with every episode's record; and
-whether the issue's goal holds (success >= 95% and >= 15 points above the passive probe, mean drift
+whether the goal holds (success >= 95% and >= 15 points above the passive probe, mean drift
 <= a third of the passive probe's). ``--figure`` draws the distributions of drift, time to rest and
 final distance from the site for both. ``--rerun`` records every step of both controllers' episodes
 (runs ``/policy_<i>`` and ``/passive_<i>``) to one rerun file (:mod:`flexland_env.recording`).
@@ -23,11 +24,8 @@ policy trained on the rigid rung on the flexible chassis.
 
 from __future__ import annotations
 
-import argparse
-import json
 import pickle
 import sys
-import time
 from pathlib import Path
 
 import gymnasium as gym
@@ -35,7 +33,8 @@ import numpy as np
 from tqdm import tqdm
 
 import flexland_env  # noqa: F401  (registers FlexProbeLanding-v0)
-from flexland_env.config import ConfigError, parse_set
+from flexland_env.envs.config import load_env_config
+from flexland_env.resources import builtin_policies, builtin_policy
 
 from .passive import episode_record, rollout, spread, summarise
 from .ppo_config import ENV_ID, RunConfig, load_run_config
@@ -49,15 +48,16 @@ class Policy:
     def __init__(self, path: str | Path):
         from stable_baselines3 import PPO
 
-        path = Path(path)
+        path = Path(path) if Path(path).exists() or builtin_policy(str(path)) is None else builtin_policy(str(path))
         if not path.exists():
-            raise FileNotFoundError(f"--policy {path}: no such policy directory or model.zip")
+            raise FileNotFoundError(f"--policy {path}: no such policy directory, model.zip or committed policy "
+                                    f"(committed: {', '.join(builtin_policies())})")
         directory = path if path.is_dir() else path.parent
         model_file = directory / "model.zip" if path.is_dir() else path
         for needed in (model_file, directory / "vecnormalize.pkl", directory / "config.yaml"):
             if not needed.is_file():
                 raise FileNotFoundError(f"--policy {path}: {needed} is missing (a directory written by "
-                                        f"agents.train_ppo holds model.zip, vecnormalize.pkl and config.yaml)")
+                                        f"flexland train holds model.zip, vecnormalize.pkl and config.yaml)")
         self.model = PPO.load(model_file, device="cpu")
         with open(directory / "vecnormalize.pkl", "rb") as f:
             self.vecnormalize = pickle.load(f)  # noqa: S301 (our own file); statistics only, no env attached
@@ -71,9 +71,12 @@ class Policy:
 
 
 def env_kwargs(policy: Policy, overrides: dict | None) -> dict:
-    """``gym.make`` keyword arguments of the policy's env with ``overrides`` set over its own."""
+    """``gym.make`` keyword arguments of the policy's env with ``overrides`` set over its own, checked (a wrong
+    field raises :class:`flexland_env.config.ConfigError`)."""
     kwargs = policy.config.env.kwargs()
-    return {**kwargs, "overrides": {**kwargs["overrides"], **(overrides or {})}}
+    kwargs = {**kwargs, "overrides": {**kwargs["overrides"], **(overrides or {})}}
+    load_env_config(kwargs["config"], kwargs["overrides"])
+    return kwargs
 
 
 class _Watch:
@@ -137,7 +140,8 @@ def evaluate(policy: Policy, episodes: int, seed: int, rerun: str | None = None,
 
 
 def goal(policy: dict, passive: dict) -> dict:
-    """Issue 6's goal: success >= 95% and >= 15 points above the passive probe, mean drift <= 1/3 of its."""
+    """The goal a trained policy is held to: success >= 95% and >= 15 points above the passive probe, mean drift
+    <= 1/3 of its."""
     drift_policy = policy["drift_m"]["mean"] if policy["drift_m"] else None
     drift_passive = passive["drift_m"]["mean"] if passive["drift_m"] else None
     drift_ok = drift_policy is not None and drift_passive is not None and drift_policy <= drift_passive / 3
@@ -175,7 +179,7 @@ def plot(records: dict, path: str) -> None:
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
     except ImportError:
-        raise SystemExit("--figure needs matplotlib: pip install -e '.[viz]'") from None
+        raise ImportError("--figure needs matplotlib: pip install 'flexland-env[viz]'") from None
     panels = (("drift", "drift of settled episodes [m]", True), ("rest_time", "time to rest [s]", True),
               ("drift_from_site", "final distance from site [m]", False))
     fig, axes = plt.subplots(1, 3, figsize=(13, 4.2))
@@ -198,43 +202,10 @@ def plot(records: dict, path: str) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--policy", required=True, metavar="PATH", help="policy directory (or its model.zip)")
-    parser.add_argument("--episodes", type=int, default=20, help="episodes per controller")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the first episode (then seed+1, ...)")
-    parser.add_argument("--json", metavar="FILE", help="write the results here as JSON")
-    parser.add_argument("--figure", metavar="FILE.png", help="draw the drift and time-to-rest distributions here")
-    parser.add_argument("--rerun", metavar="FILE.rrd",
-                        help="record both controllers' episodes to this rerun file (open it with: rerun FILE.rrd)")
-    parser.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
-                        help="set an env config field over the policy's own (YAML value), e.g. "
-                             "--set scene.probe.model=flexible to fly the policy on the flexible chassis")
-    args = parser.parse_args(argv)
-    if args.episodes < 1:
-        parser.error(f"--episodes {args.episodes}: must be at least 1")
-    if args.rerun:
-        try:
-            import flexland_env.recording  # noqa: F401
-        except ImportError as error:
-            parser.error(f"--rerun: not available ({error}); it needs flexland_env.recording and rerun-sdk "
-                         f"(pip install -e '.[viz]')")
-    start = time.perf_counter()
-    try:
-        overrides = parse_set(args.set)
-        policy = Policy(args.policy)
-    except (FileNotFoundError, ConfigError) as error:
-        parser.error(str(error))
-    result = evaluate(policy, args.episodes, args.seed, args.rerun, overrides)
-    result = {"command": " ".join(["python -m agents.evaluate", *(argv if argv is not None else sys.argv[1:])]),
-              "policy": str(policy.directory), "env": env_kwargs(policy, overrides), "seed": args.seed,
-              **result, "wall_seconds": time.perf_counter() - start}
-    print(table(result["summary"]))
-    print(json.dumps({"goal": result["goal"], "wall_seconds": result["wall_seconds"]}))
-    if args.json:
-        Path(args.json).write_text(json.dumps(result, indent=2) + "\n")
-    if args.figure:
-        plot(result["episodes"], args.figure)
-    return 0
+    """``python -m agents.evaluate ARGS``: the same as ``flexland evaluate ARGS``."""
+    from flexland_env.cli import main as flexland
+
+    return flexland(["evaluate", *(sys.argv[1:] if argv is None else argv)])
 
 
 if __name__ == "__main__":

@@ -1,6 +1,8 @@
 """The passive hard-landing baseline: zero thrust over the reset distribution, and the paper's case.
 
-    python -m agents.passive --episodes 20 --seed 0 [--json passive.json] [--config ENV.yaml] [--rerun FILE.rrd]
+    flexland passive --episodes 20 --seed 0 [--json passive.json] [--config ENV] [--set FIELD=VALUE] [--rerun FILE.rrd]
+
+(``python -m agents.passive`` is the same command.)
 
 Runs ``--episodes`` episodes of FlexProbeLanding-v0 with every jet off, seeded ``seed, seed+1, ...``,
 then the paper's deterministic case on its own (``paper_case=True``), and prints (and with ``--json``
@@ -8,13 +10,11 @@ writes) the outcome rates, the drift of the settled episodes (the centre of mass
 from first contact to rest, :mod:`flexland_env.dynamics.metrics`) as mean, median and 90th percentile, the time to rest, and the
 horizontal distance of the centre of mass from the site at the end of every episode. ``--rerun``
 records every step of every episode (runs ``/episode_<k>``, the paper's case ``/paper_case_0``) to
-one rerun file (:mod:`flexland_env.recording`; open it with ``rerun FILE.rrd``).
+one rerun file (:mod:`flexland_env.recording`; open it with ``flexland view FILE.rrd``).
 """
 
 from __future__ import annotations
 
-import argparse
-import json
 import sys
 import time
 
@@ -78,43 +78,37 @@ def summarise(episodes: list[dict]) -> dict:
             "mean_return": float(np.mean([e["return"] for e in episodes]))}
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--episodes", type=int, default=20, help="episodes over the reset distribution")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the first episode (then seed+1, ...)")
-    parser.add_argument("--json", metavar="FILE", help="write the results here as JSON")
-    parser.add_argument("--config", metavar="ENV_YAML", help="env config (default: configs/env_default.yaml values)")
-    parser.add_argument("--rerun", metavar="FILE.rrd", help="record every episode to this rerun file (rerun FILE.rrd)")
-    args = parser.parse_args(argv)
-    if args.episodes < 1:
-        parser.error(f"--episodes {args.episodes}: must be at least 1")
+def passive_baseline(episodes: int, seed: int, config: str | None = None, overrides: dict | None = None,
+                     rerun: str | None = None) -> dict:
+    """``episodes`` zero-thrust episodes seeded ``seed, seed+1, ...`` and the paper's case, on the env of
+    ``config`` (a file or a built-in config's name; None: the defaults) with dotted ``overrides``: the summary,
+    the paper's case, every episode and the wall time. ``rerun``: record every step to this ``.rrd`` file."""
     start = time.perf_counter()
+    env = gym.make("FlexProbeLanding-v0", config=config, overrides=overrides)
+    paper_env = gym.make("FlexProbeLanding-v0", config=config, overrides=overrides, paper_case=True)
     recording = None
-    if args.rerun:
+    if rerun:
         from flexland_env.recording import Recording, RerunRecorder
 
-        recording = Recording(args.rerun)
+        recording = Recording(rerun)
+        env, paper_env = RerunRecorder(env, recording), RerunRecorder(paper_env, recording, prefix="paper_case")
     try:
-        env = gym.make("FlexProbeLanding-v0", config=args.config)
-        env = RerunRecorder(env, recording) if recording else env
-        episodes = [run_episode(env, args.seed + i) for i in tqdm(range(args.episodes), unit="episode")]
-        env.close()
-        paper_env = gym.make("FlexProbeLanding-v0", config=args.config, paper_case=True)
-        paper_env = RerunRecorder(paper_env, recording, prefix="paper_case") if recording else paper_env
+        records = [run_episode(env, seed + i) for i in tqdm(range(episodes), unit="episode", desc="passive")]
         paper = run_episode(paper_env, None)
-        paper_env.close()
     finally:
+        env.close()
+        paper_env.close()
         if recording:
             recording.close()
-    result = {"command": " ".join(["python -m agents.passive", *(argv if argv is not None else sys.argv[1:])]),
-              "distribution": summarise(episodes), "paper_case": paper, "episodes": episodes,
-              "wall_seconds": time.perf_counter() - start}
-    text = json.dumps(result, indent=2)
-    print(json.dumps({k: result[k] for k in ("distribution", "paper_case", "wall_seconds")}, indent=2))
-    if args.json:
-        with open(args.json, "w") as f:
-            f.write(text + "\n")
-    return 0
+    return {"distribution": summarise(records), "paper_case": paper, "episodes": records,
+            "wall_seconds": time.perf_counter() - start}
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m agents.passive ARGS``: the same as ``flexland passive ARGS``."""
+    from flexland_env.cli import main as flexland
+
+    return flexland(["passive", *(sys.argv[1:] if argv is None else argv)])
 
 
 if __name__ == "__main__":

@@ -1,6 +1,8 @@
 """Train a PPO policy on FlexProbeLanding-v0 (Stable-Baselines3), with checkpoints and resume.
 
-    python -m agents.train_ppo --config configs/ppo.yaml [--set key=value ...] [--name NAME] [--resume]
+    flexland train [--config ppo] [--set FIELD=VALUE ...] [--name NAME] [--resume] [--json [FILE]]
+
+(``python -m agents.train_ppo`` is the same command.)
 
 Everything of a run goes under ``runs/NAME/`` (``--runs-dir`` moves the parent):
 
@@ -8,7 +10,7 @@ Everything of a run goes under ``runs/NAME/`` (``--runs-dir`` moves the parent):
 * ``checkpoints/step_<N>/``: every ``checkpoint.every_steps`` env steps the model, the VecNormalize
   statistics, the config and ``progress.json``, written atomically (:mod:`agents.checkpoints`);
   the newest ``checkpoint.keep`` are kept;
-* ``final/``: the same four files at the end of training (``python -m agents.evaluate --policy
+* ``final/``: the same four files at the end of training (``flexland evaluate --policy
   runs/NAME/final``);
 * ``eval/from_step_<N>/evaluations.npz``: SB3's evaluation log of the session started at step N (the
   whole history, over resumes, is in ``progress.json``);
@@ -30,8 +32,6 @@ Prints a JSON summary at the end.
 
 from __future__ import annotations
 
-import argparse
-import json
 import sys
 import time
 from pathlib import Path
@@ -44,23 +44,9 @@ from stable_baselines3.common.vec_env import VecCheckNan, VecEnv, VecMonitor, Ve
 from tqdm import tqdm
 
 import flexland_env  # noqa: F401  (registers FlexProbeLanding-v0)
-from flexland_env.config import ConfigError, parse_value
 
 from .checkpoints import latest_checkpoint, read_progress, save_checkpoint, save_policy, write_directory
-from .ppo_config import RunConfig, load_run_config, make_vector_env
-
-DEFAULT_CONFIG = Path(__file__).resolve().parents[1] / "configs" / "ppo.yaml"
-
-
-def parse_overrides(items: list[str]) -> dict:
-    """``--set ppo.gamma=0.99`` items as a dict of dotted fields (values read as YAML)."""
-    overrides = {}
-    for item in items:
-        key, sep, value = item.partition("=")
-        if not sep or not key.strip():
-            raise ConfigError(f"--set {item!r}: expected FIELD=VALUE, e.g. ppo.gamma=0.99")
-        overrides[key.strip()] = parse_value(value)
-    return overrides
+from .ppo_config import RunConfig, make_vector_env
 
 
 def wrap(cfg: RunConfig, venv: VecEnv, training: bool) -> VecCheckNan:
@@ -198,38 +184,10 @@ def train(cfg: RunConfig, run_dir: Path, resume: bool) -> dict:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--config", metavar="YAML",
-                        help="run config (default configs/ppo.yaml; with --resume the run's saved config.yaml)")
-    parser.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
-                        help="override a config field, e.g. --set ppo.gamma=0.99 --set env.overrides.time_limit=20")
-    parser.add_argument("--name", help="run name: the directory runs/NAME (default: the config's name)")
-    parser.add_argument("--resume", action="store_true", help="continue the run from its newest checkpoint")
-    parser.add_argument("--runs-dir", default="runs", metavar="DIR", help="parent of the run directories (default runs)")
-    args = parser.parse_args(argv)
-    try:
-        overrides = parse_overrides(args.set)
-        if args.name is not None:
-            overrides["name"] = args.name
-        cfg = load_run_config(args.config or DEFAULT_CONFIG, overrides)
-        saved = Path(args.runs_dir) / cfg.name / "config.yaml"
-        if args.resume and saved.is_file():
-            if args.config:
-                print(f"--resume: using the run's saved config {saved} (not {args.config}); --set applies on top",
-                      file=sys.stderr)
-            cfg = load_run_config(saved, overrides)
-    except ConfigError as error:
-        parser.error(str(error))
-    run_dir = Path(args.runs_dir) / cfg.name
-    if not args.resume and run_dir.exists():
-        parser.error(f"{run_dir} already exists; pass --resume to continue that run or --name to start another")
-    try:
-        summary = train(cfg, run_dir, args.resume)
-    except KeyboardInterrupt as stop:
-        print(json.dumps(stop.args[0] if stop.args else {"interrupted": True}, indent=2))
-        return 130
-    print(json.dumps(summary, indent=2))
-    return 0
+    """``python -m agents.train_ppo ARGS``: the same as ``flexland train ARGS``."""
+    from flexland_env.cli import main as flexland
+
+    return flexland(["train", *(sys.argv[1:] if argv is None else argv)])
 
 
 if __name__ == "__main__":

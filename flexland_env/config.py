@@ -364,8 +364,8 @@ class ProbeConfig:
         require_choice("probe.model", self.model, self.MODELS)
         require_choice("probe.shape", self.shape, self.SHAPES)
         if self.shape == "dome":
-            require(is_number(self.dome_height) and 0.0 < self.dome_height <= 1.0, "probe.dome_height", self.dome_height,
-                    "a number in (0, 1] m with probe.shape: dome (the apex's rise over the 1 m rim)")
+            require(is_number(self.dome_height) and 0.0 < self.dome_height <= 1.0, "probe.dome_height",
+                    self.dome_height, "a number in (0, 1] m with probe.shape: dome (the apex's rise over the 1 m rim)")
         else:
             require(self.dome_height is None, "probe.dome_height", self.dome_height,
                     "left out unless probe.shape is dome")

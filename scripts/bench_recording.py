@@ -19,18 +19,14 @@ import argparse
 import json
 import os
 import statistics
-import sys
 import tempfile
 import time
-from pathlib import Path
 
 import numpy as np
 from tqdm import tqdm
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from land import parse_set  # noqa: E402  (the scripts' --set parser)
-
-from flexland_env.recording import Recording, RerunRecorder, run_recorded  # noqa: E402
+from flexland_env.config import parse_set
+from flexland_env.recording import Recording, RerunRecorder, run_recorded
 
 
 class TimedRecording(Recording):

@@ -25,7 +25,7 @@ from tqdm import tqdm
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from agents.passive import episode_record, rollout  # noqa: E402
 from flexland_env.envs import FlexProbeLanding  # noqa: E402
-from land import parse_set  # noqa: E402  (scripts/land.py: --set FIELD=VALUE read as YAML)
+from flexland_env.config import parse_set  # noqa: E402
 
 MODELS = ("rigid", "flexible")
 COLUMNS = ("seed", "model", "outcome", "first_contact_time", "rebound_kinetic_energy", "drift", "rest_time",

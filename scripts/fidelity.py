@@ -21,8 +21,8 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from _bench_landing import warm_simulator
-from _figures import print_table, pyplot, write_csv
+from flexland_env.bench.landing import warm_simulator
+from flexland_env.plotting import print_table, pyplot, write_csv
 
 ROOT = Path(__file__).resolve().parents[1]
 TOP = {"asteroid.gravity.model": "anchored", "asteroid.gravity.anchor_radius": 1.0}

@@ -20,7 +20,7 @@ import math
 
 from tqdm import tqdm
 
-from _figures import print_table
+from flexland_env.plotting import print_table
 from flexland_env.dynamics.implicit import theta_amplification
 from flexland_env.dynamics.scenarios import run_free_mode
 

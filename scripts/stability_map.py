@@ -25,7 +25,7 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from _figures import print_table, pyplot, write_csv
+from flexland_env.plotting import print_table, pyplot, write_csv
 from flexland_env.config import load_scene
 from flexland_env.dynamics import SimulationError, Simulator
 

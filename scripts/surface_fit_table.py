@@ -23,7 +23,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from _bench_surface import DEFAULT_SHAPE, median_ns_per_query, near_surface_points  # noqa: E402
+from flexland_env.bench.surface import DEFAULT_SHAPE, median_ns_per_query, near_surface_points  # noqa: E402
 
 from flexland_env.asteroid import load_shape  # noqa: E402
 from flexland_env.asteroid.raycast import cast_from_origin  # noqa: E402

@@ -42,7 +42,7 @@ import time
 from pathlib import Path
 
 import numpy as np
-from _figures import print_table, pyplot, write_csv
+from flexland_env.plotting import print_table, pyplot, write_csv
 from tqdm import tqdm
 
 from flexland_env.config import InitialConfig, load_scene

@@ -4,14 +4,13 @@ Independent references: the sphere the cap lies on, its area pi (a^2 + H^2); zer
 at the curved rest shape; the mechanical energy of a free, undamped, tumbling dome (kick-drift,
 no contact); Reissner's stiffness of a spherical shell under a point load at its apex,
 ``k = 4 E h^2 / (R sqrt(3 (1 - nu^2)))`` (Reissner 1946; e.g. Vella et al., Proc. R. Soc. A 468,
-2012, Eq. 1.1); and the Fig. 11 run of ``scripts/reproduce_paper.py`` on its quick path.
+2012, Eq. 1.1); and the Fig. 11 run of ``flexland reproduce-paper`` on its quick path.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -178,8 +177,7 @@ def test_fig11_on_the_quick_path(tmp_path):
     """The dome falls on the radar model (when present), deforms and leaves; the ledger balances;
     the rerun recording holds the deforming chassis; the figure has its CSVs."""
     pytest.importorskip("rerun", reason="rerun recordings need the viz extra: pip install -e .[viz]")
-    sys.path.insert(0, str(ROOT / "scripts"))
-    import reproduce_paper as paper
+    from flexland_env.paper import reproduce as paper
 
     from flexland_env.recording.readback import summarise
 

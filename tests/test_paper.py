@@ -1,4 +1,4 @@
-"""The paper's qualitative claims (Sec. IV) on the quick path of scripts/reproduce_paper.py.
+"""The paper's qualitative claims (Sec. IV) on the quick path of ``flexland reproduce-paper``.
 
 Quick path: coarse chassis (0.15 m edges), the radar model when present, moduli 1 MPa, 3 MPa
 (flexible shell) and steel (rigid rung), and the silicone probe's 360 s landing. A claim that
@@ -8,18 +8,13 @@ test reports when it starts to hold. Full-resolution numbers: docs/PAPER.md.
 
 from __future__ import annotations
 
-import sys
-from pathlib import Path
-
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
-
-import reproduce_paper as paper  # noqa: E402
-from flexland_env.config import load_scene  # noqa: E402
-from flexland_env.dynamics import Simulator  # noqa: E402
-from flexland_env.dynamics.model import chassis_material  # noqa: E402
+from flexland_env.config import load_scene
+from flexland_env.dynamics import Simulator
+from flexland_env.dynamics.model import chassis_material
+from flexland_env.paper import reproduce as paper
 
 
 @pytest.fixture(scope="module")
@@ -98,7 +93,7 @@ def test_stopping_once_the_rebound_is_clear_does_not_change_it(quick):
     scene = paper.MATERIALS["steel"][0]
     overrides = {**quick["body"], "probe.edge_length": paper.QUICK_EDGE}
     t0, start = paper.approach(scene, overrides)
-    sim = Simulator(load_scene(paper.ROOT / scene, {**overrides, **start}))
+    sim = Simulator(load_scene(paper.scene_path(scene), {**overrides, **start}))
     longer = sim.run(steel["duration"] - t0 + 5.0)
     assert longer.rebound_kinetic_energy == pytest.approx(steel["rebound_kinetic_energy"], rel=1e-9)
     assert longer.first_contact_time + t0 == pytest.approx(steel["first_contact_time"], rel=1e-9)
@@ -156,7 +151,7 @@ def test_the_full_plan_runs_12_moduli_and_the_100_mpa_chassis_on_the_implicit_sc
     plan = paper.sweep_plan(False, {})
     moduli = []
     for label, scene_file, overrides, role in plan:
-        scene = load_scene(paper.ROOT / scene_file, overrides)
+        scene = load_scene(paper.scene_path(scene_file), overrides)
         modulus = chassis_material(scene.probe).young_modulus
         if role == "check":
             assert scene.integrator.method == "implicit" and scene.probe.model == "flexible", label

@@ -48,7 +48,7 @@ def test_a_start_after_the_first_contact_is_refused():
 
 
 def test_rows_hold_the_errors_against_the_reference_and_the_plot_merges_csvs(tmp_path):
-    from _figures import write_csv
+    from flexland_env.plotting import write_csv
 
     reference = {"cpu_s": 2.0, "steps": 10, "rebound_kinetic_energy_j": 0.8, "spell_start_s": 0.02,
                  "spell_end_s": 0.15, "com": np.array([0.0, 0.0, 255.0]), "ledger_balance_j": 0.0}

@@ -28,7 +28,7 @@ import numpy as np
 
 import flexland_env  # noqa: F401  (registers FlexProbeLanding-v0)
 from flexland_env.envs import FlexProbeLanding
-from land import parse_set  # scripts/land.py: --set FIELD=VALUE items read as YAML
+from flexland_env.config import parse_set
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

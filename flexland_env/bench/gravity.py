@@ -23,8 +23,9 @@ import numpy as np
 from flexland_env.asteroid import load_shape
 from flexland_env.asteroid.gravity import PolyhedronGravity, make_gravity
 from flexland_env.constants import BENNU_DENSITY
+from flexland_env.resources import RADAR_MODEL
 
-DEFAULT_SHAPE = Path(__file__).resolve().parents[2] / "shared" / "data" / "bennu" / "bennu_radar_nolan2013.obj"
+DEFAULT_SHAPE = RADAR_MODEL
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

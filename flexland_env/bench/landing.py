@@ -29,9 +29,10 @@ import numpy as np
 
 from flexland_env.config import load_scene
 from flexland_env.dynamics import Simulator
+from flexland_env.resources import PACKAGE
 
-SCENE = "configs/paper_silicone.yaml"
-REFERENCE = Path(__file__).resolve().parents[1] / "docs" / "figures" / "work_precision.csv"
+SCENE = "paper_silicone"
+REFERENCE = PACKAGE.parent / "docs" / "figures" / "work_precision.csv"  # in a checkout
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -20,8 +20,9 @@ import numpy as np
 from flexland_env.asteroid import load_shape
 from flexland_env.asteroid.raycast import cast_from_origin, fibonacci_directions
 from flexland_env.asteroid.surface import GridSurface, MeshSurface, PlaneSurface, SphericalHarmonicSurface
+from flexland_env.resources import RADAR_MODEL
 
-DEFAULT_SHAPE = Path(__file__).resolve().parents[2] / "shared" / "data" / "bennu" / "bennu_radar_nolan2013.obj"
+DEFAULT_SHAPE = RADAR_MODEL
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

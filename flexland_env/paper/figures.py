@@ -1,4 +1,4 @@
-"""The paper's Figs. 11-16 drawn from the rows that ``reproduce_paper.py`` writes as CSV (SI units)."""
+"""The paper's Figs. 11-16 drawn from the rows that :mod:`flexland_env.paper.reproduce` writes as CSV (SI units)."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from _figures import plot_height_and_displacement, pyplot
+from ..plotting import plot_height_and_displacement, pyplot
 from flexland_env.probe.chassis import make_chassis
 from flexland_env.recording.geometry import fit_rotation
 

@@ -1,7 +1,6 @@
-#!/usr/bin/env python
-"""Reproduce the paper's Sec. IV results and its Fig. 11 (issue 7): Figs. 11-16 and the landing table.
+"""Reproduce the paper's Sec. IV results and its Fig. 11: Figs. 11-16 and the landing table.
 
-    python scripts/reproduce_paper.py [--out docs/figures] [--quick] [--shape FILE.obj | --shape builtin]
+    flexland reproduce-paper [--out docs/figures] [--quick] [--shape FILE.obj | --shape builtin]
 
 * Fig. 12: rebound kinetic energy after the first contact against the chassis Young's
   modulus (1 MPa .. 300 GPa), with the escape energy at the first contact site.
@@ -16,7 +15,7 @@
   in the cache folder unless ``--recording`` says otherwise: 2.3 MB, kept out of git).
 * a table and ``paper_summary.json`` side by side with the paper's numbers (DESIGN.md section 2).
 
-How each run is made: the scene files ``configs/paper_<material>.yaml`` (the sweep's other
+How each run is made: the built-in scenes ``configs/paper_<material>.yaml`` (the sweep's other
 moduli override ``probe.material`` of ``paper_silicone.yaml``). Chassis below
 ``IMPLICIT_FROM`` are the flexible shell on the explicit step (Kelvin-Voigt-limited, 58 us at
 1 MPa, proportional to 1/E); from ``IMPLICIT_FROM`` up to ``FLEXIBLE_MAX`` (the 100 MPa
@@ -52,22 +51,22 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 from tqdm import tqdm
 
-from _figures import print_table, write_csv
-from _paper_figures import plot_fig11, plot_fig12, plot_fig13, plot_landing_figures
-from flexland_env.config import load_scene
-from flexland_env.dynamics import Simulator
-from flexland_env.dynamics.metrics import SPELL_GAP, contact_spells
-from flexland_env.dynamics.rigid_probe import RigidProbe
-from flexland_env.probe.chassis import BLOCKS_MASS, CHASSIS_MASS
-from flexland_env.recording.geometry import fit_rotation
+from ..plotting import print_table, write_csv
+from .figures import plot_fig11, plot_fig12, plot_fig13, plot_landing_figures
+from ..config import config_path, load_scene
+from ..dynamics import Simulator
+from ..dynamics.metrics import SPELL_GAP, contact_spells
+from ..dynamics.rigid_probe import RigidProbe
+from ..probe.chassis import BLOCKS_MASS, CHASSIS_MASS
+from ..recording.geometry import fit_rotation
+from ..resources import RADAR_MODEL
 
-ROOT = Path(__file__).resolve().parents[1]
-RADAR_MODEL = ROOT.parent / "shared" / "data" / "bennu" / "bennu_radar_nolan2013.obj"
 #: every run keeps kick-drift's step throughout (the scenes' damped kick clear of the surface off): the figures
 #: in docs/PAPER.md were made so, and the damped kick's energy error on the paper landing (1.5e-3 of the energy
 #: dissipated, docs/SPEED_ACCURACY.md "Damped kick") is above the 1e-3 balance this reproduction is held to.
 KICK_DRIFT = {"integrator.free_dt": None}
-#: the four materials of Fig. 13 and their scene files.
+#: the four materials of Fig. 13 and their scene files (built-in configs: :func:`scene_path`; the names are part
+#: of the run cache's digests).
 MATERIALS = {
     "silicone_rubber": ("configs/paper_silicone.yaml", 1.0e6),
     "vulcanised_rubber": ("configs/paper_vulcanised_rubber.yaml", 1.0e7),
@@ -91,6 +90,11 @@ REBOUND_WAIT = 20.0
 APPROACH_GAP = 0.1
 #: the Fig. 11 scene (the flexible dome).
 DOME_SCENE = "configs/paper_dome.yaml"
+
+
+def scene_path(scene: str) -> Path:
+    """The built-in scene file of a ``configs/<name>.yaml`` entry of :data:`MATERIALS` or :data:`DOME_SCENE`."""
+    return config_path(Path(scene).stem)
 #: the Fig. 15 snapshot times [s] of the paper.
 SNAPSHOT_TIMES = (0.0, 6.5, 150.0, 360.0)
 #: the quick path's chassis edge [m] (the default is 0.1 m).
@@ -129,7 +133,7 @@ class RunCache:
     @staticmethod
     def run_id(label: str, scene: str, overrides: dict) -> str:
         """``label`` plus a digest of the scene file (name and text) and the overrides."""
-        text = (ROOT / scene).read_text()
+        text = scene_path(scene).read_text()
         digest = hashlib.sha1(json.dumps([scene, text, overrides], sort_keys=True).encode()).hexdigest()[:10]
         return f"{label}_{digest}"
 
@@ -204,7 +208,7 @@ def approach(scene_file: str, overrides: dict) -> tuple[float, dict]:
     the flexible model is rigid too (its fast path), so this is the state it would reach; the
     rigid rung only avoids the full model's small step over the last metres of the fall.
     """
-    sim = Simulator(load_scene(ROOT / scene_file, {**overrides, "probe.model": "rigid"}))
+    sim = Simulator(load_scene(scene_path(scene_file), {**overrides, "probe.model": "rigid"}))
     while lowest_clearance(sim) > APPROACH_GAP:
         if contact_spells(sim.events):
             raise RuntimeError(f"{scene_file}: contact before the approach gap {APPROACH_GAP} m was reached")
@@ -230,7 +234,7 @@ def first_rebound(scene_file: str, overrides: dict, cap: float) -> tuple[dict, d
     and the series are from release (the approach time added back).
     """
     t0, start_state = approach(scene_file, overrides)
-    sim = Simulator(load_scene(ROOT / scene_file, {**overrides, **start_state}))
+    sim = Simulator(load_scene(scene_path(scene_file), {**overrides, **start_state}))
     interval = sim.scene.simulation.sample_interval
     start = time.perf_counter()
     stop = "cap"
@@ -269,7 +273,7 @@ def shift_times(summary: dict, series: dict, t0: float) -> tuple[dict, dict]:
 
 def landing(scene_file: str, overrides: dict) -> tuple[dict, dict, dict]:
     """The 360 s landing: summary, samples, and the chassis vertices [m, body frame] at ``SNAPSHOT_TIMES``."""
-    sim = Simulator(load_scene(ROOT / scene_file, overrides))
+    sim = Simulator(load_scene(scene_path(scene_file), overrides))
     start = time.perf_counter()
     snapshots = []
     bar = tqdm(total=SNAPSHOT_TIMES[-1], unit="s sim", leave=False, desc="360 s landing",
@@ -289,7 +293,7 @@ def landing(scene_file: str, overrides: dict) -> tuple[dict, dict, dict]:
 
 def implicit_integrator() -> dict:
     """The implicit scheme's settings of ``paper_polyurethane.yaml`` as ``integrator.*`` overrides."""
-    section = load_scene(ROOT / MATERIALS["polyurethane"][0]).integrator
+    section = load_scene(scene_path(MATERIALS["polyurethane"][0])).integrator
     assert section.method == "implicit", "paper_polyurethane.yaml: the 100 MPa chassis runs on the implicit scheme"
     return {f"integrator.{f.name}": getattr(section, f.name) for f in dataclasses.fields(section)}
 
@@ -318,7 +322,7 @@ def dome_run(scene_file: str, overrides: dict, recording: Path | None) -> tuple[
     the first contact spell and the last sample.
     """
     t0, start_state = approach(scene_file, overrides)
-    sim = Simulator(load_scene(ROOT / scene_file, {**overrides, **start_state}))
+    sim = Simulator(load_scene(scene_path(scene_file), {**overrides, **start_state}))
     until = sim.scene.simulation.duration
     rows, shapes = [], []
     context = None
@@ -466,7 +470,7 @@ def run_all(quick: bool, body: dict, cache: RunCache, only_cached: bool = False)
                 summary, samples, snapshots = landing(scene, overrides)
                 cache.put(run_id, summary, {"series": samples, "snapshots": snapshots})
             else:
-                summary, samples = first_rebound(scene, overrides, cap=load_scene(ROOT / scene).simulation.duration)
+                summary, samples = first_rebound(scene, overrides, cap=load_scene(scene_path(scene)).simulation.duration)
                 cache.put(run_id, summary, {"series": samples})
             cached = cache.get(run_id, tables)
         summary, loaded = cached
@@ -636,36 +640,31 @@ def report(sweep: list[dict], series: dict, landed: dict, body_label: str, quick
     return summary
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--out", type=Path, default=ROOT / "docs" / "figures", help="folder for PNG, CSV, JSON "
-                        "(default: %(default)s)")
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``flexland reproduce-paper``."""
+    parser.add_argument("--out", type=Path, default=Path("docs") / "figures", help="folder for PNG, CSV, JSON")
     parser.add_argument("--quick", action="store_true", help=f"coarse chassis ({QUICK_EDGE} m), moduli "
                         f"{', '.join(f'{e:.3g}' for e in SWEEP_QUICK)} Pa; outputs named paper_quick_*")
     parser.add_argument("--shape", help="shape model (km) or 'builtin' (default: the radar model "
                         f"{RADAR_MODEL.name} when present, else the built-in body)")
-    parser.add_argument("--cache", type=Path, default=ROOT / "runs" / "reproduce_paper",
-                        help="folder of cached runs (default: %(default)s)")
+    parser.add_argument("--cache", type=Path, default=Path("runs") / "reproduce_paper", help="folder of cached runs")
     parser.add_argument("--fresh", action="store_true", help="ignore the cache and run everything again")
     parser.add_argument("--only-cached", action="store_true", help="run nothing: draw what the cache holds and "
                         "name the missing runs")
     parser.add_argument("--recording", type=Path, help="the Fig. 11 dome's rerun recording (default: "
-                        "paper[_quick]_fig11_dome.rrd in the cache folder; open it with: rerun FILE.rrd)")
-    args = parser.parse_args(argv)
+                        "paper[_quick]_fig11_dome.rrd in the cache folder; open it with: flexland view FILE.rrd)")
 
+
+def run(args: argparse.Namespace) -> int:
+    """``flexland reproduce-paper``: every run (or what is missing from the cache), then the figures and tables."""
     body, body_label = resolve_body(args.shape)
     print(f"asteroid: {body_label}", file=sys.stderr)
     cache = RunCache(args.cache, fresh=args.fresh)
     if not args.only_cached:
-        Simulator(load_scene(ROOT / MATERIALS["silicone_rubber"][0], body)).advance(1e-3)  # compile outside timing
+        Simulator(load_scene(scene_path(MATERIALS["silicone_rubber"][0]), body)).advance(1e-3)  # compile untimed
     recording = args.recording or args.cache / f"paper{'_quick' if args.quick else ''}_fig11_dome.rrd"
     args.cache.mkdir(parents=True, exist_ok=True)
     dome = run_dome(args.quick, body, cache, None if args.only_cached else recording, args.only_cached)
     sweep, series, landed, missing = run_all(args.quick, body, cache, args.only_cached)
     report(sweep, series, landed, body_label, args.quick, args.out, missing + ([] if dome else ["dome"]), dome)
     return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())
-

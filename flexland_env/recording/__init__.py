@@ -1,6 +1,6 @@
 """Rerun recordings of landings and env rollouts (rerun-sdk 0.41.0, the ``viz`` extra).
 
-Open a recording with ``rerun FILE.rrd``. Everything is in the asteroid's rotating body frame,
+Open a recording with ``flexland view FILE.rrd``. Everything is in the asteroid's rotating body frame,
 metres, z up (the spin axis); time is the ``sim_time`` timeline in simulated seconds.
 
 API::
@@ -24,7 +24,7 @@ file also when the run raises (the error is written to ``/<run>/events``); a pro
 outright leaves the file readable up to the batcher's last write (about once a second; tested for
 an exception, not for a kill).
 
-Entities (``<run>`` is ``landing`` for ``scripts/land.py``, ``episode_<k>`` for the env):
+Entities (``<run>`` is ``landing`` for ``flexland land``, ``episode_<k>`` for the env):
 
 =====================================  ==========================  =============================================
 entity                                 archetype                   what

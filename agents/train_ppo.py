@@ -14,7 +14,9 @@ Everything of a run goes under ``runs/NAME/`` (``--runs-dir`` moves the parent):
   runs/NAME/final``);
 * ``eval/from_step_<N>/evaluations.npz``: SB3's evaluation log of the session started at step N (the
   whole history, over resumes, is in ``progress.json``);
-* ``tb/``: TensorBoard logs (``tensorboard --logdir runs``), including ``eval/mean_reward``.
+* ``tb/``: TensorBoard logs (``tensorboard --logdir runs``), including ``eval/mean_reward``, SB3's
+  ``rollout/success_rate`` and the task's own figures under ``task/`` (:class:`TaskMetrics`: success,
+  escape and overturn rates, drift, distance from the site, propellant used).
 
 The envs are ``gym.make_vec(..., vectorization_mode=cfg.vectorization_mode)`` behind
 :class:`agents.sb3_vec.GymnasiumVecEnv`, then SB3's VecMonitor, VecNormalize (observations and
@@ -44,6 +46,7 @@ from stable_baselines3.common.vec_env import VecCheckNan, VecEnv, VecMonitor, Ve
 from tqdm import tqdm
 
 import flexland_env  # noqa: F401  (registers FlexProbeLanding-v0)
+from flexland_env.envs.config import load_env_config
 
 from .checkpoints import latest_checkpoint, read_progress, save_checkpoint, save_policy, write_directory
 from .ppo_config import RunConfig, make_vector_env
@@ -108,6 +111,41 @@ class RunKeeper(BaseCallback):
         self.bar.close()
 
 
+class TaskMetrics(BaseCallback):
+    """The task's figures of the training episodes that ended since the last log, to TensorBoard under ``task/``:
+    ``success_rate`` (settled), ``escaped_rate``, ``overturned_rate``, ``drift_m`` (first contact to rest, settled
+    episodes), ``distance_from_site_m`` (at the end) and ``propellant_used_Ns``. SB3 writes them with its
+    ``rollout/`` figures (``rollout/success_rate`` too, from ``info["is_success"]``)."""
+
+    def __init__(self, total_impulse: float):
+        super().__init__()
+        self.total_impulse = total_impulse
+        self.ended: list[dict] = []
+
+    def _on_step(self) -> bool:
+        for info, done in zip(self.locals["infos"], self.locals["dones"]):
+            if done and info.get("outcome") is not None:
+                self.ended.append(info)
+        return True
+
+    def _on_rollout_end(self) -> None:
+        if not self.ended:
+            return
+        outcomes = [info["outcome"] for info in self.ended]
+        for name in ("settled", "escaped", "overturned"):
+            key = "success_rate" if name == "settled" else f"{name}_rate"
+            self.logger.record(f"task/{key}", outcomes.count(name) / len(outcomes))
+        drifts = [info["landing"]["drift"] for info in self.ended
+                  if info["outcome"] == "settled" and info["landing"]["drift"] is not None]
+        if drifts:
+            self.logger.record("task/drift_m", float(np.mean(drifts)))
+        self.logger.record("task/distance_from_site_m", float(np.mean([i["drift_from_site"] for i in self.ended])))
+        self.logger.record("task/propellant_used_Ns",
+                           float(np.mean([self.total_impulse - i["propellant_left"] for i in self.ended])))
+        self.logger.record("task/episodes", len(self.ended))
+        self.ended = []
+
+
 class RecordEvaluation(BaseCallback):
     """After each EvalCallback evaluation: append its figures to the run's progress (kept across resumes)."""
 
@@ -160,7 +198,9 @@ def train(cfg: RunConfig, run_dir: Path, resume: bool) -> dict:
     interrupted = False
     try:
         if cfg.total_timesteps > start:
-            model.learn(total_timesteps=cfg.total_timesteps - start, callback=[keeper, evaluation],
+            made = cfg.env.kwargs()
+            metrics = TaskMetrics(load_env_config(made["config"], made["overrides"]).thrusters.total_impulse)
+            model.learn(total_timesteps=cfg.total_timesteps - start, callback=[keeper, metrics, evaluation],
                         reset_num_timesteps=checkpoint is None, tb_log_name="PPO")
     except KeyboardInterrupt:
         interrupted, keeper.stopped_by = True, "interrupted"

@@ -287,3 +287,24 @@ def test_cli_errors_name_what_is_wrong(tmp_path):
         missing = subprocess.run(agents_command("evaluate", "--policy", str(policy)),
                                  cwd=ROOT, capture_output=True, text=True, timeout=120)
         assert missing.returncode == 2 and message in missing.stderr, missing.stderr
+
+
+@pytest.mark.filterwarnings("ignore::DeprecationWarning")
+def test_training_logs_the_task_figures_to_tensorboard(tmp_path):
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    from agents.train_ppo import train
+
+    cfg = load_run_config("ppo", {"n_envs": 4, "total_timesteps": 2048, "max_wall_seconds": None,
+                                  "evaluation.every_steps": 100_000, "checkpoint.every_steps": 100_000,
+                                  "env.overrides": {"time_limit": 20.0}})
+    train(cfg, tmp_path / "run", resume=False)
+    events, = (tmp_path / "run" / "tb").rglob("events.out.tfevents.*")
+    tags = EventAccumulator(str(events)).Reload().Tags()["scalars"]
+    for tag in ("task/success_rate", "task/escaped_rate", "task/overturned_rate", "task/distance_from_site_m",
+                "task/propellant_used_Ns", "task/episodes", "rollout/success_rate"):
+        assert tag in tags, (tag, tags)
+    accumulator = EventAccumulator(str(events)).Reload()
+    episodes = [e.value for e in accumulator.Scalars("task/episodes")]
+    used = [e.value for e in accumulator.Scalars("task/propellant_used_Ns")]
+    assert sum(episodes) >= 4 and all(0.0 < u <= 333.0 for u in used)  # 20 s episodes of a random policy end

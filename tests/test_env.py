@@ -5,6 +5,7 @@ the site under the site's uniform gravity, 3 s episodes.
 """
 
 import warnings
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -126,7 +127,7 @@ def test_escape_and_time_limit_end_the_episode(env):
     escaping.reset(seed=0)
     _, reward, terminated, truncated, info = escaping.step(np.zeros(9, np.float32))
     assert terminated and not truncated and info["outcome"] == "escaped"
-    assert info["reward_terms"]["failure"] == -100.0 and "landing" in info
+    assert info["reward_terms"]["failure"] == -100.0 and "landing" in info and info["is_success"] is False
     env.reset(seed=0)
     steps = 0
     while True:
@@ -134,7 +135,8 @@ def test_escape_and_time_limit_end_the_episode(env):
         steps += 1
         if terminated or truncated:
             break
-    assert truncated and info["outcome"] == "time_limit" and steps == 6
+        assert "is_success" not in info  # only at the end of an episode (what SB3's success rate counts)
+    assert truncated and info["outcome"] == "time_limit" and steps == 6 and info["is_success"] is False
 
 
 def test_pressing_down_settles_the_probe_and_pays_the_bonus():
@@ -146,6 +148,20 @@ def test_pressing_down_settles_the_probe_and_pays_the_bonus():
             break
     assert terminated and info["outcome"] == "settled" and info["reward_terms"]["settle"] == 100.0
     assert info["landing"]["rest_time"] is not None and info["landing"]["overturned"] is False
+    assert info["is_success"] is True
+
+
+def test_the_reward_threshold_separates_the_committed_policy_from_the_passive_probe():
+    import json
+
+    threshold = gym.spec("FlexProbeLanding-v0").reward_threshold
+    results = json.loads((Path(__file__).resolve().parents[1] / "docs" / "results_ppo50.json").read_text())
+    episodes = results["episodes"]
+    assert results["summary"]["passive"]["mean_return"] < threshold < results["summary"]["policy"]["mean_return"]
+    settled = [e["return"] for c in episodes for e in episodes[c] if e["outcome"] == "settled"]
+    other = [e["return"] for c in episodes for e in episodes[c] if e["outcome"] != "settled"]
+    assert max(other) < threshold < 0.95 * min(e["return"] for e in episodes["policy"] if e["outcome"] == "settled")
+    assert min(settled) > max(other)
 
 
 @pytest.mark.parametrize("model, dt, descent", [("flexible", 0.01, SHORT["reset.descent_speed"]),

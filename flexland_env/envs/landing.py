@@ -18,7 +18,7 @@ from ..dynamics.metrics import landing_metrics
 from ..dynamics.model import rotation_matrix
 from .config import EnvConfig, load_env_config
 from .episodes import OBSERVATION_HIGH, OBSERVATION_LOW, OBSERVATION_NAMES, Episodes, non_finite_names
-from .step_kernels import RUNNING
+from .step_kernels import RUNNING, SETTLED
 
 __all__ = ["FlexProbeLanding", "OBSERVATION_NAMES"]
 
@@ -138,7 +138,9 @@ class FlexProbeLanding(gym.Env):
     (`SimulationError`, or a non-finite observation): `info["failure"]` then gives the reason and
     the observation is the last finite one. `info["outcome"]` is "settled", "overturned",
     "escaped", "time_limit" or "failure" at the end of an episode (None before), and
-    `info["landing"]` the simulator's landing metrics (first contact, drift, rest time, ...).
+    `info["landing"]` the simulator's landing metrics (first contact, drift, rest time, ...);
+    `info["is_success"]` (at the end of an episode only) is True when it settled, the key
+    Stable-Baselines3's logger, `EvalCallback` and RL Zoo read a success rate from.
 
     ## Arguments
 
@@ -426,6 +428,7 @@ class FlexProbeLanding(gym.Env):
                 for key, value in arrays.items()}
         if outcome != RUNNING:
             info["landing"] = self._metrics().as_dict()
+            info["is_success"] = outcome == SETTLED
         return info
 
     def render(self):

@@ -30,7 +30,7 @@ from ..dynamics.lander import Landers
 from .episodes import Episodes
 from .landing import FlexProbeLanding
 from .reward import TERMS
-from .step_kernels import RUNNING
+from .step_kernels import RUNNING, SETTLED
 
 
 def batch_infos(infos: list[dict]) -> dict:
@@ -67,7 +67,8 @@ class FlexProbeLandingVector(VectorEnv):
     most ``num_envs``) sets how many threads advance the probes.
     """
 
-    metadata = {"render_modes": ["rgb_array"], "autoreset_mode": AutoresetMode.NEXT_STEP}
+    metadata = {"render_modes": ["rgb_array"], "render_fps": FlexProbeLanding.metadata["render_fps"],
+                "autoreset_mode": AutoresetMode.NEXT_STEP}
 
     def __init__(self, num_envs: int = 1, threads: int | None = None, **kwargs):
         if not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
@@ -156,6 +157,7 @@ class FlexProbeLandingVector(VectorEnv):
             i = rows[j]
             self.envs[i]._episode_started = False
             extras[i]["landing"] = self.envs[i]._metrics().as_dict()
+            extras[i]["is_success"] = bool(step["outcome"][j] == SETTLED)
             if failed[j]:
                 extras[i]["failure"] = landers.failure(i).reason
             elif j in step["non_finite"]:

@@ -1,0 +1,17 @@
+n_envs: 16
+n_timesteps: 3000000.0
+policy: MlpPolicy
+n_steps: 256
+batch_size: 256
+n_epochs: 10
+gamma: 0.995
+gae_lambda: 0.95
+clip_range: 0.2
+ent_coef: 0.0
+vf_coef: 0.5
+max_grad_norm: 0.5
+target_kl: 0.03
+learning_rate: 0.0003
+normalize: '{''norm_obs'': True, ''norm_reward'': True, ''clip_obs'': 10.0, ''clip_reward'':
+  10.0}'
+policy_kwargs: dict(net_arch=dict(pi=[64, 64], vf=[64, 64]), log_std_init=-1.0)

@@ -223,6 +223,73 @@ def test_render_rgb_array():
     assert frame.std() > 10  # a picture, not a blank
 
 
+def count(frame, colour):
+    return int(np.all(frame == np.array(colour, np.uint8), axis=-1).sum())
+
+
+def test_the_picture_shows_the_probe_on_the_ground_near_it():
+    from flexland_env.envs.render import COLOURS
+
+    env = FlexProbeLanding(render_mode="rgb_array", overrides={**SHORT, "time_limit": 15.0,
+                                                             "scene.simulation.rest_duration": 2.0})
+    env.reset(seed=0)
+    frame = env.render()
+    assert count(frame, COLOURS["chassis"]) > 300 and count(frame, COLOURS["block"]) >= 3 * 100
+    assert 0.1 < count(frame, COLOURS["ground"]) / frame[..., 0].size < 0.6  # the ground near the probe, and sky
+    assert count(frame, COLOURS["contact"]) == 0  # released above the ground
+    while True:
+        *_, terminated, truncated, info = env.step(np.array([0.0, 0.0, -1.0] * 3, np.float32))
+        if terminated or truncated:
+            break
+    assert info["outcome"] == "settled"
+    frame = env.render()
+    assert count(frame, COLOURS["contact"]) > 0 and count(frame, COLOURS["jet"]) > 50  # touching, jets pressing
+    assert 0.1 < count(frame, COLOURS["ground"]) / frame[..., 0].size < 0.6
+
+
+def test_rgb_array_needs_no_plotting_library():
+    import subprocess
+    import sys
+
+    code = ("import sys; sys.modules['matplotlib'] = None; import gymnasium as gym, numpy as np, flexland_env; "
+            "env = gym.make('FlexProbeLanding-v0', render_mode='rgb_array'); env.reset(seed=0); "
+            "print(env.render().shape)")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0 and done.stdout.strip() == "(400, 600, 3)", done.stderr
+
+
+def test_human_mode_streams_every_step_to_a_rerun_viewer(tmp_path, monkeypatch):
+    rr = pytest.importorskip("rerun", reason="the live view needs the viz extra")
+    from flexland_env.recording.readback import summarise
+
+    spawned = []
+    monkeypatch.setattr(rr.RecordingStream, "spawn", lambda self, **kw: spawned.append(kw))
+    env = gym.make("FlexProbeLanding-v0", render_mode="human", overrides=SHORT)
+    env.reset(seed=0)
+    env.step(np.zeros(9, np.float32))
+    env.close()
+    assert len(spawned) == 1  # the default target starts a viewer
+
+    env = gym.make("FlexProbeLanding-v0", render_mode="human", render_target="memory", overrides=SHORT)
+    env.reset(seed=0)
+    for _ in range(3):
+        env.step(np.zeros(9, np.float32))
+    env.reset(seed=1)
+    env.step(np.zeros(9, np.float32))
+    recording = env.unwrapped._live.recording
+    recording.flush()
+    path = tmp_path / "live.rrd"
+    path.write_bytes(recording.memory.drain_as_bytes())
+    env.close()
+    entities = summarise(path)
+    assert entities["/episode_0/probe/chassis"]["frames"] == 4  # the reset and three steps
+    assert entities["/episode_1/probe/chassis"]["frames"] == 2
+    for name in ("probe/contacts", "probe/jets", "scalars/energy", "scalars/propellant_left"):
+        assert f"/episode_0/{name}" in entities, (name, sorted(entities))
+    with pytest.raises(ValueError, match="render_target"):
+        FlexProbeLanding(render_mode="human", render_target="file.rrd", overrides=SHORT).reset(seed=0)
+
+
 def test_the_rigid_readings_agree_with_the_simulator_state_they_describe():
     """The compiled read-out of the rigid probe (lander.read_landers) against the same quantities
     computed from the full point state it writes into the simulator (points, blocks, ledger)."""

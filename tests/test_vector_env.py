@@ -30,7 +30,10 @@ def test_make_vec_gives_the_native_env_with_its_autoreset_mode():
     obs, info = envs.reset(seed=1)
     assert obs.shape == (3, 17) and obs.dtype == np.float32 and envs.observation_space.contains(obs)
     assert envs.action_space.shape == (3, 9)
+    assert envs.metadata["render_fps"] == gym.spec("FlexProbeLanding-v0").make().metadata["render_fps"] == 2
     envs.close()
+    with pytest.raises(ValueError, match="render_mode='human'"):
+        gym.make_vec("FlexProbeLanding-v0", num_envs=2, vectorization_mode="vector_entry_point", render_mode="human")
 
 
 def same_infos(a: dict, b: dict, path: str = "") -> None:

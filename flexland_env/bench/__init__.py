@@ -14,4 +14,5 @@ BENCHMARKS = {
     "env": "env",
     "landing": "landing",
     "implicit": "implicit",
+    "render": "render",
 }

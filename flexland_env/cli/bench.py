@@ -7,6 +7,7 @@
     flexland bench env [--episodes N] [--max-steps K] [--num-envs N] [--set FIELD=VALUE]
     flexland bench landing [--rtol R] [--reference CSV] [--skip landing rebound steel]
     flexland bench implicit [--edge H] [--window S] [--silicone-steps ...] [--steel-steps ...]
+    flexland bench render [--frames N]
 
 Each benchmark warms up (compiles) first, times repeats inside the same run and reports medians
 and ratios (:mod:`flexland_env.bench`), so figures taken on a shared, noisy machine stay
@@ -20,7 +21,7 @@ import importlib
 
 from . import common
 
-HELP = "benchmarks (gravity, surface, shell, step, env, landing, implicit): one JSON object"
+HELP = "benchmarks (gravity, surface, shell, step, env, landing, implicit, render): one JSON object"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

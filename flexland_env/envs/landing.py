@@ -152,8 +152,12 @@ class FlexProbeLanding(gym.Env):
                    overrides={"time_limit": 600.0, "scene.probe.edge_length": 0.1}, paper_case=False)
     ```
 
-    * `render_mode`: None or "rgb_array" (a side view in the site frame: chassis mesh, surface
-      line, jet arrows).
+    * `render_mode`: None, "rgb_array" (a side view in the site frame: the chassis, the ground
+      under and around it, the blocks, the points touching it, jet arrows; `flexland_env.envs.render`)
+      or "human" (every reset and step streamed to a rerun viewer: the chassis, contacts, jets and the
+      energy ledger; needs the `viz` extra).
+    * `render_target`: where "human" streams: "spawn" (start a rerun viewer, the default), "serve"
+      (serve over gRPC for `rerun --connect`), "memory", or a running viewer's `rerun+http://` address.
     * `config`: an env YAML (None: the defaults, written out in `configs/env_default.yaml`).
     * `overrides`: dotted fields of the env config set over it: `control_interval` [s],
       `time_limit` [s], `escape_altitude` [m], `thrusters.max_thrust` [N],
@@ -169,12 +173,13 @@ class FlexProbeLanding(gym.Env):
     * v0: first version.
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 2}
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 2}
 
     def __init__(self, render_mode: str | None = None, config: str | Path | None = None,
-                 overrides: dict | None = None, paper_case: bool | None = None):
+                 overrides: dict | None = None, paper_case: bool | None = None, render_target: str = "spawn"):
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"render_mode={render_mode!r}: must be None or one of {self.metadata['render_modes']}")
+        self.render_target, self._live = render_target, None
         if overrides is not None and not isinstance(overrides, dict):
             raise TypeError(f"overrides must be a dict of dotted config fields, got {type(overrides).__name__}")
         self.render_mode = render_mode
@@ -278,6 +283,8 @@ class FlexProbeLanding(gym.Env):
                                                 np.zeros(1, np.bool_), samples=self.rigid)
         if not finite[0]:
             raise SimulationError(0.0, f"non-finite observation at reset: {non_finite_names(values[0])}")
+        if self.render_mode == "human":
+            self.render()
         return self._episodes.observations[self._slot].copy(), self._info(RUNNING, {}, 0.0)
 
     @property
@@ -358,7 +365,10 @@ class FlexProbeLanding(gym.Env):
                 self._sim.advance(until)
             except SimulationError as error:
                 failure = error.reason
-        return self._finish(impulse, failure)
+        result = self._finish(impulse, failure)
+        if self.render_mode == "human":
+            self.render()
+        return result
 
     def _finish(self, impulse: np.ndarray, failure: str | None):
         """Observation, reward, ends and info of the step just simulated (``impulse`` (1,) [N s] its spending,
@@ -432,12 +442,24 @@ class FlexProbeLanding(gym.Env):
         return info
 
     def render(self):
+        """``rgb_array``: the side view of :mod:`flexland_env.envs.render` ((400, 600, 3) uint8); ``human``: the
+        state streamed to a rerun viewer (:class:`flexland_env.recording.live.LiveView`, at ``render_target``),
+        which ``reset`` and ``step`` do themselves; otherwise None."""
+        if self.render_mode == "human":
+            if self._live is None:
+                from ..recording.live import LiveView
+
+                self._live = LiveView(self.render_target)
+            self._live.show(self)
+            return None
         if self.render_mode != "rgb_array":
             return None
         from .render import draw_side_view
 
-        return draw_side_view(self.sim, self.site, self.frame, self.jets,
-                              caption=f"t = {self._time():.1f} s   height {self.quantity('height'):.2f} m   "
-                                      f"speed {100 * self.quantity('speed'):.1f} cm/s   "
-                                      f"contact {100 * self.quantity('contact_fraction'):.0f}%   "
-                                      f"propellant {self.impulse_left:.0f} N s")
+        return draw_side_view(self.sim, self.site, self.frame, self.jets)
+
+    def close(self):
+        if self._live is not None:
+            self._live.close()
+            self._live = None
+        super().close()

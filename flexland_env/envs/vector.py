@@ -73,6 +73,9 @@ class FlexProbeLandingVector(VectorEnv):
     def __init__(self, num_envs: int = 1, threads: int | None = None, **kwargs):
         if not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
             raise ValueError(f"num_envs={num_envs!r}: must be a positive integer")
+        if kwargs.get("render_mode") == "human":
+            raise ValueError("render_mode='human': the native vector env renders 'rgb_array' only (watch one env, "
+                             "or record with RerunRecorder)")
         self.num_envs = int(num_envs)
         self.envs = [FlexProbeLanding(**kwargs) for _ in range(self.num_envs)]
         first = self.envs[0]

@@ -19,6 +19,15 @@ ARROW_PER_NEWTON = 0.5
 LAYOUT_RUNS = 10
 #: wall seconds between the batcher's writes to the file (what a killed process can lose at most).
 FLUSH_SECONDS = 1.0
+#: the live targets a recording may stream to instead of a file: "spawn" starts a rerun viewer and streams to it,
+#: "serve" serves the stream over gRPC for viewers that connect (its address is printed), "memory" keeps it in
+#: memory (``Recording.memory``; for notebooks and tests); a ``rerun+http://`` address streams to a running viewer.
+LIVE_TARGETS = ("spawn", "serve", "memory")
+
+
+def is_live(target) -> bool:
+    """True when ``target`` is a live target (:data:`LIVE_TARGETS` or a ``rerun+http://`` address), not a file."""
+    return isinstance(target, str) and (target in LIVE_TARGETS or target.startswith("rerun+http://"))
 
 COLOURS = {"asteroid": (150, 130, 110), "surface": (181, 155, 124), "chassis": (217, 83, 79),
            "blocks": (60, 60, 60), "centre_of_mass": (255, 200, 0), "trajectory": (255, 160, 0), "contacts": (40, 200, 60),
@@ -43,7 +52,9 @@ class Recording:
     """A rerun recording of one or more runs of the simulator, written to ``path`` as it goes.
 
     Args:
-        path: the ``.rrd`` file to write (its folder must exist; an existing file is replaced).
+        path: the ``.rrd`` file to write (its folder must exist; an existing file is replaced), or a live
+            target (:data:`LIVE_TARGETS`: "spawn" a viewer, "serve" over gRPC, "memory", or a viewer's
+            ``rerun+http://`` address).
         sim: a :class:`flexland_env.dynamics.Simulator` to start a run with at once (named
             ``run``), or None to start runs later with :meth:`start_run`.
         run: the name of that first run (the entity subtree ``/<run>``).
@@ -63,8 +74,8 @@ class Recording:
                  patch_spacing: float = 0.5, trajectory_points: int = 250, application_id: str = "flexland"):
         rr = import_rerun()
         self._rr = rr
-        self.path = Path(path)
-        if not self.path.parent.is_dir():
+        self.path = path if is_live(path) else Path(path)
+        if not is_live(path) and not self.path.parent.is_dir():
             raise FileNotFoundError(f"rerun recording {str(path)!r}: folder {str(self.path.parent)!r} does not exist")
         if not (isinstance(trajectory_points, int) and trajectory_points >= 2):
             raise ValueError(f"trajectory_points={trajectory_points!r}: must be an integer >= 2")
@@ -74,7 +85,17 @@ class Recording:
                                          batcher_config=rr.ChunkBatcherConfig(flush_tick=FLUSH_SECONDS))
         self.stream.set_log_tick_enabled(False)
         self.stream.set_log_time_enabled(False)
-        self.stream.save(str(self.path))
+        self.memory = None
+        if not is_live(path):
+            self.stream.save(str(self.path))
+        elif path == "spawn":
+            self.stream.spawn()
+        elif path == "serve":
+            print(f"rerun: serving the recording at {self.stream.serve_grpc()} (open it with: rerun --connect ADDRESS)")
+        elif path == "memory":
+            self.memory = self.stream.memory_recording()
+        else:
+            self.stream.connect_grpc(path)
         self.stream.log("/", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
         self.frames: dict[str, int] = {}  # frames logged per run
         self.sim = None

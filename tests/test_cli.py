@@ -3,6 +3,7 @@ nothing, the campaign forwarding, and the thin wrappers (``scripts/*.py``, ``pyt
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 import types
@@ -99,3 +100,13 @@ def test_wrappers_run_the_same_command(wrapper):
     done = subprocess.run([sys.executable, *wrapper, "--help"], cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     assert "usage: flexland" in done.stdout
+
+
+def test_rerun_serve_streams_a_landing_live(tmp_path):
+    pytest.importorskip("rerun", reason="the live view needs the viz extra")
+    done = subprocess.run([sys.executable, "-m", "flexland_env.cli", "land", "--until", "0.3", "--no-progress",
+                           "--rerun", "serve", "--json", "land.json"], cwd=tmp_path, capture_output=True, text=True,
+                          timeout=600, env={**os.environ, "PYTHONPATH": str(ROOT)})
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert "serving the recording at rerun+http://" in done.stdout
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["land.json"]  # streamed, no file

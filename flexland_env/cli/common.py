@@ -3,7 +3,8 @@
 The flags mean the same everywhere: ``--config NAME|FILE`` (a YAML file or a built-in config's
 name), ``--set FIELD=VALUE`` (a dotted field over it, the value read as YAML; repeatable),
 ``--json [FILE]`` (the results as JSON: to FILE, or printed when no FILE is given) and
-``--rerun FILE.rrd`` (a rerun recording of the run). A wrong input ends the command with one line
+``--rerun FILE.rrd`` (a rerun recording of the run; ``--rerun spawn`` streams it live to a new
+rerun viewer, ``--rerun serve`` serves it for viewers that connect). A wrong input ends the command with one line
 on standard error naming what is wrong and exit status 2, before anything is written.
 """
 
@@ -24,8 +25,17 @@ class UsageError(Exception):
     """A wrong input that is not a config field (a missing file, an output that cannot be written, ...)."""
 
 
-class Formatter(argparse.RawDescriptionHelpFormatter, argparse.ArgumentDefaultsHelpFormatter):
-    """The module docstring as written, and every option's default in its help."""
+class Formatter(argparse.RawDescriptionHelpFormatter):
+    """The module docstring as written, and each option's default in its help (unless it has none, is off, or
+    the help says it already)."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        default = action.default
+        if "(default" in text or default is None or default is False or default == [] or \
+                default == argparse.SUPPRESS or not action.option_strings:
+            return text
+        return f"{text} (default: %(default)s)"
 
 
 def add_config(parser: argparse.ArgumentParser, kind: str, default: str | None) -> None:
@@ -47,9 +57,11 @@ def add_json(parser: argparse.ArgumentParser) -> None:
 
 
 def add_rerun(parser: argparse.ArgumentParser, what: str) -> None:
-    """``--rerun FILE.rrd``."""
+    """``--rerun FILE.rrd``: a recording, or a live view ("spawn", "serve" or a viewer's address)."""
     parser.add_argument("--rerun", metavar="FILE.rrd",
-                        help=f"record {what} to this rerun file (open it with: flexland view FILE.rrd)")
+                        help=f"record {what} to this rerun file (open it with: flexland view FILE.rrd), or watch "
+                             f"live: 'spawn' starts a rerun viewer, 'serve' serves the stream, or a running viewer's "
+                             f"rerun+http:// address")
 
 
 def overrides(items: list[str]) -> dict:
@@ -70,7 +82,8 @@ def check_rerun(path: str | None) -> None:
     """``--rerun``: the recording extra is installed and the file can be written."""
     if path is None:
         return
-    check_output(path, "--rerun")
+    if path not in ("spawn", "serve") and not path.startswith("rerun+http://"):
+        check_output(path, "--rerun")
     try:
         import rerun  # noqa: F401
     except ImportError:

@@ -75,7 +75,9 @@ class _Canvas:
         column, row = np.rint(np.atleast_1d(column)).astype(int), np.rint(np.atleast_1d(row)).astype(int)
         if len(column) <= 8:  # a few big squares: one slice each
             for c, r in zip(column, row):
-                self.image[max(r - radius, 0):max(r + radius + 1, 0), max(c - radius, 0):max(c + radius + 1, 0)] = colour
+                rows, columns = slice(max(r - radius, 0), max(r + radius + 1, 0)), slice(max(c - radius, 0),
+                                                                                         max(c + radius + 1, 0))
+                self.image[rows, columns] = colour
             return
         offsets = np.arange(-radius, radius + 1)
         c = (column[:, None, None] + offsets[None, None, :]).repeat(len(offsets), axis=1).ravel()

@@ -316,17 +316,17 @@ class IntegratorConfig:
     method: "symplectic_euler" (fixed step, Numba), "rk45" (the paper's method, scipy's
     RK45 with the Numba right-hand side) or "implicit" (stiff-stable: explicit kick by the
     outside forces, implicit theta-method with Newton on the shell,
-    ``flexland_env.dynamics.implicit``); dt [s]: the fixed step, or null to take ``safety``
+    ``flexland_env.dynamics.steppers.implicit``); dt [s]: the fixed step, or null to take ``safety``
     times the model's stable step (for "implicit": the step clear of the surface, null for
     the contact step); rtol, atol: RK45 tolerances; fast_flight: move the probe as a rigid
     body while it is clear of the surface and barely vibrating
-    (``flexland_env.dynamics.flight``); ring_down: on the fast path, let the chassis' vibration die
+    (``flexland_env.dynamics.steppers.fast_flight``); ring_down: on the fast path, let the chassis' vibration die
     at once after a lift-off into a hop long enough for it to ring down (same module); unsafe:
     allow a fixed step above the stability limit (for stability studies: divergence is then
     detected and reported).
 
     "symplectic_euler" only: free_dt [s] the longest step while no point is near the surface,
-    with the shell's Kelvin-Voigt damping by backward Euler (``flexland_env.dynamics.damped``):
+    with the shell's Kelvin-Voigt damping by backward Euler (``flexland_env.dynamics.steppers.damped_kick``):
     the step is the shortest of free_dt, ``safety`` times that scheme's own stability limit and
     6 over the shell's highest frequency (unsafe: free_dt as given), and is taken only when it is
     at least four kick-drift steps (null: every step is kick-drift's ``dt``).

@@ -7,7 +7,7 @@ The highest mode of the free, undamped coarse shell (``flexland_env.dynamics.sce
 1e-4 m amplitude, linear to about 1e-5) is stepped for ``--periods`` periods (at least 4 steps)
 at each ``omega h``. Reported per run: the measured energy ratio over the run and per period
 (``2 pi / (omega h)`` steps; per step where a period is shorter than a step), the theory
-``|lambda|^2`` per step of :func:`flexland_env.dynamics.implicit.theta_amplification` raised
+``|lambda|^2`` per step of :func:`flexland_env.dynamics.steppers.implicit.theta_amplification` raised
 to the same power, the equivalent damping ratio of the loss per period (``-ln(ratio) / (4 pi)``),
 the Kelvin-Voigt (material) dissipation of the run (zero here) and the ledger's balance.
 """
@@ -21,7 +21,7 @@ import math
 from tqdm import tqdm
 
 from _figures import print_table
-from flexland_env.dynamics.implicit import theta_amplification
+from flexland_env.dynamics.steppers.implicit import theta_amplification
 from flexland_env.dynamics.scenarios import run_free_mode
 
 

@@ -57,7 +57,7 @@ from _paper_figures import plot_fig11, plot_fig12, plot_fig13, plot_landing_figu
 from flexland_env.config import load_scene
 from flexland_env.dynamics import Simulator
 from flexland_env.dynamics.metrics import SPELL_GAP, contact_spells
-from flexland_env.dynamics.rigid_probe import RigidProbe
+from flexland_env.dynamics.steppers.rigid import RigidProbe
 from flexland_env.probe.chassis import BLOCKS_MASS, CHASSIS_MASS
 from flexland_env.recording.geometry import fit_rotation
 

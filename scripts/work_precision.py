@@ -47,9 +47,9 @@ from tqdm import tqdm
 
 from flexland_env.config import InitialConfig, load_scene
 from flexland_env.dynamics import Simulator
-from flexland_env.dynamics.integrators import SimulationError
+from flexland_env.dynamics import SimulationError
 from flexland_env.dynamics.metrics import contact_spells
-from flexland_env.dynamics.model import quaternion_from_matrix
+from flexland_env.rotations import quaternion_from_matrix
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENE = ROOT / "configs" / "paper_silicone.yaml"

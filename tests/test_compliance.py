@@ -11,8 +11,8 @@ from flexland_env.config import load_scene
 from flexland_env.dynamics import Simulator
 from flexland_env.dynamics import compliance
 from flexland_env.dynamics.compliance import point_compliance, reduced_coordinates, stiffness
-from flexland_env.dynamics.flight import rest_fit
-from flexland_env.dynamics.rigid_probe import RigidProbe
+from flexland_env.dynamics.steppers.fast_flight import rest_fit
+from flexland_env.dynamics.steppers.rigid import RigidProbe
 
 #: a coarse chassis far from any surface, in free space (no gravity) and without the fast path
 FREE = {"probe.edge_length": 0.15, "initial.position": [0.0, 0.0, 300.0], "initial.velocity": [0.0, 0.0, 0.0],

@@ -1,4 +1,4 @@
-"""Kick-drift with the Kelvin-Voigt damping by backward Euler (flexland_env.dynamics.damped): its stability theory,
+"""Kick-drift with the Kelvin-Voigt damping by backward Euler (flexland_env.dynamics.steppers.damped_kick): its stability theory,
 its convergence to kick-drift, the switch to kick-drift near the surface."""
 
 import math
@@ -8,10 +8,10 @@ import pytest
 
 from flexland_env.config import ConfigError, load_scene
 from flexland_env.dynamics import SimulationError, Simulator, damped
-from flexland_env.dynamics.damped import DampedKick
-from flexland_env.dynamics.implicit import CorotatedFactors, frame_neighbours
-from flexland_env.dynamics.implicit_kernels import frame_turns, turn_generalised, vertex_frames
-from flexland_env.dynamics.model import quaternion_multiply, rotation_matrix
+from flexland_env.dynamics.steppers.damped_kick import DampedKick
+from flexland_env.dynamics.steppers.implicit import CorotatedFactors, frame_neighbours
+from flexland_env.dynamics.steppers.implicit_kernels import frame_turns, turn_generalised, vertex_frames
+from flexland_env.rotations import quaternion_multiply, rotation_matrix
 from flexland_env.dynamics.scenarios import flat_drop, free_mode_scene
 from flexland_env.dynamics.stability import damped_kick_limit, damped_limit, shell_modes
 

@@ -13,7 +13,7 @@ from gymnasium.utils.env_checker import check_env
 
 import flexland_env  # noqa: F401  (registers FlexProbeLanding-v0)
 from flexland_env.config import ConfigError
-from flexland_env.dynamics.lander import READINGS
+from flexland_env.dynamics.steppers.landers import READINGS
 from flexland_env.envs import OBSERVATION_NAMES, EnvConfig, FlexProbeLanding, load_env_config
 from flexland_env.envs.reward import TERMS
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from flexland_env.dynamics.lander import N_READINGS, READINGS
+from flexland_env.dynamics.steppers.landers import N_READINGS, READINGS
 from flexland_env.envs import load_env_config
 from flexland_env.envs.episodes import Episodes
 

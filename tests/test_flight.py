@@ -1,4 +1,4 @@
-"""The fast path's ring-down (flexland_env.dynamics.flight): relaxing the vibrating chassis before a long hop."""
+"""The fast path's ring-down (flexland_env.dynamics.steppers.fast_flight): relaxing the vibrating chassis before a long hop."""
 
 from __future__ import annotations
 
@@ -10,12 +10,14 @@ from scipy.spatial.transform import Rotation
 
 from flexland_env.config import ConfigError, load_scene
 from flexland_env.dynamics import Simulator
-from flexland_env.dynamics.flight import (FLIGHT_STEP, ballistic_flight_time, hand_back_gap, lowest_frequency,
+from flexland_env.dynamics.steppers.fast_flight import (FLIGHT_STEP, ballistic_flight_time, hand_back_gap, lowest_frequency,
                                           point_gaps, relax, rest_fit, ring_down, vibration_amplitude)
 from flexland_env.dynamics.forces import evaluate
-from flexland_env.dynamics.integrators import OK, SimulationError, Workspace, contact_centroid
-from flexland_env.dynamics.model import quaternion_from_matrix, rotation_matrix
-from flexland_env.dynamics.rigid_probe import RigidContact, RigidProbe, rigid_contact_steps
+from flexland_env.dynamics.state import contact_centroid
+from flexland_env.dynamics.steppers.base import OK, SimulationError
+from flexland_env.dynamics.workspace import Workspace
+from flexland_env.rotations import quaternion_from_matrix, rotation_matrix
+from flexland_env.dynamics.steppers.rigid import RigidContact, RigidProbe, rigid_contact_steps
 from flexland_env.dynamics.sample import NORMAL, sample_reads
 from flexland_env.dynamics.stability import shell_modes
 

@@ -8,7 +8,7 @@ import pytest
 from flexland_env.config import ConfigError, load_scene
 from flexland_env.dynamics import SimulationError, Simulator
 from flexland_env.dynamics.scenarios import flat_drop, run_free_mode
-from flexland_env.dynamics.implicit import theta_amplification
+from flexland_env.dynamics.steppers.implicit import theta_amplification
 
 #: the coarse chassis (180 points) with the silicone's Kelvin-Voigt damping, full model throughout.
 COARSE = {"probe.edge_length": 0.15, "integrator.fast_flight": False}

@@ -1,5 +1,5 @@
 """Kick-drift through a contact: the onset correction and the led velocities of the contact law
-(flexland_env.dynamics.integrators.symplectic_euler_steps, forces.contact_forces), and their stability limit."""
+(flexland_env.dynamics.steppers.kick_drift.symplectic_euler_steps, forces.contact_forces), and their stability limit."""
 
 import math
 
@@ -9,8 +9,9 @@ import pytest
 from flexland_env.config import load_scene
 from flexland_env.dynamics import Simulator
 from flexland_env.dynamics.forces import onset_time
-from flexland_env.dynamics.integrators import KickDriftHistory, lead_velocities
-from flexland_env.dynamics.rigid import quaternion_to_matrix
+from flexland_env.dynamics.steppers.kernels import lead_velocities
+from flexland_env.dynamics.steppers.kick_drift import KickDriftHistory
+from flexland_env.rotations import quaternion_to_matrix
 from flexland_env.dynamics.scenarios import flat_drop
 from flexland_env.dynamics.stability import damped_limit, led_damped_limit
 

@@ -1,4 +1,4 @@
-"""The environment's fast rung: N rigid probes in one compiled call (flexland_env.dynamics.lander)."""
+"""The environment's fast rung: N rigid probes in one compiled call (flexland_env.dynamics.steppers.landers)."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import pytest
 
 from flexland_env.config import load_scene
 from flexland_env.dynamics import Simulator
-from flexland_env.dynamics.lander import Landers, contact_candidates
+from flexland_env.dynamics.steppers.landers import Landers, contact_candidates
 from flexland_env.dynamics.scenarios import LANDER_DROP, flat_drop, footprint, lander_flat_drop, one_point_spread
 from flexland_env.dynamics.stability import damped_limit, rigid_time_step
 

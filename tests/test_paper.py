@@ -19,7 +19,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
 import reproduce_paper as paper  # noqa: E402
 from flexland_env.config import load_scene  # noqa: E402
 from flexland_env.dynamics import Simulator  # noqa: E402
-from flexland_env.dynamics.model import chassis_material  # noqa: E402
+from flexland_env.probe.model import chassis_material  # noqa: E402
 
 
 @pytest.fixture(scope="module")

@@ -1,6 +1,6 @@
 """Landing dynamics: state, forces in the rotating frame, integrators, ledger, metrics, simulator."""
 
-from .integrators import SimulationError
+from .steppers.base import SimulationError
 from .simulator import Simulator
 
 __all__ = ["SimulationError", "Simulator"]

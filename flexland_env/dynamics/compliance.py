@@ -63,7 +63,8 @@ import scipy.sparse as sp
 from scipy.linalg import lapack
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 
-from .model import ProbeModel, cross_matrix, rotation_matrix
+from ..probe.model import ProbeModel
+from ..rotations import cross_matrix, rotation_matrix
 
 #: the column blocks of the Takahashi recursion (:func:`band_inverse`; 32 is the fastest of 16-96 on the chassis).
 TAKAHASHI_BLOCK = 32

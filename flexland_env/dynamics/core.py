@@ -1,4 +1,6 @@
-"""The argument tuples of the Numba dynamics core, built once from the scene's models."""
+"""The argument tuples of the Numba dynamics core that do not change during a run, built once from the scene's
+models (the jets' forces and the anchored gravity's anchor change: they are in the
+:class:`~flexland_env.dynamics.workspace.Workspace`)."""
 
 from __future__ import annotations
 
@@ -7,17 +9,17 @@ import dataclasses
 import numpy as np
 
 from ..asteroid.body import Asteroid
+from ..asteroid.fields import gravity_bundle, surface_bundle
 from ..contact import ContactParameters
-from .fields import gravity_bundle, surface_bundle
-from .model import ProbeModel
+from ..probe.model import ProbeModel
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class Core:
-    """What :func:`flexland_env.dynamics.forces.evaluate` needs besides the state.
+    """What :func:`flexland_env.dynamics.forces.evaluate` needs besides the state and the workspace.
 
-    ``jet_force`` (B,3) [N, body frame] is the one array meant to change between steps: write
-    into it (``core.jet_force[:] = ...``) to set the jets.
+    ``gravity`` is the rung's (code, polyhedron, field) with the field as built (no anchor yet): each workspace
+    takes its own copy.
     """
 
     spin: float
@@ -27,8 +29,6 @@ class Core:
     gravity: tuple
     surface: tuple
     contact: tuple
-    jets: tuple
-    jet_force: np.ndarray
 
     @classmethod
     def build(cls, probe: ProbeModel, asteroid: Asteroid, contact: ContactParameters) -> "Core":
@@ -39,10 +39,6 @@ class Core:
                  s.hinge_rest_phi, s.hinge_loss_time, np.int64(s.curvature_code))
         contact_args = (contact.damping_ratio, contact.tangential_stiffness_ratio, contact.tangential_damping_ratio,
                         contact.friction, contact.point_radius, contact.reference_penetration)
-        jet_force = np.zeros((len(probe.jet_point), 3))
-        return cls(
-            spin=float(asteroid.spin_rate), points=points, shell=shell,
-            blocks=(probe.block_mass, probe.block_inertia),
-            gravity=gravity_bundle(asteroid.gravity), surface=surface_bundle(asteroid.surface),
-            contact=contact_args, jets=(jet_force, probe.jet_point, probe.jet_weight), jet_force=jet_force,
-        )
+        return cls(spin=float(asteroid.spin_rate), points=points, shell=shell,
+                   blocks=(probe.block_mass, probe.block_inertia), gravity=gravity_bundle(asteroid.gravity),
+                   surface=surface_bundle(asteroid.surface), contact=contact_args)

@@ -6,7 +6,7 @@ mass point, in the rotating body frame:
 
 * internal: membrane and hinge bending of the discrete shell (``-dW/dx``) and the
   Kelvin-Voigt material damping (:mod:`flexland_env.probe.shell_kernels`);
-* gravity of the scene's rung (:mod:`flexland_env.dynamics.fields`);
+* gravity of the scene's rung (:mod:`flexland_env.asteroid.fields`);
 * contact (:mod:`flexland_env.contact`) with the scene's surface;
 * the jets, one 3-D force [N] per block, spread over the block's jet points;
 * Coriolis and centrifugal on free points and on block centres of mass
@@ -40,9 +40,9 @@ from ..asteroid.grid_kernels import grid_point
 from ..asteroid.mesh_kernels import mesh_point
 from ..asteroid.sh_kernels import sh_point
 from ..asteroid.surface_kernels import plane_point
-from .fields import GRID, HARMONICS, MESH, add_gravity_forces
+from ..asteroid.fields import GRID, HARMONICS, MESH, add_gravity_forces
 from .frame import centrifugal_potential, frame_acceleration
-from .rigid import euler_rate, quaternion_to_matrix
+from ..rotations import euler_rate, quaternion_to_matrix
 
 N_ENERGIES = 6
 N_POWERS = 3

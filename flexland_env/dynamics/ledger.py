@@ -10,9 +10,9 @@ with D_material the Kelvin-Voigt dissipation (integrated power, >= 0) and D_coll
 energy the contact forces took out: minus their work, minus the change of the energy stored
 in the contact springs (normal damping and friction, and the spring energy lost when a point
 leaves while still pressed), and D_flight the vibration kinetic energy the fast path in flight
-removed when it froze the probe's shape (:mod:`flexland_env.dynamics.flight`), and D_scheme the kinetic
+removed when it froze the probe's shape (:mod:`flexland_env.dynamics.steppers.fast_flight`), and D_scheme the kinetic
 energy the damped kick's backward-Euler damping stage took beyond the material's own dissipation
-function, its numerical dissipation (:mod:`flexland_env.dynamics.damped`). ``balance`` is
+function, its numerical dissipation (:mod:`flexland_env.dynamics.steppers.damped_kick`). ``balance`` is
 the left side minus the right side; it is the integration error and must stay within the
 integrator's tolerance.
 """
@@ -20,6 +20,13 @@ integrator's tolerance.
 from __future__ import annotations
 
 import dataclasses
+
+
+def mechanical_energy(energies) -> float:
+    """E [J] from the right-hand side's energies (kinetic, membrane, bending, gravitational, centrifugal, contact
+    springs, in this order: :data:`flexland_env.dynamics.forces.N_ENERGIES` of them), summed in that order."""
+    kinetic, membrane, bending, gravitational, centrifugal, contact_spring = (float(e) for e in energies[:6])
+    return kinetic + membrane + bending + gravitational + centrifugal + contact_spring
 
 
 @dataclasses.dataclass(frozen=True)
@@ -43,8 +50,8 @@ class EnergyLedger:
     @property
     def mechanical(self) -> float:
         """E: kinetic + membrane + bending + gravitational + centrifugal + contact springs [J]."""
-        return (self.kinetic + self.membrane + self.bending + self.gravitational + self.centrifugal
-                + self.contact_spring)
+        return mechanical_energy((self.kinetic, self.membrane, self.bending, self.gravitational, self.centrifugal,
+                                  self.contact_spring))
 
     @property
     def balance(self) -> float:

@@ -1,7 +1,7 @@
 """What a sample reads of the state, compiled: the centre of mass, the contacts and the surface normal under it.
 
 :func:`sample_reads` runs where the right-hand side a sample reads is refreshed (``Simulator._refresh`` after
-the full model's :func:`evaluate`, :func:`flexland_env.dynamics.flight.frozen_rhs` on the fast path, in the
+the full model's :func:`evaluate`, :func:`flexland_env.dynamics.steppers.fast_flight.frozen_rhs` on the fast path, in the
 flight's compiled call), so that a sample is recorded from numbers already computed. Its arithmetic is the
 one ``Simulator`` used in Python, kernel for kernel (:func:`mass_centre`, :func:`contact_centroid`, the surface
 model's point kernel): the samples are the same bit for bit. The chassis normal is summed in Python
@@ -16,9 +16,8 @@ import math
 import numpy as np
 from numba import njit
 
-from .fields import surface_at
-from .integrators import contact_centroid
-from .state import mass_centre
+from ..asteroid.fields import surface_at
+from .state import contact_centroid, mass_centre
 
 #: where the reads (13,) :func:`sample_reads` writes start: the centre of mass (3) [m, body frame], its velocity
 #: (3) [m/s], the centroid of the points in contact (3) [m, body frame] (the centre of mass when none is), the

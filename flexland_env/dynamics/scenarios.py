@@ -9,9 +9,9 @@ import numpy as np
 
 from ..config import ContactParameters, load_scene
 from .forces import onset_time
-from .integrators import lead
-from .lander import Landers
-from .model import quaternion_multiply
+from ..rotations import quaternion_multiply
+from .steppers.kernels import lead
+from .steppers.landers import Landers
 from .simulator import Simulator
 from .stability import rigid_time_step, shell_modes
 
@@ -63,7 +63,7 @@ def levelled(sim: Simulator) -> list:
 
 def lander_flat_drop(safety: float, restitution: float = 0.3, shift: float | None = None, level: bool = False,
                      speed: float = 0.3, duration: float = 1.0, interval: float = 0.05) -> dict:
-    """One of the environment's landers (:class:`flexland_env.dynamics.lander.Landers`) dropped flat onto the plane
+    """One of the environment's landers (:class:`flexland_env.dynamics.steppers.landers.Landers`) dropped flat onto the plane
     at the site at ``speed`` [m/s] from 10 cm, without gravity (``LANDER_DROP``), its step ``safety`` times its
     stable contact step, advanced in calls of ``interval`` [s] (each call's last step shortened to land on it)
     for ``duration`` [s].
@@ -99,7 +99,7 @@ def one_point_restitution(restitution: float, step_fraction: float, phase: float
     the damping ratio that gives ``restitution`` exactly in continuous time), stepped by kick-drift
     at ``step_fraction`` of the undamped period, first touching ``phase`` of a step after a step starts.
 
-    Stepped as the rigid probe is (:func:`flexland_env.dynamics.rigid_probe.rigid_step`): the dashpot sees the
+    Stepped as the rigid probe is (:func:`flexland_env.dynamics.steppers.rigid.rigid_step`): the dashpot sees the
     velocity led by half a step, (3 v - v_previous) / 2, and the force of the first step in contact is weighted
     by 1/2 + s/dt, s the time since the touchdown (:func:`flexland_env.dynamics.forces.onset_time`)."""
     damping = 2.0 * ContactParameters(restitution=restitution).damping_ratio  # omega = m = 1

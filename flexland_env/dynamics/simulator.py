@@ -12,31 +12,22 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from functools import cached_property
 from pathlib import Path
 
 import numpy as np
 
-from ..asteroid.body import Asteroid
-from ..asteroid.gravity import PolyhedronGravity
 from ..config import InitialConfig, SceneConfig, load_scene
-from .compliance import point_compliance
-from .damped import FREE_OMEGA_H, FREE_STEP_RATIO, DampedKick
-from .core import Core
-from .fields import ANCHORED, anchor_gravity, needs_anchor
-from .flight import fly
-from .forces import evaluate
-from .frame import centrifugal_potential
-from .implicit import Implicit
-from .integrators import ScipyRK45, SimulationError, SymplecticEuler, Workspace
+from ..asteroid.fields import ANCHORED, anchor_gravity
 from .ledger import EnergyLedger
 from .metrics import LandingMetrics, landing_metrics
-from .model import ProbeModel, build_probe_model, quaternion_multiply, rotation_matrix
-from .rigid_probe import RigidContact
-from .sample import COM, COM_VELOCITY, CONTACT_POINT, CONTACTS, N_READS, NORMAL, rim_normal, rim_rows, sample_reads
+from .sample import COM, COM_VELOCITY, CONTACT_POINT, CONTACTS, NORMAL, rim_normal
+from .scene import SceneModel
 from .stability import implicit_time_step, rigid_time_step, stable_time_step
-from .state import CONTACT_WORK, DAMPING_WORK, JET_WORK, State, mass_centre
-from .threads import one_blas_thread
+from .state import CONTACT_WORK, DAMPING_WORK, JET_WORK
+from .steppers import STEPPERS
+from .steppers.base import SimulationError
+from .steppers.damped_kick import FREE_OMEGA_H, FREE_STEP_RATIO
+from .workspace import Workspace
 
 __all__ = ["SimulationError", "Simulator"]
 
@@ -45,35 +36,14 @@ __all__ = ["SimulationError", "Simulator"]
 ENERGY_TOLERANCE = 0.02
 
 
-def initial_state(probe: ProbeModel, scene: SceneConfig, spin: float) -> State:
-    """The scene's initial state: probe rest shape turned by the attitude, placed and moving."""
-    init = scene.initial
-    rotation = rotation_matrix(init.attitude)
-    omega = np.asarray(init.angular_velocity, dtype=float)
-    velocity = np.asarray(init.velocity, dtype=float)
-    position = probe.rest_position @ rotation.T
-    centre = probe.block_rest_centre @ rotation.T
-    attitude = np.array([quaternion_multiply(init.attitude, q) for q in probe.block_rest_attitude]).reshape(-1, 4)
-    rate = np.empty((probe.n_blocks, 3))
-    for b in range(probe.n_blocks):
-        absolute = omega + np.array([0.0, 0.0, spin])
-        rate[b] = rotation_matrix(attitude[b]).T @ absolute
-    return State(
-        time=0.0,
-        origin=np.asarray(init.position, dtype=float).copy(),
-        position=position,
-        velocity=velocity + np.cross(omega, position),
-        block_centre=centre,
-        block_velocity=velocity + np.cross(omega, centre),
-        block_attitude=attitude,
-        block_rate=rate,
-        spring=np.zeros_like(position),
-        integrals=np.zeros(3),
-    )
-
-
 class Simulator:
     """Flexible-probe landing on the scene's asteroid (see the module docstring).
+
+    The scene is compiled once into :attr:`model` (:class:`~flexland_env.dynamics.scene.SceneModel`); the
+    simulator holds the :attr:`state`, the probe's :attr:`work` space and the steppers of the scene's methods
+    (:data:`~flexland_env.dynamics.steppers.STEPPERS`): :attr:`fast_flight` while no point is near the surface
+    (``integrator.fast_flight``), else :attr:`integrator`, the scene's method (whose kick-drift hands the steps
+    clear of the surface to its damped kick). It samples, keeps the ledger and the events.
 
     Args:
         scene: a :class:`SceneConfig`, a path to a scene YAML, or None for the default scene.
@@ -81,59 +51,102 @@ class Simulator:
 
     def __init__(self, scene: SceneConfig | str | Path | None = None):
         self.scene = scene if isinstance(scene, SceneConfig) else load_scene(scene)
-        start = np.asarray(self.scene.initial.position, dtype=float)
-        self.asteroid = Asteroid.from_config(self.scene.asteroid, site_direction=start)
-        self.probe = build_probe_model(self.scene.probe, self.scene.contact)
-        self.core = Core.build(self.probe, self.asteroid, self.scene.contact)
-        self.work = Workspace(self.probe.n_points, self.probe.n_blocks)
-        # what a sample reads, written where the right-hand side is refreshed (sample.sample_reads): its arguments
-        # after the state's and the contact flags are (mass shares, rim edges, surface, reads, rim end points)
-        self._rim_edges = np.array(self._rim)  # (2, n_rim): the rim edges' start and end points
-        self._reads, self._rim_ends = np.full(N_READS, np.nan), np.zeros((2, self._rim_edges.shape[1], 3))
-        self._rim_rows = rim_rows(self._rim_ends)
-        self.read_args = (self._mass_shares, self._rim_edges, self.core.surface, self._reads, self._rim_ends)
+        self.model = SceneModel(self.scene)
+        self.work = Workspace(self.model)
         config = self.scene.integrator
         self.dt = None
         if self.scene.probe.model == "rigid":
             self.stability = rigid_time_step(self.probe, self.scene.contact)
-            self.integrator = RigidContact(self, self._fixed_step("the rigid probe's stable contact step"))
+            self.integrator = STEPPERS["rigid"](self.model, self.work,
+                                                self._fixed_step("the rigid probe's stable contact step"))
         elif config.method == "implicit":
             self.stability = implicit_time_step(self.probe, self.scene.contact)
             contact_dt = self._fixed_step("the contact limit of the implicit scheme (contact is explicit)",
                                           "contact_dt")
-            self.integrator = Implicit(self, config.dt if config.dt is not None else contact_dt, contact_dt,
-                                       config.theta, config.newton_tol, config.newton_max_iterations)
+            self.integrator = STEPPERS["implicit"](self.model, self.work,
+                                                   config.dt if config.dt is not None else contact_dt, contact_dt,
+                                                   config.theta, config.newton_tol, config.newton_max_iterations)
         else:
             self.stability = stable_time_step(self.probe, self.scene.contact)
             if config.method == "rk45":
-                self.integrator = ScipyRK45(self.core, self.work, config.rtol, config.atol)
+                self.integrator = STEPPERS["rk45"](self.model, self.work, config.rtol, config.atol)
             else:
                 dt = self._fixed_step(f"the model's stable explicit step (limits: {self._limits_text()})")
-                self.integrator = SymplecticEuler(self.core, self.work, dt, self._damped_kick(dt))
+                self.integrator = STEPPERS["symplectic_euler"](self.model, self.work, dt, self._damped_kick(dt))
+        self.fast_flight = STEPPERS["fast_flight"](self.model, self.work, config.ring_down) \
+            if config.fast_flight else None
         self.reset_state(self.scene.initial)
+
+    # ------------------------------------------------------------------ the compiled scene
+    @property
+    def asteroid(self):
+        """The scene's asteroid (shape, gravity rung, surface model, spin, ``site``)."""
+        return self.model.asteroid
+
+    @property
+    def probe(self):
+        """The probe's arrays (:class:`~flexland_env.probe.model.ProbeModel`; ``n_points``, masses, shell)."""
+        return self.model.probe
+
+    @property
+    def core(self):
+        """The kernels' argument tuples that do not change (:class:`~flexland_env.dynamics.core.Core`)."""
+        return self.model.core
+
+    @property
+    def point_compliance(self) -> np.ndarray:
+        """Each point's free-free compliance [m^2/J] (:attr:`SceneModel.point_compliance`)."""
+        return self.model.point_compliance
+
+    @property
+    def exact_gravity(self):
+        """The exact polyhedron of the scene's body (:attr:`SceneModel.exact_gravity`)."""
+        return self.model.exact_gravity
+
+    def effective_potential(self, r) -> float:
+        """Gravitational plus centrifugal potential [J/kg] at ``r`` (3,) [m], exact polyhedron."""
+        return self.model.effective_potential(r)
+
+    @property
+    def flight(self):
+        """The fast path's flight kept between ``advance`` calls (None off the path or without the fast path)."""
+        return None if self.fast_flight is None else self.fast_flight.kept
+
+    @property
+    def flight_time(self) -> float:
+        """Simulated seconds spent on the fast path [s]."""
+        return 0.0 if self.fast_flight is None else self.fast_flight.time
+
+    @property
+    def flight_freeze(self) -> float:
+        """Vibration energy removed by the fast path [J]."""
+        return self.state.flight_freeze
+
+    @property
+    def scheme_dissipation(self) -> float:
+        """The damped kick's numerical dissipation [J]."""
+        return self.state.scheme_dissipation
 
     def reset_state(self, initial: InitialConfig) -> None:
         """Start again from ``initial`` at t = 0, keeping the asteroid, probe model and step.
 
         Everything a run accumulates is cleared (events, samples, ledger integrals, jets, the
-        broad phase's clearances) and the anchored gravity is re-anchored at the new centre of
-        mass, so the run that follows is bit for bit the one a new Simulator of the scene with
-        this ``initial`` section would make. The local rungs (plane surface, uniform gravity)
+        broad phase's clearances, what the steppers keep) and the anchored gravity is re-anchored at
+        the new centre of mass, so the run that follows is bit for bit the one a new Simulator of the
+        scene with this ``initial`` section would make. The local rungs (plane surface, uniform gravity)
         keep the site they were built for.
         """
         self.scene = dataclasses.replace(self.scene, initial=initial)
-        self.state = initial_state(self.probe, self.scene, self.asteroid.spin_rate)
-        self.core.jet_force[:] = 0.0
+        self.state = self.model.initial_state(initial)
+        self.work.jet_force[:] = 0.0
         self.work.clearance[:] = 0.0
-        self.flight = None  # the fast path's flight kept between advance calls (flight.Flight), None off it
-        self.integrator.contacts = 0
-        g_code, poly, field = self.core.gravity
+        if self.fast_flight is not None:
+            self.fast_flight.reset()
+        self.integrator.reset()
+        g_code, poly, field = self.work.gravity
         if g_code == ANCHORED:
             anchor_gravity(self.centre_of_mass()[0], poly, field)
         self.events: list = []
-        self.flight_freeze = 0.0  # vibration energy removed by the fast path [J]
-        self.scheme_dissipation = 0.0  # the damped kick's numerical dissipation [J]
-        self.flight_time = 0.0  # simulated seconds spent on the fast path
         self._samples: list[dict] = []
         self._refresh()
         start = self._ledger_now()
@@ -151,7 +164,7 @@ class Simulator:
                              "set integrator.unsafe: true to run it anyway")
         return self.dt
 
-    def _damped_kick(self, dt: float) -> DampedKick | None:
+    def _damped_kick(self, dt: float):
         """The kick-drift integrator's steps clear of the surface: the shortest of ``integrator.free_dt``,
         ``safety`` times their stability limit (``stability["free"]``) and ``FREE_OMEGA_H`` over the shell's
         highest frequency (unsafe: ``free_dt`` as given);
@@ -162,7 +175,7 @@ class Simulator:
             return None
         step = config.free_dt if config.unsafe else min(config.free_dt, config.safety * self.stability["free"],
                                                          FREE_OMEGA_H / self.stability["omega_shell"])
-        return DampedKick(self, step, config.newton_tol) \
+        return STEPPERS["damped_kick"](self.model, self.work, step, config.newton_tol) \
             if step >= FREE_STEP_RATIO * dt else None
 
     def _limits_text(self) -> str:
@@ -172,22 +185,22 @@ class Simulator:
     def set_jets(self, forces) -> None:
         """Jet forces (B,3) [N, body frame], applied until changed."""
         forces = np.asarray(forces, dtype=float)
-        if forces.shape != self.core.jet_force.shape or not np.all(np.isfinite(forces)):
-            raise ValueError(f"jet forces must be a finite {self.core.jet_force.shape} array [N], got "
+        jet_force = self.work.jet_force
+        if forces.shape != jet_force.shape or not np.all(np.isfinite(forces)):
+            raise ValueError(f"jet forces must be a finite {jet_force.shape} array [N], got "
                              f"{forces.shape} {forces if forces.size < 20 else ''}")
-        self.core.jet_force[:] = forces
+        jet_force[:] = forces
 
     def advance(self, until: float) -> None:
         """Integrate to ``until`` [s]; records events (and one sample at the end)."""
         if not math.isfinite(until):
             raise ValueError(f"until={until!r} must be finite")
         on_path = False
-        if self.scene.integrator.fast_flight:
-            before = self.state.time
-            on_path = fly(self, until)
-            self.flight_time += self.state.time - before
+        if self.fast_flight is not None:
+            self.fast_flight.advance(self.state, until)
+            on_path = self.fast_flight.kept is not None
         if on_path:  # at until on the fast path: the frozen probe's right-hand side, no shell, no queries
-            self.flight.refresh()
+            self.fast_flight.refresh(self.state)
         else:
             self.events += self.integrator.advance(self.state, until)
             self._refresh()
@@ -226,18 +239,8 @@ class Simulator:
     # ------------------------------------------------------------------ reading
     def _refresh(self) -> None:
         """Evaluate the right-hand side at the current state (energies, contacts, bound points) and what a sample
-        reads there (:func:`sample_reads`)."""
-        s, core = self.state, self.core
-        g_code, poly, field = core.gravity
-        centre = self.centre_of_mass()[0]
-        if needs_anchor(g_code, centre, field):
-            anchor_gravity(centre, poly, field)
-        evaluate(s.origin, s.position, s.velocity, s.block_centre, s.block_velocity, s.block_attitude,
-                 s.block_rate, s.spring, np.zeros(self.probe.n_points), core.spin, core.points, core.shell,
-                 core.blocks, core.gravity, core.surface, core.contact, core.jets, *self.work.outputs(), s.velocity,
-                 0.0, self.work.in_contact)
-        sample_reads(s.origin, s.position, s.velocity, s.block_centre, s.block_velocity, self.work.in_contact,
-                     *self.read_args)
+        reads there (:meth:`SceneModel.refresh`)."""
+        self.model.refresh(self.state, self.work)
 
     def _ledger_now(self) -> EnergyLedger:
         e, integrals = self.work.energies.tolist(), self.state.integrals.tolist()
@@ -249,56 +252,33 @@ class Simulator:
             collision_dissipation=-integrals[CONTACT_WORK] - contact_spring,
             jet_work=integrals[JET_WORK],
             initial_energy=getattr(self, "initial_energy", float("nan")),
-            flight_freeze=self.flight_freeze, scheme_dissipation=self.scheme_dissipation,
+            flight_freeze=self.state.flight_freeze, scheme_dissipation=self.state.scheme_dissipation,
         )
 
     def ledger(self) -> EnergyLedger:
         """The energy ledger now (see :mod:`flexland_env.dynamics.ledger`)."""
         return self._ledger_now()
 
-    @cached_property
-    def _mass_shares(self) -> tuple[np.ndarray, np.ndarray]:
-        """Each point's and each block's share of the probe's mass (bound points 0: their block has it)."""
-        free = self.probe.point_block < 0
-        total = self.probe.point_mass[free].sum() + self.probe.block_mass.sum()
-        return np.where(free, self.probe.point_mass, 0.0) / total, self.probe.block_mass / total
-
     def centre_of_mass(self) -> tuple[np.ndarray, np.ndarray]:
         """Probe centre of mass [m] and its velocity [m/s], body frame."""
-        s = self.state
-        points, blocks = self._mass_shares
-        return mass_centre(s.origin, points, blocks, s.position, s.velocity, s.block_centre, s.block_velocity)
-
-    @cached_property
-    def _rim(self) -> tuple[np.ndarray, np.ndarray]:
-        """The chassis' boundary edges (i, j), directed as its triangles run (each interior edge is run
-        both ways by its two triangles, a boundary edge once)."""
-        tri = self.probe.shell.triangles
-        start, end = tri.ravel(), np.roll(tri, -1, axis=1).ravel()
-        n = self.probe.n_points
-        once = ~np.isin(start * n + end, end * n + start)
-        return start[once], end[once]
+        return self.model.centre_of_mass(self.state)
 
     def up_direction(self) -> np.ndarray:
-        """The chassis' area-weighted mean normal (its +z in the probe frame), unit vector.
-
-        The sum over the triangles of (x1 - x0) x (x2 - x0) = x0 x x1 + x1 x x2 + x2 x x0 is the sum of
-        x_i x x_j over the directed edges, where the interior ones cancel: the sum over the rim's edges
-        (:func:`rim_normal`).
-        """
-        return rim_normal(rim_rows(self.state.position.take(self._rim_edges, axis=0)))
+        """The chassis' area-weighted mean normal (its +z in the probe frame), unit vector
+        (:meth:`SceneModel.up_direction`)."""
+        return self.model.up_direction(self.state)
 
     def _record_sample(self, ledger: EnergyLedger) -> None:
         """Append the sample of the state now to the samples, ``ledger`` the ledger now, from what the last
         refresh read there (:func:`sample_reads`; the chassis normal summed from its rim's end points)."""
-        reads = self._reads
+        reads = self.work.reads
         com, velocity = reads[COM:COM + 3].copy(), reads[COM_VELOCITY:COM_VELOCITY + 3]
         if not math.isfinite(com[0] + com[1] + com[2]):
             raise SimulationError(self.state.time, f"the probe's centre of mass is not finite: {com}")
         self._samples.append({
             "time": self.state.time, "com": com, "com_speed": math.sqrt(velocity.dot(velocity)),
             "contacts": int(reads[CONTACTS]), "contact_point": reads[CONTACT_POINT:CONTACT_POINT + 3].copy(),
-            "up_dot_normal": float(rim_normal(self._rim_rows).dot(reads[NORMAL:NORMAL + 3])),
+            "up_dot_normal": float(rim_normal(self.work.rim_rows).dot(reads[NORMAL:NORMAL + 3])),
             "kinetic": ledger.kinetic, "balance": ledger.balance,
             "material_dissipation": ledger.material_dissipation,
             "collision_dissipation": ledger.collision_dissipation,
@@ -308,24 +288,6 @@ class Simulator:
         """The recorded samples as arrays keyed by name."""
         keys = self._samples[0].keys()
         return {k: np.array([s[k] for s in self._samples]) for k in keys}
-
-    @cached_property
-    def point_compliance(self) -> np.ndarray:
-        """Each point's free-free compliance c_i [m^2/J] (:func:`compliance.point_compliance`: vibration
-        energy E moves chassis point i at most sqrt(2 E c_i) from the best-fit rigid pose), on first use, on one
-        BLAS thread (its band routines gain nothing from a second one, which would only spin)."""
-        with one_blas_thread():
-            return point_compliance(self.probe)
-
-    @cached_property
-    def exact_gravity(self) -> PolyhedronGravity:
-        """The exact polyhedron of the scene's body (whatever rung the dynamics use)."""
-        return PolyhedronGravity.from_gm(self.asteroid.shape, self.asteroid.gm)
-
-    def effective_potential(self, r) -> float:
-        """Gravitational plus centrifugal potential [J/kg] at ``r`` (3,) [m], exact polyhedron."""
-        r = np.asarray(r, dtype=float)
-        return float(self.exact_gravity.potential(r) + centrifugal_potential(self.asteroid.spin_rate, r))
 
     def metrics(self) -> LandingMetrics:
         """Landing metrics of the run so far (definitions in :mod:`flexland_env.dynamics.metrics`)."""

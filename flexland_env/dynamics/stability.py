@@ -16,7 +16,7 @@ the same scheme). Three sources are checked:
 * both at once: the contact stiffness adds to the shell's on a point.
 
 ``free`` is the limit of the steps clear of the surface with the damping by backward Euler
-(:func:`damped_kick_limit`, :mod:`flexland_env.dynamics.damped`): the shell's mode alone, widened
+(:func:`damped_kick_limit`, :mod:`flexland_env.dynamics.steppers.damped_kick`): the shell's mode alone, widened
 by its damping; it is not part of ``limit``.
 """
 
@@ -29,7 +29,7 @@ import scipy.sparse as sp
 from scipy.sparse.linalg import eigsh
 
 from ..contact import ContactParameters, hertz_secant_stiffness
-from .model import ProbeModel
+from ..probe.model import ProbeModel
 
 
 def damped_limit(omega: float, zeta: float) -> float:
@@ -40,7 +40,7 @@ def damped_limit(omega: float, zeta: float) -> float:
 def led_damped_limit(omega: float, zeta: float) -> float:
     """Stable step [s] of kick-drift for an oscillator of ``omega`` [rad/s], damping ratio ``zeta``, when the
     damper sees the velocity led by half a step, (3 v_(n-1/2) - v_(n-3/2)) / 2 (the contact law's, in
-    :func:`flexland_env.dynamics.integrators.symplectic_euler_steps`).
+    :func:`flexland_env.dynamics.steppers.kick_drift.symplectic_euler_steps`).
 
     With a = omega dt and b = zeta a, the step's characteristic polynomial is
     l^3 + (a^2 + 3 b - 2) l^2 + (1 - 4 b) l + b; a root leaves the unit circle through -1 first, at
@@ -51,7 +51,7 @@ def led_damped_limit(omega: float, zeta: float) -> float:
 
 def damped_kick_limit(omega: float, zeta: float) -> float:
     """Stable step [s] for an oscillator of ``omega`` [rad/s], damping ratio ``zeta``, when the damping is
-    taken by backward Euler within the kick (:mod:`flexland_env.dynamics.damped`)."""
+    taken by backward Euler within the kick (:mod:`flexland_env.dynamics.steppers.damped_kick`)."""
     return 2.0 * (math.sqrt(1.0 + zeta * zeta) + zeta) / omega
 
 
@@ -126,7 +126,7 @@ def rigid_time_step(probe: ProbeModel, contact: ContactParameters, subset: np.nd
 
     Translation: omega_t^2 = sum K_i / M; rotation: omega_r^2 = sum K_i |r_i|^2 / I_min (r_i from
     the centre of mass); damping: the contact dampers together, zeta = sum C_i / (2 M omega_t), which see the
-    velocities led by half a step (:func:`led_damped_limit`, :func:`flexland_env.dynamics.rigid_probe.rigid_step`).
+    velocities led by half a step (:func:`led_damped_limit`, :func:`flexland_env.dynamics.steppers.rigid.rigid_step`).
     All contact points pressed at once is the stiffest case, so this bounds every landing.
     """
     is_contact = probe.contact_offset >= 0
@@ -151,7 +151,7 @@ def rigid_time_step(probe: ProbeModel, contact: ContactParameters, subset: np.nd
 
 
 def implicit_time_step(probe: ProbeModel, contact: ContactParameters) -> dict:
-    """The limit [s] of the implicit scheme (:mod:`flexland_env.dynamics.implicit`): its shell step is
+    """The limit [s] of the implicit scheme (:mod:`flexland_env.dynamics.steppers.implicit`): its shell step is
     unconditionally stable, its contact is explicit, so the kick-drift limit of the stiffest contact
     spring on the lightest contact mass (with the contact damping) bounds the step in contact."""
     omega_contact = contact_max_frequency(probe, contact)

@@ -5,7 +5,9 @@ Positions are relative to ``origin`` [m] (a point kept near the probe, see
 frame [m/s]. Blocks: centre of mass ``block_centre`` (relative to ``origin``) [m], velocity
 [m/s], attitude quaternion (w, x, y, z) block -> body frame, absolute angular velocity in the
 block frame [rad/s]. ``integrals`` [J]: the work done since the start by the material damping
-forces (<= 0), by the contact forces and by the jets.
+forces (<= 0), by the contact forces and by the jets; ``flight_freeze`` and ``scheme_dissipation`` [J]: the
+energy the cheaper steps have taken out since the start (the fast path's frozen vibration, the damped kick's
+numerical dissipation), the ledger's last two terms.
 """
 
 from __future__ import annotations
@@ -14,6 +16,40 @@ import dataclasses
 
 import numpy as np
 from numba import njit
+
+@njit(cache=True)
+def contact_centroid(origin, pos, in_contact, out):
+    """Mean body-frame position of the points in contact into ``out``; returns their count."""
+    count = 0
+    out[:] = 0.0
+    for i in range(pos.shape[0]):
+        if in_contact[i]:
+            count += 1
+            for k in range(3):
+                out[k] += origin[k] + pos[i, k]
+    if count:
+        for k in range(3):
+            out[k] /= count
+    return count
+
+
+@njit(cache=True)
+def centre_of_mass(origin, pos, mass, block_of, bc, block_mass, out):
+    """Probe centre of mass in the body frame into ``out`` (3,)."""
+    total = 0.0
+    out[:] = 0.0
+    for i in range(pos.shape[0]):
+        if block_of[i] < 0:
+            total += mass[i]
+            for k in range(3):
+                out[k] += mass[i] * pos[i, k]
+    for b in range(bc.shape[0]):
+        total += block_mass[b]
+        for k in range(3):
+            out[k] += block_mass[b] * bc[b, k]
+    for k in range(3):
+        out[k] = origin[k] + out[k] / total
+
 
 #: indices into ``State.integrals``.
 DAMPING_WORK, CONTACT_WORK, JET_WORK = 0, 1, 2
@@ -42,10 +78,13 @@ class State:
     block_rate: np.ndarray  # (B, 3)
     spring: np.ndarray  # (np, 3)
     integrals: np.ndarray  # (3,)
+    flight_freeze: float = 0.0  # the vibration energy the fast path has removed [J]
+    scheme_dissipation: float = 0.0  # the damped kick's numerical dissipation [J]
 
     def copy(self) -> "State":
         return dataclasses.replace(self, **{f.name: np.copy(getattr(self, f.name))
-                                            for f in dataclasses.fields(self) if f.name != "time"})
+                                            for f in dataclasses.fields(self)
+                                            if isinstance(getattr(self, f.name), np.ndarray)})
 
     def absolute_positions(self) -> np.ndarray:
         """Point positions in the body frame [m], (np, 3)."""

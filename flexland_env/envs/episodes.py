@@ -6,8 +6,8 @@ runs :meth:`Episodes.throttle` and :meth:`Episodes.finish` once per step over ev
 so that nothing of a step is a loop over Python environments. What is per environment and rare
 (drawing a start, the landing metrics when an episode ends) stays with the environment object.
 
-The quantities a step is judged by come in as rows of :data:`flexland_env.dynamics.lander.READINGS`
-columns (what :func:`flexland_env.dynamics.lander.read_landers` writes for the rigid rung; the
+The quantities a step is judged by come in as rows of :data:`flexland_env.dynamics.steppers.landers.READINGS`
+columns (what :func:`flexland_env.dynamics.steppers.landers.read_landers` writes for the rigid rung; the
 flexible chassis fills the first 17 columns from its simulator) plus the chassis' elastic energy.
 """
 
@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from ..dynamics.lander import N_READINGS, READINGS
+from ..dynamics.steppers.landers import N_READINGS, READINGS
 from .config import EnvConfig
 from .reward import reward_sum, reward_terms
 from .step_kernels import AT_REST, ESCAPED, OVERTURNED, SETTLED, TIME_LIMIT, judge_rows, observe_rows, throttle_rows

@@ -13,9 +13,9 @@ from scipy.spatial.transform import Rotation
 
 from ..config import ConfigError, InitialConfig, load_scene
 from ..dynamics import SimulationError, Simulator
-from ..dynamics.lander import N_READINGS, READINGS, Landers
+from ..dynamics.steppers.landers import N_READINGS, READINGS, Landers
 from ..dynamics.metrics import landing_metrics
-from ..dynamics.model import rotation_matrix
+from ..rotations import rotation_matrix
 from .config import EnvConfig, load_env_config
 from .episodes import OBSERVATION_HIGH, OBSERVATION_LOW, OBSERVATION_NAMES, Episodes, non_finite_names
 from .step_kernels import RUNNING
@@ -42,7 +42,7 @@ class FlexProbeLanding(gym.Env):
 
     Fidelity: by default the probe is the *rigid rung* (`scene.probe.model: rigid`): one rigid
     body touching the ground at the chassis rim and block footprints, stepped in compiled code
-    (:class:`flexland_env.dynamics.lander.Landers`, flight steps up to 20 ms), some hundred
+    (:class:`flexland_env.dynamics.steppers.landers.Landers`, flight steps up to 20 ms), some hundred
     times faster than the flexible chassis. It is a different task: from the same seeds the
     passive outcome agrees with the flexible chassis' in 3 of 6 episodes (docs/ENV.md). `overrides={"scene.probe.model": "flexible"}` steps the full shell
     model instead (a few steps per second); the elastic-energy observation is 0 on the rigid rung.
@@ -201,7 +201,7 @@ class FlexProbeLanding(gym.Env):
 
     @property
     def rigid(self) -> bool:
-        """True when the probe is the rigid rung, stepped by :class:`flexland_env.dynamics.lander.Landers`."""
+        """True when the probe is the rigid rung, stepped by :class:`flexland_env.dynamics.steppers.landers.Landers`."""
         return self.scene.probe.model == "rigid"
 
     @property
@@ -229,7 +229,7 @@ class FlexProbeLanding(gym.Env):
         return self._episodes.jets_local[self._slot].copy()
 
     def quantity(self, name: str):
-        """The last observed value of a :data:`flexland_env.dynamics.lander.READINGS` column (site frame)."""
+        """The last observed value of a :data:`flexland_env.dynamics.steppers.landers.READINGS` column (site frame)."""
         return self._episodes.quantities[self._slot, READINGS[name]]
 
     # ------------------------------------------------------------------ episode
@@ -395,7 +395,7 @@ class FlexProbeLanding(gym.Env):
         return self._read_landers() if self.rigid else self._read_simulator()
 
     def _read_landers(self) -> tuple[np.ndarray, np.ndarray]:
-        """:meth:`_read` of the rigid rung: its compiled read-out (:func:`flexland_env.dynamics.lander.read_landers`)."""
+        """:meth:`_read` of the rigid rung: its compiled read-out (:func:`flexland_env.dynamics.steppers.landers.read_landers`)."""
         episodes = self._episodes
         return self._landers.read(self._rows, episodes.frames, episodes.sites)[self._rows], np.zeros(1)
 

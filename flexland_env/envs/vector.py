@@ -3,7 +3,7 @@
 ``gym.make_vec("FlexProbeLanding-v0", num_envs=N, vectorization_mode="vector_entry_point", **kwargs)``
 returns :class:`FlexProbeLandingVector`. Each sub-environment is a :class:`FlexProbeLanding`
 (same keyword arguments, same reset draws, rewards and ends), but their probes live in one
-:class:`flexland_env.dynamics.lander.Landers`, which advances all N in compiled code spread over
+:class:`flexland_env.dynamics.steppers.landers.Landers`, which advances all N in compiled code spread over
 threads (the kernel releases the GIL) instead of one Python ``step`` after another, and their
 episodes in one :class:`flexland_env.envs.episodes.Episodes`, whose throttle, observation and
 judgement run once per step over all stepping rows. Only resets (drawing a start) and the
@@ -26,7 +26,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from ..config import ConfigError
-from ..dynamics.lander import Landers
+from ..dynamics.steppers.landers import Landers
 from .episodes import Episodes
 from .landing import FlexProbeLanding
 from .reward import TERMS

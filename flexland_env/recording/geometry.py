@@ -109,7 +109,7 @@ def fit_rotation(rest: np.ndarray, now: np.ndarray) -> np.ndarray:
 
 def read_frame(sim, geometry: ProbeGeometry, jets=None) -> Frame:
     """The current state of ``sim`` as a :class:`Frame`; ``jets`` (B, 3) [N, body frame] defaults to
-    the force the simulator applies now (``sim.core.jet_force``)."""
+    the force the simulator applies now (``sim.work.jet_force``)."""
     state = sim.state
     points = state.origin + state.position
     chassis = points[:geometry.n_vertices]
@@ -120,7 +120,7 @@ def read_frame(sim, geometry: ProbeGeometry, jets=None) -> Frame:
         centres.append(now.mean(axis=0) + rotation @ (cylinder - rest.mean(axis=0)))
         rotations.append(rotation)
     quaternions = Rotation.from_matrix(np.array(rotations)).as_quat() if rotations else np.zeros((0, 4))
-    jets = np.array(sim.core.jet_force if jets is None else jets, dtype=float)
+    jets = np.array(sim.work.jet_force if jets is None else jets, dtype=float)
     if jets.shape != (len(centres), 3) or not np.all(np.isfinite(jets)):
         raise ValueError(f"jets must be a finite ({len(centres)}, 3) array of forces [N, body frame], "
                          f"got shape {jets.shape}")

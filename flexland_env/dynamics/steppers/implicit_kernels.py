@@ -1,4 +1,4 @@
-"""Numba kernels of the implicit integrator (:mod:`flexland_env.dynamics.implicit`).
+"""Numba kernels of the implicit integrator (:mod:`flexland_env.dynamics.steppers.implicit`).
 
 The implicit part of a step solves for the generalised velocity ``u`` at the stage
 ``t0 + theta h``: one 3-vector [m/s] per free point, then per rigid block its centre-of-mass
@@ -16,15 +16,14 @@ import math
 import numpy as np
 from numba import njit
 
-from ..probe.shell_kernels import (add_bending_damping_forces_at, add_bending_forces_with_damping,
-                                   add_membrane_damping_forces, add_membrane_forces_with_damping)
-from .fields import anchor_gravity, needs_anchor
-from .forces import evaluate, place_bound_points, query_contacts
-from .integrators import (CLEARANCE_SAFETY, FOLDED, NON_FINITE, OK, PENETRATION_LIMIT, TOO_DEEP,
-                          advance_springs_and_clearance,
-                          centre_of_mass, first_folded_hinge, kick, record_contact_change, recentre)
-from .rigid import rotate_quaternion
-from .state import DAMPING_WORK
+from ...asteroid.fields import anchor_gravity, needs_anchor
+from ...probe.shell_kernels import (add_bending_damping_forces_at, add_bending_forces_with_damping,
+                                    add_membrane_damping_forces, add_membrane_forces_with_damping)
+from ...rotations import rotate_quaternion
+from ..forces import evaluate, place_bound_points, query_contacts
+from ..state import DAMPING_WORK, centre_of_mass
+from .base import CLEARANCE_SAFETY, FOLDED, NON_FINITE, OK, PENETRATION_LIMIT, TOO_DEEP
+from .kernels import advance_springs_and_clearance, first_folded_hinge, kick, record_contact_change, recentre
 
 
 @njit(cache=True)
@@ -108,7 +107,7 @@ def internal_residual(u, u_start, theta_h, mass, pos0, bc0, bq0, rotations0, fre
 def damping_residual(u, u_start, h, mass, pos0, bc0, bq0, rotations0, free, block_of, offset, spin, shell,
                      pos, vel, bc, bv, bq, bw, rotations, force, generalised, gradients, residual):
     """Residual ``M (u - u_start) - h J^T F_damp(x0, u)`` of the backward-Euler damping stage
-    (:class:`flexland_env.dynamics.damped.DampedKick`): the Kelvin-Voigt damping force of the shell at
+    (:class:`flexland_env.dynamics.steppers.damped_kick.DampedKick`): the Kelvin-Voigt damping force of the shell at
     the start positions moving at the end rate ``u``. Same arguments and stage arrays as
     :func:`internal_residual` (the positions stay those of the start), ``gradients`` the hinges'
     :func:`hinge_rate_gradients` at the start positions; returns ``(0, dissipated power [W] >= 0)`` at ``u``.
@@ -232,7 +231,7 @@ def turn_generalised(turn_free, turn_block, vector, transpose, out):
 @njit(cache=True)
 def precondition(band_solve, preconditioner, r, out):
     """``out`` = Q A^{-1} Q^T ``r``, the damped kick's co-rotated preconditioner
-    (:class:`flexland_env.dynamics.implicit.CorotatedFactors`).
+    (:class:`flexland_env.dynamics.steppers.implicit.CorotatedFactors`).
 
     ``band_solve`` is LAPACK's dpbtrs (a ctypes function); ``preconditioner`` = (factor (n, w + 1): A's upper band
     Cholesky factor in LAPACK's band storage, read as C-ordered rows (column j of the LAPACK array is row j here),

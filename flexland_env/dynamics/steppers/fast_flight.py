@@ -29,8 +29,7 @@ angular momentum. Internal forces move neither the centre of mass nor the angula
 the flight is the one the damped chassis would fly; what changes is when the vibration energy
 leaves (all at once instead of over the hop).
 
-Between ``Simulator.advance`` calls: a flight that reaches the call's end on the path is kept
-(:class:`Flight`) with its frozen probe and broad-phase clearances, its state written for every
+Between calls: a flight that reaches the call's end on the path is kept (:class:`Flight`) with its frozen probe and broad-phase clearances, its state written for every
 reader; the next call goes on with it while the state and the jets are exactly what it left,
 and the sample's right-hand side is only what a sample reads: the energies, the elastic ones the
 frozen shape's, no contact, and the sample's reads of the state (:meth:`Flight.refresh`, :func:`frozen_rhs`,
@@ -53,13 +52,13 @@ import numpy as np
 from numba import literal_unroll, njit, types
 from numba.experimental import structref
 
-from .fields import add_gravity_forces, anchor_gravity, gravity_at, needs_anchor
-from .forces import kinetic_and_centrifugal, place_bound_points
-from .integrators import CLEARANCE_SAFETY, NON_FINITE, TOO_DEEP
-from .model import quaternion_from_matrix, quaternion_multiply, rotation_matrix
-from .rigid import quaternion_to_matrix
-from .rigid_probe import RigidContact, RigidProbe, rigid_contact_steps, write_rigid
-from .sample import sample_reads
+from ...asteroid.fields import add_gravity_forces, anchor_gravity, gravity_at, needs_anchor
+from ...rotations import quaternion_from_matrix, quaternion_multiply, quaternion_to_matrix, rotation_matrix
+from ..forces import kinetic_and_centrifugal, place_bound_points
+from ..ledger import mechanical_energy
+from ..sample import sample_reads
+from .base import CLEARANCE_SAFETY, NON_FINITE, TOO_DEEP, Stepper
+from .rigid import RigidContact, RigidProbe, rigid_contact_steps, write_rigid
 
 #: the rigid step [s] in flight.
 FLIGHT_STEP = 0.02
@@ -77,13 +76,13 @@ RING_DOWN_FACTOR = 5.0
 FREE_DISK_LAMBDA2 = 5.253
 
 
-def point_gaps(sim, origin, positions) -> np.ndarray:
-    """Radial gaps [m] of the contact points at ``positions`` (np,3) relative to ``origin`` (inf for the
-    points that make no contact)."""
-    offset = sim.probe.contact_offset
+def point_gaps(model, origin, positions) -> np.ndarray:
+    """Radial gaps [m] of the scene ``model``'s contact points at ``positions`` (np,3) relative to ``origin``
+    (inf for the points that make no contact)."""
+    offset = model.probe.contact_offset
     gaps = np.full(len(positions), np.inf)
     touching = offset >= 0.0
-    query = sim.asteroid.surface.query(origin + positions[touching])
+    query = model.asteroid.surface.query(origin + positions[touching])
     gaps[touching] = -(query.depth + offset[touching])
     return gaps
 
@@ -118,51 +117,52 @@ def hand_back_gap(flight: RigidProbe, spin: float, swing: float = 0.0) -> float:
     return travel_gap(step_travel(flight, spin), swing)
 
 
-def lowest_frequency(sim) -> float:
+def lowest_frequency(model) -> float:
     """A low estimate [rad/s] of the chassis' lowest elastic mode: the free thin disk's, with the whole
     probe's mass spread over it (the blocks' mass lowers it; their stiffening, left out, would raise it)."""
-    material, probe = sim.probe.material, sim.probe
-    thickness = sim.scene.probe.thickness
+    material, probe = model.probe.material, model.probe
+    thickness = model.scene.probe.thickness
     radius = float(np.max(np.hypot(probe.rest_position[:, 0], probe.rest_position[:, 1])))
     rigidity = material.young_modulus * thickness ** 3 / (12.0 * (1.0 - material.poisson_ratio ** 2))
     areal_mass = probe.total_mass / (math.pi * radius ** 2)
     return FREE_DISK_LAMBDA2 / radius ** 2 * math.sqrt(rigidity / areal_mass)
 
 
-def ring_down_time(sim) -> float:
+def ring_down_time(model) -> float:
     """The e-folding time [s] of the slowest vibration's amplitude under Kelvin-Voigt damping, 2 / (omega^2 tau)
     (modal damping 2 zeta omega = tau omega^2, tau the chassis' loss time; inf for an elastic chassis)."""
-    loss_time = sim.probe.material.loss_time
+    loss_time = model.probe.material.loss_time
     if loss_time <= 0.0:
         return math.inf
-    return 2.0 / (lowest_frequency(sim) ** 2 * loss_time)
+    return 2.0 / (lowest_frequency(model) ** 2 * loss_time)
 
 
-def vibration_amplitude(sim, energy: float) -> float:
+def vibration_amplitude(model, energy: float) -> float:
     """A bound [m] of how far a point swings from the rigid pose with vibration ``energy`` [J] in the lowest
     mode: 2 sqrt(2 E / (m omega^2)), m the chassis' own mass, the 2 the rim's share of a plate mode."""
-    chassis = float(sim.probe.point_mass[sim.probe.point_block < 0].sum())
-    return 2.0 * math.sqrt(2.0 * max(energy, 0.0) / (chassis * lowest_frequency(sim) ** 2))
+    chassis = float(model.probe.point_mass[model.probe.point_block < 0].sum())
+    return 2.0 * math.sqrt(2.0 * max(energy, 0.0) / (chassis * lowest_frequency(model) ** 2))
 
 
-def ballistic_flight_time(sim, flight: RigidProbe) -> float:
+def ballistic_flight_time(flight: RigidProbe) -> float:
     """Predicted time [s] to come back down: 2 v_n / g_n along the surface normal below the centre of mass, g the
     scene's own gravity rung plus the centrifugal acceleration there (0 when moving towards the surface, inf when
     nothing pulls it back)."""
-    centre = sim.state.origin + flight.centre
-    normal = sim.asteroid.surface.query(centre).normal[0]
+    model = flight.model
+    centre = flight.state.origin + flight.centre
+    normal = model.asteroid.surface.query(centre).normal[0]
     rising = float(flight.velocity @ normal)
     if rising <= 0.0:
         return 0.0
-    g_code, poly, field = sim.core.gravity
+    g_code, poly, field = flight.work.gravity
     pull = np.empty(3)
     gravity_at(g_code, centre, poly, field, pull)
-    pull[:2] += sim.asteroid.spin_rate ** 2 * centre[:2]
+    pull[:2] += model.spin_rate ** 2 * centre[:2]
     down = -float(pull @ normal)
     return 2.0 * rising / down if down > 0.0 else math.inf
 
 
-def ring_down(sim, flight: RigidProbe) -> bool:
+def ring_down(flight: RigidProbe) -> bool:
     """Let the vibration die at once when the coming hop allows it (module docstring); True when done.
 
     The swing guard: with vibration energy E (the kinetic energy relative to the rigid motion plus the
@@ -171,28 +171,29 @@ def ring_down(sim, flight: RigidProbe) -> bool:
     (:mod:`flexland_env.dynamics.compliance`: as far as E can move it from that pose, however the
     vibration's modes combine).
     """
-    if sim.work.in_contact.any() or np.any(sim.core.jet_force != 0.0):  # thrust holds the chassis bent
+    model, work = flight.model, flight.work
+    if work.in_contact.any() or np.any(work.jet_force != 0.0):  # thrust holds the chassis bent
         return False
-    ledger = sim.ledger()
-    if flight.removed <= VIBRATION_LIMIT * ledger.kinetic:  # still enough for the plain fast path
+    kinetic, membrane, bending = work.energies[:3].tolist()
+    if flight.removed <= VIBRATION_LIMIT * kinetic:  # still enough for the plain fast path
         return False
-    vibration = flight.removed + ledger.membrane + ledger.bending
-    if ballistic_flight_time(sim, flight) < RING_DOWN_FACTOR * ring_down_time(sim):
+    vibration = flight.removed + membrane + bending
+    if ballistic_flight_time(flight) < RING_DOWN_FACTOR * ring_down_time(model):
         return False
-    turn, rest_centre = rest_fit(sim, flight)
-    pose = flight.centre + (sim.probe.rest_position - rest_centre) @ turn.T
-    swing = np.sqrt(2.0 * vibration * sim.point_compliance)
-    if np.min(point_gaps(sim, sim.state.origin, pose) - swing) <= hand_back_gap(flight, sim.asteroid.spin_rate):
+    turn, rest_centre = rest_fit(flight)
+    pose = flight.centre + (model.probe.rest_position - rest_centre) @ turn.T
+    swing = np.sqrt(2.0 * vibration * model.point_compliance)
+    if np.min(point_gaps(model, flight.state.origin, pose) - swing) <= hand_back_gap(flight, model.spin_rate):
         return False
-    relax(sim, flight)
+    relax(flight)
     return True
 
 
-def rest_fit(sim, flight: RigidProbe) -> tuple[np.ndarray, np.ndarray]:
+def rest_fit(flight: RigidProbe) -> tuple[np.ndarray, np.ndarray]:
     """The rest shape's best (mass-weighted) fit to the probe's current pose: ``(turn, rest_centre)``, the
     rotation (3,3) from the probe frame to the body frame and the rest shape's centre of mass [m, probe
     frame], so that ``flight.centre + (rest - rest_centre) @ turn.T`` places the rest positions."""
-    probe, s = sim.probe, sim.state
+    probe, s = flight.model.probe, flight.state
     free = probe.point_block < 0
     weights = np.concatenate([probe.point_mass[free], probe.block_mass])
     rest = np.concatenate([probe.rest_position[free], probe.block_rest_centre])
@@ -202,14 +203,15 @@ def rest_fit(sim, flight: RigidProbe) -> tuple[np.ndarray, np.ndarray]:
     return vt.T @ np.diag([1.0, 1.0, np.sign(np.linalg.det(vt.T @ u.T))]) @ u.T, rest_centre
 
 
-def relax(sim, flight: RigidProbe) -> None:
+def relax(flight: RigidProbe) -> None:
     """Put the probe in its rest shape, best fitted (mass-weighted) to its current pose (:func:`rest_fit`),
     with the same centre of mass, velocity and angular momentum; the mechanical energy this removes goes
     to ``flight_freeze``."""
-    probe, s = sim.probe, sim.state
-    before = sim.ledger().mechanical
-    turn, rest_centre = rest_fit(sim, flight)
-    spin = np.array([0.0, 0.0, sim.asteroid.spin_rate])
+    model, s, work = flight.model, flight.state, flight.work
+    probe = model.probe
+    before = mechanical_energy(work.energies)
+    turn, rest_centre = rest_fit(flight)
+    spin = np.array([0.0, 0.0, model.spin_rate])
     momentum = flight.inertia @ (flight.omega - spin)  # relative angular momentum, body frame
     s.position[:] = flight.centre + (probe.rest_position - rest_centre) @ turn.T
     s.block_centre[:] = flight.centre + (probe.block_rest_centre - rest_centre) @ turn.T
@@ -219,11 +221,11 @@ def relax(sim, flight: RigidProbe) -> None:
         s.block_rate[b] = rotation_matrix(s.block_attitude[b]).T @ spin
     s.velocity[:] = flight.velocity
     s.block_velocity[:] = flight.velocity
-    relaxed = RigidProbe(sim)  # the rest shape's inertia
+    relaxed = RigidProbe(model, s, work)  # the rest shape's inertia
     relaxed.omega = relaxed.inverse_inertia @ momentum + spin
     relaxed.hand_back()
-    sim._refresh()
-    sim.flight_freeze += before - sim.ledger().mechanical
+    model.refresh(s, work)
+    s.flight_freeze += before - mechanical_energy(work.energies)
 
 
 #: what :func:`flight_steps` returns besides the failures of :func:`rigid_contact_steps`: at ``until`` on the
@@ -405,33 +407,33 @@ def keep_or_match_state(kept, copy, origin, position, velocity, block_centre, bl
 
 
 class Flight:
-    """A flight on the fast path, kept from one ``Simulator.advance`` call to the next.
+    """A flight on the fast path, kept from one :meth:`FastFlight.advance` call to the next.
 
-    At the end of every call on the path the rigidly moved probe is written into the simulator's
-    state (so every reader sees it) and a copy of it is kept; the next call goes on with
-    the same frozen probe, its broad-phase clearances and its swing only while the state, the
-    jets and the state object are exactly what the flight left (:meth:`current`), else the
-    path starts afresh from the state (:func:`start_flight`). A call's steps, hand-back checks,
-    write, the right-hand side a sample reads (:meth:`refresh`) and the copy of the state
-    run in one compiled call (:func:`flight_steps`).
+    At the end of every call on the path the rigidly moved probe is written into the state (so every reader sees
+    it) and a copy of it is kept; the next call goes on with the same frozen probe, its broad-phase clearances and
+    its swing only while the state, the jets and the state object are exactly what the flight left
+    (:meth:`current`), else the path starts afresh from the state (:func:`start_flight`). A call's steps,
+    hand-back checks, write, the right-hand side a sample reads (:meth:`refresh`) and the copy of the state run in
+    one compiled call (:func:`flight_steps`).
     """
 
-    def __init__(self, sim, body: RigidProbe, swing: float):
-        self.sim, self.body = sim, body
-        self.stepper = RigidContact(sim, FLIGHT_STEP)  # the rigid rung's loop; no point is near the surface here
-        core, work = sim.core, sim.work
+    def __init__(self, body: RigidProbe, swing: float):
+        self.body = body
+        model, work = body.model, body.work
+        self.work = work
+        self.stepper = RigidContact(model, work, FLIGHT_STEP)  # the rigid rung's loop; no point is near the surface
+        core = model.core
         self.elastic = work.energies[1:3].copy()  # membrane, bending of the frozen shape [J]
         # the steps' and frozen_rhs' scene, and what frozen_rhs writes of the workspace
-        self.scene = (core.spin, core.blocks, core.gravity, core.surface, core.contact, core.jet_force)
-        shares, rim, _, reads, rim_ends = sim.read_args  # the surface is the scene's
+        self.scene = (core.spin, core.blocks, work.gravity, core.surface, core.contact, work.jet_force)
         self.sample = (self.elastic, work.energies, work.in_contact, work.penetration, work.force, work.rotations,
-                       shares, rim, reads, rim_ends)
+                       model.mass_shares, model.rim_edges, work.reads, work.rim_ends)
         # the outputs no sample reads are not computed on the path: NaN until the full model evaluates again
         for unread in (work.acc, work.bacc, work.balpha, work.spring_out, work.spring_rate, work.powers,
                        work.nonconservative):
             unread.fill(np.nan)
         self.written = None  # (state object, time) at the last refresh, None until then
-        self.kept = np.empty(sum(a.size for a in self.watched()))  # the copy of the watched arrays then
+        self.kept = np.empty(sum(a.size for a in self.watched(body.state)))  # the copy of the watched arrays then
         self.arrays = flight_arrays(
             (body.centre, body.velocity, body.attitude, body.omega, body.previous, body.points, body.arm_length,
              body.blocks,
@@ -439,15 +441,15 @@ class Flight:
             (self.stepper.points, self.stepper.scratch, work.events, work.clearance), self.scene, self.sample,
             self.kept)
 
-    def advance(self, until: float) -> bool | None:
-        """Fly towards ``until`` [s]; True when it got there on the path (the state written, its right-hand side
-        refreshed and kept), False when a point came within the hand-back gap (the probe handed back to the full
-        model at that time), None (nothing done) when the flight was kept and is not :meth:`current` (the state
-        compared in the compiled call)."""
-        sim, flight, stepper = self.sim, self.body, self.stepper
-        s, clearance = sim.state, sim.work.clearance
+    def advance(self, s, until: float) -> bool | None:
+        """Fly the state ``s`` towards ``until`` [s]; True when it got there on the path (the state written, its
+        right-hand side refreshed and kept), False when a point came within the hand-back gap (the probe handed
+        back to the full model at that time), None (nothing done) when the flight was kept and is not
+        :meth:`current` (the state compared in the compiled call)."""
+        flight, stepper = self.body, self.stepper
+        clearance = self.work.clearance
         check = self.written is not None
-        if check and not self.written_now():
+        if check and not self.written_now(s):
             return None
         while True:
             status, done, s.time, threshold, stepper.contacts, where, dt = flight_steps(
@@ -457,90 +459,114 @@ class Flight:
                 return None
             check = False  # the steps went on from the kept state
             stepper.steps += done
-            stepper.check(status, where, dt)
+            stepper.check(status, where, dt, s.time)
             if status == REACHED:  # and refreshed, and the watched arrays kept
                 self.written = (s, s.time)
                 return True
             # a bound ran low: look again at where the points are
             shape = flight.points @ rotation_matrix(flight.attitude).T
-            clearance[:] = point_gaps(sim, s.origin + flight.centre, shape)
+            clearance[:] = point_gaps(flight.model, s.origin + flight.centre, shape)
             if clearance.min() <= threshold:
                 flight.hand_back()
                 return False
 
-    def watched(self) -> tuple:
+    def watched(self, s) -> tuple:
         """The arrays :meth:`current` watches, in :func:`keep_or_match_state`'s order: the state's origin and
         integrated arrays, and the jets."""
-        s = self.sim.state
-        return (s.origin, *[getattr(s, name) for name in s._VECTOR_FIELDS], self.sim.core.jet_force)
+        return (s.origin, *[getattr(s, name) for name in s._VECTOR_FIELDS], self.work.jet_force)
 
-    def written_now(self) -> bool:
-        """True while the simulator's state object and its time are those of the last refresh."""
-        return self.written is not None and self.written[0] is self.sim.state and self.written[1] == self.sim.state.time
+    def written_now(self, s) -> bool:
+        """True while ``s`` is the state object of the last refresh, at its time."""
+        return self.written is not None and self.written[0] is s and self.written[1] == s.time
 
-    def current(self) -> bool:
-        """True while the simulator's state, its jets and the state object are what the last refresh left."""
-        return self.written_now() and keep_or_match_state(self.kept, False, *self.watched())
+    def current(self, s) -> bool:
+        """True while the state ``s``, the jets and the state object are what the last refresh left."""
+        return self.written_now(s) and keep_or_match_state(self.kept, False, *self.watched(s))
 
-    def refresh(self) -> None:
-        """What a sample reads of the simulator's right-hand side at the written state (:func:`frozen_rhs`: the
+    def refresh(self, s) -> None:
+        """What a sample reads of the right-hand side at the written state ``s`` (:func:`frozen_rhs`: the
         energies, the elastic ones the frozen shape's, no contact: none is near the surface on the path, and the
         sample's reads).
         :meth:`advance` computes it when it reaches its ``until`` (in the same compiled call); here it is computed
         again only when the state object or its time changed since."""
-        if self.written_now():
+        if self.written_now(s):
             return
-        s = self.sim.state
         frozen_rhs(s.origin, self.body.centre, s.position, s.velocity, s.block_centre, s.block_velocity,
                    s.block_attitude, s.block_rate, self.stepper.points, self.scene, self.sample)
-        self.keep()
+        self.keep(s)
 
-    def keep(self) -> None:
-        """Take the copy of the refreshed state that :meth:`current` compares with."""
-        keep_or_match_state(self.kept, True, *self.watched())
-        self.written = (self.sim.state, self.sim.state.time)
+    def keep(self, s) -> None:
+        """Take the copy of the refreshed state ``s`` that :meth:`current` compares with."""
+        keep_or_match_state(self.kept, True, *self.watched(s))
+        self.written = (s, s.time)
 
 
-def start_flight(sim) -> Flight | None:
-    """A new flight from the simulator's state, or None when the probe is in contact, vibrates too much or a
-    point is too close to the surface (after a ring-down, when ``integrator.ring_down`` allows one)."""
-    if sim.work.in_contact.any():
+def start_flight(model, state, work, ring_down_allowed: bool) -> Flight | None:
+    """A new flight from ``state`` (``work`` refreshed at it), or None when the probe is in contact, vibrates too
+    much or a point is too close to the surface (after a ring-down, when ``ring_down_allowed``)."""
+    if work.in_contact.any():
         return None
-    flight = RigidProbe(sim)
-    if sim.scene.integrator.ring_down and ring_down(sim, flight):
-        flight = RigidProbe(sim)
-    ledger = sim.ledger()
-    if ledger.kinetic > 0 and flight.removed > VIBRATION_LIMIT * ledger.kinetic:
+    flight = RigidProbe(model, state, work)
+    if ring_down_allowed and ring_down(flight):
+        flight = RigidProbe(model, state, work)
+    kinetic, membrane, bending = work.energies[:3].tolist()
+    if kinetic > 0 and flight.removed > VIBRATION_LIMIT * kinetic:
         return None
-    spin = sim.asteroid.spin_rate
+    spin = model.spin_rate
     # the frozen chassis does not swing, the real one would: no point may come within the swing of its
     # vibration energy of the surface (on the path, of the elastic energy it keeps frozen)
-    elastic = ledger.membrane + ledger.bending
-    gaps = point_gaps(sim, sim.state.origin, sim.state.position)
-    if gaps.min() <= hand_back_gap(flight, spin, vibration_amplitude(sim, flight.removed + elastic)):
+    elastic = membrane + bending
+    gaps = point_gaps(model, state.origin, state.position)
+    if gaps.min() <= hand_back_gap(flight, spin, vibration_amplitude(model, flight.removed + elastic)):
         return None
-    sim.flight_freeze += flight.removed
-    sim.work.clearance[:] = gaps  # the broad phase's bounds start from the true gaps
-    return Flight(sim, flight, vibration_amplitude(sim, elastic))
+    state.flight_freeze += flight.removed
+    work.clearance[:] = gaps  # the broad phase's bounds start from the true gaps
+    return Flight(flight, vibration_amplitude(model, elastic))
 
 
-def fly(sim, until: float) -> bool:
-    """Advance ``sim`` on the fast path towards ``until`` [s] while it may; True when it reached ``until`` on
-    the path (the flight is then kept in ``sim.flight`` for the next call, and ``sim.flight.refresh()``
-    stands for the full right-hand side), False when the full model must go on from the state's time.
+class FastFlight(Stepper):
+    """The fast path (module docstring) as a stepper: ``advance(state, until)`` flies the state towards ``until``
+    while it may, and leaves it where the full model must go on (``state.time`` may then be short of ``until``).
 
-    Goes on with the kept flight while it is :meth:`Flight.current` (:meth:`Flight.advance` finds out); else (or
-    with none kept) starts one, which does nothing when the probe vibrates too much or a point is too close to the
-    surface.
+    ``kept`` is the :class:`Flight` kept when the last call reached its ``until`` on the path (None off it): the
+    next call goes on with it, and :meth:`refresh` then stands for the full right-hand side. ``ring_down``: let the
+    vibration die at once before a long hop (``integrator.ring_down``). ``time`` counts the simulated seconds
+    spent on the path [s].
     """
-    flight, sim.flight = sim.flight, None
-    reached = None if flight is None else flight.advance(until)
-    if reached is None:  # none kept, or kept for a state that has changed since
-        if flight is not None:
-            sim.work.clearance[:] = 0.0  # its bounds were for the state it left
-        flight = start_flight(sim)
-        reached = flight is not None and flight.advance(until)
-    if not reached:
-        return False
-    sim.flight = flight
-    return True
+
+    name = "fast_flight"
+
+    def __init__(self, model, work, ring_down: bool = True):
+        self.model, self.work, self.ring_down = model, work, bool(ring_down)
+        self.kept: Flight | None = None
+        self.time = 0.0
+
+    @property
+    def steps(self) -> int:
+        """The flight steps of the kept flight (0 off the path)."""
+        return 0 if self.kept is None else self.kept.stepper.steps
+
+    def reset(self) -> None:
+        self.kept = None
+        self.time = 0.0
+
+    def advance(self, state, until: float) -> list:
+        """Go on with the kept flight while it is :meth:`Flight.current` (:meth:`Flight.advance` finds out); else
+        (or with none kept) start one, which does nothing when the probe vibrates too much or a point is too close
+        to the surface. No contact happens on the path: no events."""
+        before = state.time
+        flight, self.kept = self.kept, None
+        reached = None if flight is None else flight.advance(state, until)
+        if reached is None:  # none kept, or kept for a state that has changed since
+            if flight is not None:
+                self.work.clearance[:] = 0.0  # its bounds were for the state it left
+            flight = start_flight(self.model, state, self.work, self.ring_down)
+            reached = flight is not None and flight.advance(state, until)
+        if reached:
+            self.kept = flight
+        self.time += state.time - before
+        return []
+
+    def refresh(self, state) -> None:
+        """What a sample reads at ``state`` on the path (:meth:`Flight.refresh`); only while a flight is kept."""
+        self.kept.refresh(state)

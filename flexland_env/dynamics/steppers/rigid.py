@@ -14,13 +14,13 @@ import math
 import numpy as np
 from numba import njit
 
-from .fields import POLYHEDRON, anchor_gravity, cheap_gravity_at, gravity_at, needs_anchor
-from .forces import contact_forces, query_contacts
-from .integrators import (CLEARANCE_SAFETY, EVENTS_FULL, NON_FINITE, OK, PENETRATION_LIMIT, TOO_DEEP, SimulationError,
-                          StepHistory, contact_centroid, events_list, lead, record_event)
-from .frame import frame_acceleration
-from .model import cross_matrix, quaternion_multiply, rotation_matrix
-from .rigid import quaternion_to_matrix, rotate_quaternion
+from ...asteroid.fields import POLYHEDRON, anchor_gravity, cheap_gravity_at, gravity_at, needs_anchor
+from ..forces import contact_forces, query_contacts
+from ..frame import frame_acceleration
+from ..state import contact_centroid
+from .base import (CLEARANCE_SAFETY, EVENTS_FULL, NON_FINITE, OK, PENETRATION_LIMIT, TOO_DEEP, SimulationError, StepHistory, Stepper, events_list)
+from .kernels import lead, record_event
+from ...rotations import cross_matrix, quaternion_multiply, quaternion_to_matrix, rotate_quaternion, rotation_matrix
 
 #: the model's cross-product matrix and quaternion product, compiled for :func:`write_rigid` (the same arithmetic).
 compiled_cross_matrix = njit(cache=True)(cross_matrix)
@@ -30,29 +30,30 @@ compiled_quaternion_multiply = njit(cache=True)(quaternion_multiply)
 class RigidProbe:
     """The probe frozen into a rigid body: its shape relative to the centre of mass, pose and rates.
 
-    Built from the simulator's current state (any deformation is kept as the frozen shape, the
+    Built from a state of the scene's model and the workspace refreshed at it (any deformation is kept as the
+    frozen shape, the
     motion relative to the rigid motion is dropped and measured as ``removed`` [J]); positions are
     relative to the state's origin; ``attitude`` turns the frozen shape into the body frame,
     ``omega`` is the absolute angular velocity in the frozen-shape frame [rad/s]; ``previous`` (2,3) the velocity
     [m/s] and ``omega`` before the last kick of :func:`rigid_step` (at first the current ones: no last kick).
     """
 
-    def __init__(self, sim):
-        self.sim = sim
-        s, probe = sim.state, sim.probe
+    def __init__(self, model, state, work):
+        self.model, self.state, self.work = model, state, work
+        s, probe = state, model.probe
         free = probe.point_block < 0
         self.free = free
         mass = probe.point_mass
         bm = probe.block_mass
         self.mass = float(mass[free].sum() + bm.sum())
-        centre, velocity = sim.centre_of_mass()
+        centre, velocity = model.centre_of_mass(s)
         self.centre = centre - s.origin  # relative to the origin, like the state
         self.velocity = velocity.copy()
         # shape relative to the centre of mass
         self.points = s.position - self.centre
         self.blocks = s.block_centre - self.centre
         self.block_attitude0 = s.block_attitude.copy()
-        spin = np.array([0.0, 0.0, sim.asteroid.spin_rate])
+        spin = np.array([0.0, 0.0, model.spin_rate])
 
         def point_inertia(r, m):
             return (m * (r * r).sum(axis=1)).sum() * np.eye(3) - np.einsum("i,ij,ik->jk", m, r, r)
@@ -73,7 +74,7 @@ class RigidProbe:
         self.attitude = np.array([1.0, 0.0, 0.0, 0.0])  # frozen shape -> body frame since the start
         self.previous = np.array([self.velocity, self.omega])
         rigid = 0.5 * self.mass * velocity @ velocity + 0.5 * rate @ inertia @ rate
-        self.removed = sim.ledger().kinetic - rigid  # vibration kinetic energy [J]
+        self.removed = float(work.energies[0]) - rigid  # vibration kinetic energy [J] (the refreshed kinetic)
         self.radius = float(np.max(np.linalg.norm(self.points, axis=1)) + probe.contact_offset.max())
         self.arm_length = arm_lengths(self.points)  # each point's distance from the centre of mass [m]
         self._jet_arms = None  # jet_arms(), on first use
@@ -82,25 +83,25 @@ class RigidProbe:
         """Where each block's jet acts, relative to the centre of mass, frozen-shape frame (B,3) [m] (computed
         once: the frozen shape does not change)."""
         if self._jet_arms is None:
-            probe = self.sim.probe
+            probe = self.model.probe
             self._jet_arms = np.einsum("bk,bkj->bj", probe.jet_weight, self.points[probe.jet_point])
         return self._jet_arms
 
     def write(self, reset_springs: bool = True) -> None:
-        """Write the rigidly moved probe into the simulator's state (springs reset unless told); the broad
+        """Write the rigidly moved probe into its state (springs reset unless told); the broad
         phase's clearances are left as they are (:meth:`hand_back` clears them)."""
-        s = self.sim.state
+        s = self.state
         write_rigid(self.centre, self.velocity, self.attitude, self.omega, self.points, self.blocks,
-                    self.block_attitude0, self.sim.asteroid.spin_rate, s.position, s.velocity, s.block_centre,
+                    self.block_attitude0, self.model.spin_rate, s.position, s.velocity, s.block_centre,
                     s.block_velocity, s.block_attitude, s.block_rate)
         if reset_springs:
             s.spring[:] = 0.0
 
     def hand_back(self, reset_springs: bool = True) -> None:
-        """Write the rigidly moved probe into the simulator's state (springs reset unless told) for another
+        """Write the rigidly moved probe into its state (springs reset unless told) for another
         integrator: the broad phase's clearances are cleared (every point is queried at its next step)."""
         self.write(reset_springs)
-        self.sim.work.clearance[:] = 0.0
+        self.work.clearance[:] = 0.0
 
 
 @njit(cache=True)
@@ -189,9 +190,9 @@ def rigid_step(dt, origin, centre, velocity, attitude, omega, previous, shape, a
     ``scratch[7]`` the relative rate omega - R^T Omega [rad/s, shape frame] used to turn the
     attitude. Returns ``(status, contacts_now, where)``.
 
-    The contact law is kick-drift's of the flexible model (:func:`flexland_env.dynamics.integrators.
+    The contact law is kick-drift's of the flexible model (:func:`flexland_env.dynamics.steppers.kick_drift.
     symplectic_euler_steps`): its dashpots see the point velocities led by half a step, those of the centre
-    velocity and omega led by :func:`flexland_env.dynamics.integrators.lead` from ``previous`` (written here for
+    velocity and omega led by :func:`flexland_env.dynamics.steppers.kernels.lead` from ``previous`` (written here for
     the next step), and a point not in contact at the last step's evaluation (``in_contact`` on entry) gets the
     onset correction of :func:`flexland_env.dynamics.forces.contact_forces` for this step of ``dt``.
     """
@@ -387,7 +388,7 @@ def rigid_contact_steps(n_steps, dt, time, origin, centre, velocity, attitude, o
     whose ``in_contact`` (the last step's contacts, which the contact law's onset correction reads) is kept
     across calls. Returns
     ``(status, steps_done, n_events, contacts_after, where)`` with the codes of
-    :mod:`flexland_env.dynamics.integrators`. ``placed`` flags the points placed and queried in a step:
+    :mod:`flexland_env.dynamics.steppers.kick_drift`. ``placed`` flags the points placed and queried in a step:
     those whose ``clearance`` is not positive.
     """
     rotation = np.empty((3, 3))
@@ -429,7 +430,7 @@ class RigidHistory(StepHistory):
         self.stepped(state)
 
 
-class RigidContact:
+class RigidContact(Stepper):
     """The rigid rung: the whole probe as one rigid body, contact at every chassis point.
 
     For chassis so stiff that their deformation does not matter to the landing (steel): the
@@ -441,28 +442,31 @@ class RigidContact:
 
     name = "rigid"
 
-    def __init__(self, sim, dt: float):
-        self.sim, self.dt = sim, float(dt)
+    def __init__(self, model, work, dt: float):
+        self.model, self.work, self.dt = model, work, float(dt)
         self.contacts = 0
         self.steps = 0
-        n = sim.probe.n_points
-        self.points = self.contact_points(sim)
+        n = model.probe.n_points
+        self.points = self.contact_points(model)
         self.scratch = rigid_scratch(n)
         self.history = RigidHistory()
 
     @staticmethod
-    def contact_points(sim) -> tuple:
+    def contact_points(model) -> tuple:
         """The contact arrays with a writable ``contact_mass`` (the loop shares the body's mass)."""
-        mass, block, offset, contact_offset, contact_mass, e_star = sim.core.points
+        mass, block, offset, contact_offset, contact_mass, e_star = model.core.points
         return (mass, block, offset, contact_offset, contact_mass.copy(), e_star)
+
+    def reset(self) -> None:
+        self.contacts = 0
 
     def advance(self, state, until: float) -> list:
         """Step ``dt`` up to ``until`` [s] (the last step shortened to land on it); returns events."""
-        body = RigidProbe(self.sim)
+        body = RigidProbe(self.model, state, self.work)
         if self.history.continues(state):
             body.previous[:] = self.history.previous
         else:  # no last step: the contacts the state starts with are no onsets, its velocities lead themselves
-            self.scratch[5][:] = self.sim.work.in_contact
+            self.scratch[5][:] = self.work.in_contact
         n_full = int(math.floor((until - state.time) / self.dt + 1e-9))
         events = self.advance_body(body, n_full, self.dt)
         remainder = until - state.time
@@ -473,31 +477,30 @@ class RigidContact:
         return events
 
     def advance_body(self, body: RigidProbe, n_steps: int, dt: float) -> list:
-        """Advance ``body`` ``n_steps`` steps of ``dt`` [s] in the simulator's state; returns events."""
-        sim, core, state = self.sim, self.sim.core, self.sim.state
-        work = sim.work
+        """Advance ``body`` ``n_steps`` steps of ``dt`` [s] in its state; returns events."""
+        core, state, work = self.model.core, body.state, self.work
         jet_arms = body.jet_arms()
         events = []
         while n_steps > 0:
             status, done, n_events, self.contacts, where = rigid_contact_steps(
                 n_steps, dt, state.time, state.origin, body.centre, body.velocity, body.attitude, body.omega,
                 body.previous, body.points, body.arm_length, body.inertia, body.inverse_inertia, body.mass,
-                core.jet_force, jet_arms,
+                work.jet_force, jet_arms,
                 state.spring, work.clearance, state.integrals, core.spin, self.points, core.surface, core.contact,
-                core.gravity, self.scratch, work.events, self.contacts)
+                work.gravity, self.scratch, work.events, self.contacts)
             self.steps += done
             state.time += done * dt
             events += events_list(work.events, n_events)
-            self.check(status, where, dt)
+            self.check(status, where, dt, state.time)
             n_steps -= done
         return events
 
-    def check(self, status: int, where: int, dt: float) -> None:
+    def check(self, status: int, where: int, dt: float, time: float) -> None:
         """Raise the :class:`SimulationError` of a failed :func:`rigid_contact_steps` (``status`` NON_FINITE, or
-        TOO_DEEP at point ``where``; ``dt`` [s] its step) at the state's time; nothing for the other codes."""
+        TOO_DEEP at point ``where``; ``dt`` [s] its step) at ``time`` [s]; nothing for the other codes."""
         if status == NON_FINITE:
-            raise SimulationError(self.sim.state.time, f"non-finite rigid-probe state (dt = {dt:.3g} s above the "
+            raise SimulationError(time, f"non-finite rigid-probe state (dt = {dt:.3g} s above the "
                                   "contact stability limit, or a force blew up)")
         if status == TOO_DEEP:
-            raise SimulationError(self.sim.state.time, f"point {where} is {self.scratch[6][where]:.3g} m inside "
+            raise SimulationError(time, f"point {where} is {self.scratch[6][where]:.3g} m inside "
                                   f"the surface (limit {PENETRATION_LIMIT} m): the contact model has failed")

@@ -1,6 +1,6 @@
 """Many rigid probes stepped together in compiled code: the environment's fast rung.
 
-:class:`Landers` holds N copies of the rigid rung (:mod:`flexland_env.dynamics.rigid_probe`:
+:class:`Landers` holds N copies of the rigid rung (:mod:`flexland_env.dynamics.steppers.rigid`:
 the probe as one rigid body, Hertz spring-dashpot contact with stick-slip friction at its
 contact points) in flat arrays and advances all of them to a common time in one compiled call,
 the environments spread over threads (the kernel releases the GIL). It models no more than a
@@ -30,20 +30,18 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 from numba import njit
 
-from .integrators import (CLEARANCE_SAFETY, EVENTS_FULL, NON_FINITE, OK, PENETRATION_LIMIT, TOO_DEEP,
-                          SimulationError)
-from .rigid_probe import (RigidProbe, arm_lengths, record_contact_change, rigid_kinetic_energy, rigid_scratch,
-                          rigid_step)
-from .fields import surface_at
-from .rigid import quaternion_to_matrix
-from .stability import rigid_time_step
+from ...asteroid.fields import surface_at
+from ...rotations import quaternion_to_matrix
+from ..stability import rigid_time_step
+from .base import CLEARANCE_SAFETY, EVENTS_FULL, NON_FINITE, OK, PENETRATION_LIMIT, TOO_DEEP, SimulationError
+from .rigid import RigidProbe, arm_lengths, record_contact_change, rigid_kinetic_energy, rigid_scratch, rigid_step
 
 #: a point is a contact point when it lies within this distance [m] of the probe's lowest point
 #: in some direction (see the module docstring).
 CANDIDATE_MARGIN = 0.01
 #: directions sampled for the hull test (a Fibonacci sphere).
 CANDIDATE_DIRECTIONS = 4096
-#: the longest flight step [s] (the fast path's, :data:`flexland_env.dynamics.flight.FLIGHT_STEP`).
+#: the longest flight step [s] (the fast path's, :data:`flexland_env.dynamics.steppers.fast_flight.FLIGHT_STEP`).
 FLIGHT_STEP = 0.02
 #: events one probe may record in one call before the call returns to be drained.
 EVENT_CAPACITY = 64
@@ -133,9 +131,9 @@ def advance_landers(order, until, active, dt, dt_flight, time, origin, centre, v
 
     Releases the GIL, so threads can advance disjoint sets of probes at once. Per-probe arrays have a
     leading axis N (``previous`` (N, 2, 3) each probe's velocity and omega before its last kick, as
-    :attr:`flexland_env.dynamics.rigid_probe.RigidProbe.previous`; ``contact_mass`` (N, nc) is each probe's share of
+    :attr:`flexland_env.dynamics.steppers.rigid.RigidProbe.previous`; ``contact_mass`` (N, nc) is each probe's share of
     the mass, ``fields`` (N, 17) each probe's gravity field and anchor,
-    :func:`flexland_env.dynamics.fields.gravity_bundle`); the model
+    :func:`flexland_env.asteroid.fields.gravity_bundle`); the model
     (``shape``, ``inertia``, contact arrays ``*_c``, the polyhedron ``poly``) is shared. Writes
     ``time``, ``n_events``, ``contacts``, ``status`` and ``where`` of each probe and adds its steps to ``steps``.
     """
@@ -238,6 +236,9 @@ def read_landers(order, origin, centre, velocity, attitude, omega, up_shape, ine
 class Landers:
     """N rigid probes of one simulator's probe and scene, advanced together in compiled code.
 
+    The batched sibling of the steppers (:data:`~flexland_env.dynamics.steppers.STEPPERS` ``"landers"``): it
+    advances N probes' own arrays, not one :class:`~flexland_env.dynamics.state.State`.
+
     Built from a :class:`flexland_env.dynamics.Simulator` (its probe, asteroid rungs, contact
     parameters and rigid contact step ``sim.dt``; the scene must have ``probe.model: rigid``).
     The probe's rest shape is frozen once; each probe i has its own pose, rates, friction springs
@@ -248,6 +249,8 @@ class Landers:
     ``margin`` [m] that of :func:`contact_candidates`
     (``inf``: every contact point).
     """
+
+    name = "landers"
 
     def __init__(self, sim, n: int, dt_flight: float = FLIGHT_STEP, threads: int | None = None,
                  margin: float = CANDIDATE_MARGIN):
@@ -267,7 +270,7 @@ class Landers:
         identity = dataclasses.replace(initial, position=(0.0, 0.0, 0.0), velocity=(0.0, 0.0, 0.0),
                                        attitude=(1.0, 0.0, 0.0, 0.0), angular_velocity=(0.0, 0.0, 0.0))
         sim.reset_state(identity)
-        body = RigidProbe(sim)  # rest shape in the probe frame, about the centre of mass
+        body = RigidProbe(sim.model, sim.state, sim.work)  # rest shape in the probe frame, about the centre of mass
         self._body = body  # its hand_back writes a probe's pose into the simulator (write_pose)
         mass, block, offset, contact_offset, contact_mass, e_star = core.points
         keep = contact_candidates(body.points, contact_offset, margin)
@@ -293,7 +296,7 @@ class Landers:
         self.previous = np.zeros((n, 2, 3))  # each probe's velocity and omega before its last kick (RigidProbe's)
         self.springs, self.clearance = np.zeros((n, nc, 3)), np.zeros((n, nc))
         self.integrals = np.zeros((n, 3))
-        self.fields = np.tile(core.gravity[2], (n, 1))  # each probe anchors its own gravity field
+        self.fields = np.tile(sim.work.field, (n, 1))  # each probe anchors its own gravity field
         self.jet_force = np.zeros((n, sim.probe.n_blocks, 3))
         self.contact_mass = np.zeros((n, nc))
         self.work = rigid_scratch(nc, (n,))
@@ -327,7 +330,7 @@ class Landers:
         contact law's history started afresh (no last kick, the contacts it starts with no onsets)."""
         sim = self.sim
         sim.reset_state(initial)
-        body = RigidProbe(sim)
+        body = RigidProbe(sim.model, sim.state, sim.work)
         q = np.asarray(initial.attitude, dtype=float)
         q = q / np.linalg.norm(q)
         to_body = np.empty((3, 3))
@@ -342,7 +345,7 @@ class Landers:
         self.springs[i] = 0.0
         self.clearance[i] = 0.0
         self.integrals[i] = 0.0
-        self.fields[i] = sim.core.gravity[2]  # the simulator's field, anchored at this start by reset_state
+        self.fields[i] = sim.work.field  # the simulator's field, anchored at this start by reset_state
         self.jet_force[i] = 0.0
         self.contacts[i] = 0
         self.work[5][i] = sim.work.in_contact[self.candidates]  # the contacts it starts with are no onsets
@@ -418,7 +421,7 @@ class Landers:
         sim.state.origin[:] = self.origin[i]
         sim.state.time = float(self.time[i])
         sim.state.integrals[:] = self.integrals[i]
-        sim.core.jet_force[:] = self.jet_force[i]
+        sim.work.jet_force[:] = self.jet_force[i]
         body.hand_back()
         sim.integrator.history.forget()  # the rigid rung's steps did not leave this state
         sim._refresh()  # energies and contact flags of the written state, as the simulator keeps them

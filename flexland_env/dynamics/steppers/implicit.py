@@ -7,7 +7,7 @@
    of Euler's equations), evaluated once at the start of the step by the one right-hand side
    :func:`flexland_env.dynamics.forces.evaluate` with the shell left out; the tangential springs
    and the broad phase advance as in kick-drift. This is the kick of
-   ``symplectic_euler`` (:func:`flexland_env.dynamics.integrators.kick`).
+   ``symplectic_euler`` (:func:`flexland_env.dynamics.steppers.kernels.kick`).
 2. **Implicit shell step**: the shell's membrane and bending forces and its Kelvin-Voigt
    damping, with the free points' 3 and each rigid block's 6 degrees of freedom, by the
    one-leg theta-method: the stage rate ``u`` (velocity at ``t + theta h``) solves
@@ -54,12 +54,12 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import splu
 
-from ..probe.shell_kernels import bending_hessian_triplets, hinge_curvatures, membrane_hessian_triplets
+from ...probe.shell_kernels import bending_hessian_triplets, hinge_curvatures, membrane_hessian_triplets
 from .implicit_kernels import (any_within_reach, end_step, frame_turns, internal_residual, scaled_residual_norm,
                                start_step, turn_generalised, vertex_frames)
-from .integrators import (FOLD_LIMIT, NON_FINITE, OK, SimulationError, events_list,
-                          first_non_finite, step_error)
-from .state import State
+from ..state import State
+from .base import FOLD_LIMIT, NON_FINITE, OK, SimulationError, Stepper, events_list, step_error
+from .kernels import first_non_finite
 
 #: a step needing more Newton iterations than this refactorises the matrix for the next one.
 REFACTOR_ITERATIONS = 6
@@ -96,12 +96,12 @@ class CorotatedFactors:
     be renewed. With Q the rotations that take each free vertex's frame (:func:`vertex_frames`: its normal and the
     direction to a neighbour) and each block's rotation at the factorisation into the ones now (:meth:`turn_to`),
     the matrix used is Q A Q^T (the lumped masses are isotropic, so Q leaves M as it is): :meth:`solve`, or the
-    compiled :func:`flexland_env.dynamics.implicit_kernels.precondition` with ``turn_free`` and ``turn_block``.
+    compiled :func:`flexland_env.dynamics.steppers.implicit_kernels.precondition` with ``turn_free`` and ``turn_block``.
     Measured in ``docs/SPEED_ACCURACY.md`` ("Damped kick", "Landing benchmarks").
 
     Args: ``factors`` of A (with ``solve(r)`` for :meth:`solve`); the stage's ``positions`` (np,3) [m] and block
     ``rotations`` (B,3,3) A was made at; the mesh ``triangles``, each vertex's frame ``neighbour`` (np,) and the
-    ``free`` points (the generalised vector's, :mod:`flexland_env.dynamics.implicit_kernels`).
+    ``free`` points (the generalised vector's, :mod:`flexland_env.dynamics.steppers.implicit_kernels`).
     """
 
     def __init__(self, factors, positions, rotations, triangles, neighbour, free):
@@ -138,20 +138,21 @@ def frame_neighbours(triangles: np.ndarray, n_points: int) -> np.ndarray:
     return neighbour
 
 
-class Implicit:
+class Implicit(Stepper):
     """Stiff-stable integrator (see the module docstring).
 
     Args:
-        sim: the :class:`~flexland_env.dynamics.simulator.Simulator` (core, workspace, probe).
+        model: the scene's :class:`~flexland_env.dynamics.scene.SceneModel`; work: the probe's
+            :class:`~flexland_env.dynamics.workspace.Workspace`.
         dt: the step clear of the surface [s]; contact_dt: the step near or in contact [s].
         theta: in [1/2, 1]; newton_tol [m/s]; newton_max_iterations.
     """
 
     name = "implicit"
 
-    def __init__(self, sim, dt: float, contact_dt: float, theta: float, newton_tol: float,
+    def __init__(self, model, work, dt: float, contact_dt: float, theta: float, newton_tol: float,
                  newton_max_iterations: int):
-        self.core, self.work, probe = sim.core, sim.work, sim.probe
+        self.core, self.work, probe = model.core, work, model.probe
         self.dt, self.contact_dt = float(dt), float(min(dt, contact_dt))
         self.theta, self.newton_tol, self.max_iterations = float(theta), float(newton_tol), int(newton_max_iterations)
         self.contacts = 0
@@ -276,8 +277,11 @@ class Implicit:
         return splu(matrix, permc_spec="MMD_AT_PLUS_A")  # symmetric: the least fill-in of SuperLU's orderings
 
     # ------------------------------------------------------------------ stepping
+    def reset(self) -> None:
+        self.contacts = 0
+
     def advance(self, state: State, until: float) -> list:
-        """Step up to ``until`` [s] (the last step shortened to land on it); returns the contact events.
+        """Step up to ``until`` [s] (the last step shortened to land on it).
 
         A new state object (the simulator's ``reset_state``) starts from a clean slate: no first guess
         from the last step and no kept factorisations, so a run after a reset is bit for bit a new one."""
@@ -313,7 +317,7 @@ class Implicit:
         status, where = start_step(h, self.theta, state.origin, state.position, state.velocity, state.block_centre,
                                    state.block_velocity, state.block_attitude, state.block_rate, state.spring,
                                    work.clearance, state.integrals, core.spin, core.points, self.external_shell,
-                                   core.blocks, core.gravity, core.surface, core.contact, core.jets, outputs,
+                                   core.blocks, work.gravity, core.surface, core.contact, work.jets, outputs,
                                    math.cos(FOLD_LIMIT), self.free, self._stage_rate, self._start, u_start, u)
         if status != OK:
             if status == NON_FINITE:

@@ -20,14 +20,14 @@ from functools import lru_cache
 import numpy as np
 from numba import njit
 
-from ..asteroid.builtin import icosphere
-from ..asteroid.gravity import AnchoredGravity, PointMassGravity, PolyhedronGravity, UniformGravity
-from ..asteroid.gravity_kernels import polyhedron_point
-from ..asteroid.grid_kernels import grid_point
-from ..asteroid.mesh_kernels import mesh_point
-from ..asteroid.sh_kernels import sh_point
-from ..asteroid.surface import GridSurface, MeshSurface, PlaneSurface, SphericalHarmonicSurface
-from ..asteroid.surface_kernels import plane_point
+from .builtin import icosphere
+from .gravity import AnchoredGravity, PointMassGravity, PolyhedronGravity, UniformGravity
+from .gravity_kernels import polyhedron_point
+from .grid_kernels import grid_point
+from .mesh_kernels import mesh_point
+from .sh_kernels import sh_point
+from .surface import GridSurface, MeshSurface, PlaneSurface, SphericalHarmonicSurface
+from .surface_kernels import plane_point
 
 POLYHEDRON, ANCHORED, POINT_MASS, UNIFORM = 0, 1, 2, 3
 HARMONICS, GRID, MESH, PLANE = 0, 1, 2, 3

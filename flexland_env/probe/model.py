@@ -30,10 +30,10 @@ import numpy as np
 
 from ..config import ProbeConfig
 from ..contact import ContactParameters, effective_modulus
-from ..probe.chassis import Chassis, make_chassis
-from ..probe.materials import PRESETS, Material, material
-from ..probe.shell import DiscreteShell
-from .rigid import quaternion_to_matrix
+from ..rotations import quaternion_from_matrix
+from .chassis import Chassis, make_chassis
+from .materials import PRESETS, Material, material
+from .shell import DiscreteShell
 
 
 def chassis_material(config: ProbeConfig) -> Material:
@@ -42,48 +42,6 @@ def chassis_material(config: ProbeConfig) -> Material:
     overrides = {name: getattr(config, name) for name in ("young_modulus", "poisson_ratio", "loss_time")
                  if getattr(config, name) is not None}
     return dataclasses.replace(base, **overrides) if overrides else base
-
-
-def quaternion_from_matrix(rotation: np.ndarray) -> np.ndarray:
-    """Unit quaternion (w, x, y, z) of a proper rotation matrix (Shepperd's method)."""
-    m = rotation
-    trace = np.trace(m)
-    candidates = [trace, m[0, 0], m[1, 1], m[2, 2]]
-    k = int(np.argmax(candidates))
-    if k == 0:
-        s = math.sqrt(1.0 + trace) * 2.0
-        q = [0.25 * s, (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s]
-    elif k == 1:
-        s = math.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2]) * 2.0
-        q = [(m[2, 1] - m[1, 2]) / s, 0.25 * s, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s]
-    elif k == 2:
-        s = math.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2]) * 2.0
-        q = [(m[0, 2] - m[2, 0]) / s, (m[0, 1] + m[1, 0]) / s, 0.25 * s, (m[1, 2] + m[2, 1]) / s]
-    else:
-        s = math.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1]) * 2.0
-        q = [(m[1, 0] - m[0, 1]) / s, (m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s]
-    q = np.array(q)
-    return q / np.linalg.norm(q)
-
-
-def rotation_matrix(q) -> np.ndarray:
-    """Rotation matrix (3,3) of a unit quaternion (w, x, y, z), through the rigid kernel."""
-    out = np.empty((3, 3))
-    quaternion_to_matrix(np.asarray(q, dtype=float), out)
-    return out
-
-
-def cross_matrix(v) -> np.ndarray:
-    """The matrix (3,3) of the cross product with ``v``: ``cross_matrix(v) @ r == np.cross(v, r)``."""
-    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
-
-
-def quaternion_multiply(a, b) -> np.ndarray:
-    """Hamilton product a * b of quaternions (w, x, y, z)."""
-    aw, ax, ay, az = a
-    bw, bx, by, bz = b
-    return np.array([aw * bw - ax * bx - ay * by - az * bz, aw * bx + ax * bw + ay * bz - az * by,
-                     aw * by - ax * bz + ay * bw + az * bx, aw * bz + ax * by - ay * bx + az * bw])
 
 
 @dataclasses.dataclass

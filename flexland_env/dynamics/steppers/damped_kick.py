@@ -11,7 +11,7 @@ surface, :class:`DampedKick` takes steps ``free_dt`` of
    ``u*`` the generalised velocities after the kick (free points' 3, each rigid block's 6), the
    damping force linear in ``u``; solved by conjugate gradients preconditioned with the matrix
    ``M + h J^T C(x) J`` of an earlier step (band Cholesky, co-rotated to the chassis' pose now:
-   :class:`flexland_env.dynamics.implicit.CorotatedFactors`; refactorised when the iteration gets
+   :class:`flexland_env.dynamics.steppers.implicit.CorotatedFactors`; refactorised when the iteration gets
    slow) to ``STAGE_RTOL`` of the largest rate;
 3. the **drift** of the positions by ``h u`` (blocks: centre and attitude), as kick-drift.
 
@@ -31,7 +31,7 @@ point is in contact and none can reach the surface within the step (the broad ph
 the implicit scheme's ``dt``), and none has touched it for ``SETTLE_LOSS_TIMES`` loss times (the
 mesh modes a contact rings are overdamped; while they hold energy, the long elastic kicks add to it),
 and kick-drift's ``dt`` otherwise
-(:class:`flexland_env.dynamics.integrators.SymplecticEuler`).
+(:class:`flexland_env.dynamics.steppers.kick_drift.SymplecticEuler`).
 
 Ledger: the kick's work as in kick-drift; the damping work is ``h F_damp(x0, u) . u`` (the
 material's dissipation function over the step), and the stage's remaining kinetic-energy loss
@@ -50,11 +50,11 @@ from scipy.linalg import lapack
 from numba.extending import get_cython_function_address
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 
-from ..probe.shell_kernels import hinge_rate_gradients
+from ...probe.shell_kernels import hinge_rate_gradients
 from .implicit import ROUNDOFF_FACTOR, Implicit
 from .implicit_kernels import damping_residual, damping_stage_cg, relative_kinetic, surface_within_reach
-from .integrators import SimulationError
-from .state import State
+from ..state import State
+from .base import SimulationError
 
 
 #: the damped kick's step is at most this over the shell's highest frequency [rad/s]: the drift moves the free
@@ -73,7 +73,7 @@ REFACTOR_CG_ITERATIONS = 8
 #: larger): a velocity error that small for one step is far below the step's own error (``docs/SPEED_ACCURACY.md``).
 STAGE_RTOL = 1e-6
 #: LAPACK's band Cholesky solve, dpbtrs (uplo, n, kd, nrhs, ab, ldab, b, ldb, info: all pointers), as the compiled
-#: conjugate gradients call it (:func:`flexland_env.dynamics.implicit_kernels.precondition`), and its uplo argument.
+#: conjugate gradients call it (:func:`flexland_env.dynamics.steppers.implicit_kernels.precondition`), and its uplo argument.
 DPBTRS = ctypes.CFUNCTYPE(None, *[ctypes.c_void_p] * 9)(
     get_cython_function_address("scipy.linalg.cython_lapack", "dpbtrs"))
 LAPACK_UPPER = np.array([ord("U")], dtype=np.uint8)
@@ -92,7 +92,7 @@ class BandedCholesky:
     Cuthill-McKee reordering (the shell's mesh gives a narrow band: LAPACK's band solve takes about half
     SuperLU's time on it): ``factor`` the upper factor in LAPACK's band storage, (w + 1, n) in Fortran order,
     ``order`` (n,) the matrix' unknowns in the factor's order; the compiled conjugate gradients solve with
-    them (:func:`flexland_env.dynamics.implicit_kernels.precondition`). The ordering is the matrix' own: a flat
+    them (:func:`flexland_env.dynamics.steppers.implicit_kernels.precondition`). The ordering is the matrix' own: a flat
     shell's damping matrix has exact zeros that a bent one fills in."""
 
     def __init__(self, matrix: sp.spmatrix):
@@ -114,21 +114,20 @@ class DampedKick(Implicit):
     """Kick-drift steps of ``dt`` [s] with the shell's damping by backward Euler (module docstring).
 
     Args:
-        sim: the simulator; dt: the step [s]; newton_tol [m/s]: the damping stage's residual as a velocity
+        model, work: the scene's model and the probe's workspace; dt: the step [s]; newton_tol [m/s]: the damping stage's residual as a velocity
         (or ``STAGE_RTOL`` of the largest rate, if larger). ``max_iterations`` is ``REFACTOR_CG_ITERATIONS``.
     """
 
     name = "damped_kick"
 
-    def __init__(self, sim, dt: float, newton_tol: float):
-        super().__init__(sim, dt, dt, 1.0, newton_tol, REFACTOR_CG_ITERATIONS)
-        self.sim = sim  # its ledger's scheme_dissipation [J] gets the stage's numerical dissipation
+    def __init__(self, model, work, dt: float, newton_tol: float):
+        super().__init__(model, work, dt, dt, 1.0, newton_tol, REFACTOR_CG_ITERATIONS)
         # after a contact, kick-drift's steps until the mesh modes it rang have died (they are overdamped and decay
         # at about 1 / tau): the long elastic kicks put energy into them while they hold it
-        self.settle = SETTLE_LOSS_TIMES * float(max(sim.probe.shell.tri_loss_time.max(), 0.0))
+        self.settle = SETTLE_LOSS_TIMES * float(max(model.probe.shell.tri_loss_time.max(), 0.0))
         self.external_shell = _undamped_shell(self.core.shell)
         self._speed = 0.0  # the largest start rate of the step being solved, for the round-off floor
-        n = sim.probe.n_points
+        n = model.probe.n_points
         self._depth, self._normals, self._radii = np.zeros(n), np.zeros((n, 3)), np.zeros(n)
         self._lapack = np.zeros(6, dtype=np.int32)  # dpbtrs' integer arguments
         self._cg_scratch = tuple(np.zeros(self.n_gen) for _ in range(6))
@@ -194,7 +193,7 @@ class DampedKick(Implicit):
             self.newton_iterations += iterations
             if converged:
                 nf, spin = len(self.free), core.spin
-                self.sim.scheme_dissipation += relative_kinetic(u_start, self.mass, rot0, spin, nf) \
+                state.scheme_dissipation += relative_kinetic(u_start, self.mass, rot0, spin, nf) \
                     - relative_kinetic(u, self.mass, rot0, spin, nf) - h * power
                 return power
             if fresh:

@@ -1,4 +1,4 @@
-"""Rigid-body kernels for the mass blocks: quaternions, poses and the wrench of point forces.
+"""Rotations and rigid-body kernels: quaternions, rotation matrices and Euler's equations of the mass blocks.
 
 Conventions: a unit quaternion q = (w, x, y, z) maps block-frame vectors to the asteroid
 body frame, R(q) b. A block's angular velocity is kept as its ABSOLUTE (inertial) angular
@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
 
@@ -64,3 +65,45 @@ def euler_rate(inertia, omega, torque, out):
     out[0] = (torque[0] - (omega[1] * l2 - omega[2] * l1)) / inertia[0]
     out[1] = (torque[1] - (omega[2] * l0 - omega[0] * l2)) / inertia[1]
     out[2] = (torque[2] - (omega[0] * l1 - omega[1] * l0)) / inertia[2]
+
+
+def quaternion_from_matrix(rotation: np.ndarray) -> np.ndarray:
+    """Unit quaternion (w, x, y, z) of a proper rotation matrix (Shepperd's method)."""
+    m = rotation
+    trace = np.trace(m)
+    candidates = [trace, m[0, 0], m[1, 1], m[2, 2]]
+    k = int(np.argmax(candidates))
+    if k == 0:
+        s = math.sqrt(1.0 + trace) * 2.0
+        q = [0.25 * s, (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s]
+    elif k == 1:
+        s = math.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2]) * 2.0
+        q = [(m[2, 1] - m[1, 2]) / s, 0.25 * s, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s]
+    elif k == 2:
+        s = math.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2]) * 2.0
+        q = [(m[0, 2] - m[2, 0]) / s, (m[0, 1] + m[1, 0]) / s, 0.25 * s, (m[1, 2] + m[2, 1]) / s]
+    else:
+        s = math.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1]) * 2.0
+        q = [(m[1, 0] - m[0, 1]) / s, (m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s]
+    q = np.array(q)
+    return q / np.linalg.norm(q)
+
+
+def rotation_matrix(q) -> np.ndarray:
+    """Rotation matrix (3,3) of a unit quaternion (w, x, y, z), through the rigid kernel."""
+    out = np.empty((3, 3))
+    quaternion_to_matrix(np.asarray(q, dtype=float), out)
+    return out
+
+
+def cross_matrix(v) -> np.ndarray:
+    """The matrix (3,3) of the cross product with ``v``: ``cross_matrix(v) @ r == np.cross(v, r)``."""
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
+def quaternion_multiply(a, b) -> np.ndarray:
+    """Hamilton product a * b of quaternions (w, x, y, z)."""
+    aw, ax, ay, az = a
+    bw, bx, by, bz = b
+    return np.array([aw * bw - ax * bx - ay * by - az * bz, aw * bx + ax * bw + ay * bz - az * by,
+                     aw * by - ax * bz + ay * bw + az * bx, aw * bz + ax * by - ay * bx + az * bw])

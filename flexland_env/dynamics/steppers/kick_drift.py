@@ -1,0 +1,209 @@
+"""Kick-drift (semi-implicit Euler): fixed steps in one Numba loop.
+
+Block attitudes advance with the exact exponential of the relative rate over the step; the contact law sees the
+velocities led by half a step and corrects a contact's onset within a step (:func:`symplectic_euler_steps`).
+Explicit: the step must stay below the model's stability limit (:mod:`flexland_env.dynamics.stability`). With a
+damped-kick step configured, its longer steps are taken instead clear of the surface
+(:mod:`flexland_env.dynamics.steppers.damped_kick`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ...asteroid.fields import anchor_gravity, needs_anchor
+from ...rotations import rotate_quaternion
+from ..forces import evaluate
+from ..state import State, centre_of_mass
+from ..threads import one_blas_thread
+from .base import (EVENTS_FULL, FOLD_CHECK_INTERVAL, FOLD_LIMIT, FOLDED, NON_FINITE, OK, PENETRATION_LIMIT, TOO_DEEP,
+                   StepHistory, Stepper, events_list, step_error)
+from .kernels import (advance_springs_and_clearance, first_folded_hinge, first_non_finite, kick, lead_velocities,
+                      record_contact_change, recentre)
+
+#: with a damped-kick step configured, kick-drift steps between two looks at whether it may be taken.
+FREE_CHECK_STEPS = 16
+
+
+@njit(cache=True)
+def symplectic_euler_steps(n_steps, dt, time, origin, pos, vel, bc, bv, bq, bw, springs, integrals, spin,
+                           points, shell, blocks, gravity, surface, contact, jets, work, clearance, history, events,
+                           contacts_before):
+    """Advance ``n_steps`` kick-drift steps of ``dt`` [s] in place.
+
+    ``work`` is :meth:`Workspace.outputs`; ``clearance`` the broad-phase bounds (kept across
+    calls); ``events`` the event buffer; ``contacts_before`` the number of points in contact
+    before the first step. Returns ``(status, steps_done, n_events, contacts_after, where)``,
+    ``where`` the index of the offending point when the status is not OK (else -1).
+
+    Two first-order errors of the contact law are removed here (kick-drift is second order for
+    forces of the positions alone):
+    * it sees the velocities led to the positions' time (:func:`lead_velocities`); its
+      dashpots would otherwise lag half a step;
+    * a point that entered contact within the last drift gets the onset correction of
+      :func:`flexland_env.dynamics.forces.contact_forces`.
+    ``history`` (:meth:`KickDriftHistory.arrays`, kept across calls) holds what both need of the
+    last step: which points were in contact at its evaluation and the velocities before its kick.
+    The shell's own Kelvin-Voigt damping keeps the lagging velocities, and with them the
+    stability limit of :mod:`flexland_env.dynamics.stability`.
+    """
+    acc, bacc, balpha, spring_out, spring_rate, in_contact, penetration, energies, powers, nonconservative, force, \
+        rotations = work
+    new_velocity, led = np.empty_like(vel), np.empty_like(vel)
+    led_bv, led_bw = np.empty_like(bv), np.empty_like(bw)
+    touching, previous, previous_bv, previous_bw = history
+    mass, block_of = points[0], points[1]
+    block_mass = blocks[0]
+    g_code, poly, field = gravity
+    centre, point, rel = np.empty(3), np.empty(3), np.empty(3)
+    n_events = 0
+    contacts = contacts_before
+    for step in range(n_steps):
+        if step % FOLD_CHECK_INTERVAL == 0:
+            folded = first_folded_hinge(pos, shell[4], math.cos(FOLD_LIMIT))
+            if folded >= 0:
+                return FOLDED, step, n_events, contacts, folded
+        centre_of_mass(origin, pos, mass, block_of, bc, block_mass, centre)
+        if needs_anchor(g_code, centre, field):
+            anchor_gravity(centre, poly, field)
+        lead_velocities(pos, vel, bc, bv, bq, bw, history, block_of, points[2], spin, rotations, led, led_bv, led_bw)
+        evaluate(origin, pos, vel, bc, bv, bq, bw, springs, clearance, spin, points, shell, blocks, gravity,
+                 surface, contact, jets, acc, bacc, balpha, spring_out, spring_rate, in_contact, penetration,
+                 energies, powers, nonconservative, force, rotations, led, dt, touching)
+        touching[:] = in_contact
+        previous[:, :] = vel
+        previous_bv[:, :] = bv
+        previous_bw[:, :] = bw
+        kick(dt, pos, vel, new_velocity, acc, block_of, bc, bv, bw, bacc, balpha, rotations, spin, integrals,
+             nonconservative)
+        # drift
+        for i in range(pos.shape[0]):
+            for k in range(3):
+                vel[i, k] = new_velocity[i, k]
+            if block_of[i] < 0:
+                for k in range(3):
+                    pos[i, k] += dt * vel[i, k]
+        advance_springs_and_clearance(dt, vel, springs, spring_out, spring_rate, clearance)
+        for b in range(bc.shape[0]):
+            for k in range(3):
+                bc[b, k] += dt * bv[b, k]
+                rel[k] = bw[b, k] - rotations[b, 2, k] * spin
+            rotate_quaternion(bq[b], rel, dt)
+        time += dt
+        if not (math.isfinite(energies[0]) and math.isfinite(energies[3])):  # sums over every point
+            return NON_FINITE, step + 1, n_events, contacts, first_non_finite(pos, vel)
+        deepest = np.argmax(penetration)
+        if penetration[deepest] > PENETRATION_LIMIT:
+            return TOO_DEEP, step + 1, n_events, contacts, deepest
+        n_events, contacts = record_contact_change(events, n_events, contacts, time, origin, pos, in_contact, centre,
+                                                   energies[0], point)
+        recentre(origin, pos, bc)
+        if n_events >= events.shape[0] - 1:
+            return EVENTS_FULL, step + 1, n_events, contacts, -1
+    return OK, n_steps, n_events, contacts, -1
+
+
+class KickDriftHistory(StepHistory):
+    """What kick-drift's contact law needs of its last step (:func:`symplectic_euler_steps`): ``arrays`` =
+    (touching (np,) int8: in contact at its evaluation; the velocities (np,3) [m/s], block velocities (B,3) [m/s] and
+    block rates (B,3) [rad/s] before its kick), valid for the state it left at the time it left it."""
+
+    def __init__(self, n_points: int, n_blocks: int):
+        super().__init__()
+        self.arrays = (np.zeros(n_points, dtype=np.int8), np.zeros((n_points, 3)), np.zeros((n_blocks, 3)),
+                       np.zeros((n_blocks, 3)))
+
+    def start(self, state: State, in_contact: np.ndarray) -> None:
+        """No last step: the contacts ``in_contact`` the state starts with are no onsets and its velocities lead
+        themselves."""
+        touching, previous, previous_bv, previous_bw = self.arrays
+        touching[:] = in_contact
+        previous[:] = state.velocity
+        previous_bv[:] = state.block_velocity
+        previous_bw[:] = state.block_rate
+
+
+class SymplecticEuler(Stepper):
+    """Fixed-step kick-drift integrator (see the module docstring).
+
+    ``free``: optional :class:`flexland_env.dynamics.steppers.damped_kick.DampedKick`, whose longer steps (the damping
+    implicit) are taken instead while no point is near the surface (:meth:`DampedKick.near_surface`) and
+    none has touched it for ``free.settle`` seconds; that is checked every ``FREE_CHECK_STEPS`` kick-drift
+    steps. ``steps`` counts the kick-drift steps,
+    ``free.steps`` the others. ``history`` (:class:`KickDriftHistory`) carries the contact law's view of the last
+    kick-drift step across calls, and starts afresh whenever something else has moved the state.
+    """
+
+    name = "symplectic_euler"
+
+    def __init__(self, model, work, dt: float, free=None):
+        self.model, self.core, self.work, self.dt = model, model.core, work, float(dt)
+        self.free = free
+        self.contacts = 0
+        self.steps = 0
+        self._state, self._last_contact = None, -math.inf  # the state advanced and when a point last touched [s]
+        self.history = KickDriftHistory(work.in_contact.shape[0], work.bacc.shape[0])
+
+    def reset(self) -> None:
+        self.contacts = 0
+        if self.free is not None:
+            self.free.reset()
+
+    def advance(self, state: State, until: float) -> list:
+        """Step up to ``until`` [s], the last step shortened to land on it."""
+        if state is not self._state:
+            self._state, self._last_contact = state, -math.inf
+        if self.free is None:
+            return self._fixed(state, until)
+        events = []
+        with one_blas_thread():  # the damped kick's band solves: one core, no spinning
+            while state.time < until - 1e-9 * self.dt:
+                events += self._next(state, until)
+        return events
+
+    def _next(self, state: State, until: float) -> list:
+        """Kick-drift steps near the surface and for ``free.settle`` seconds after a contact, else one damped kick
+        (of equal steps of at most ``free.dt`` to until)."""
+        self.free.contacts = self.contacts
+        if state.time < self._last_contact + self.free.settle or self.free.near_surface(state):
+            events = self._fixed(state, min(until, state.time + FREE_CHECK_STEPS * self.dt))
+            if self.contacts > 0 or events:
+                self._last_contact = state.time
+            return events
+        steps = math.ceil((until - state.time) / self.free.dt - 1e-9)  # their sizes barely change between calls
+        events = self.free.advance(state, state.time + (until - state.time) / steps)
+        self.contacts = self.free.contacts
+        return events
+
+    def _fixed(self, state: State, until: float) -> list:
+        """Kick-drift steps of ``dt`` up to ``until`` [s], the last one shortened to land on it."""
+        n_full = int(math.floor((until - state.time) / self.dt + 1e-9))
+        events = self._steps(state, n_full, self.dt)
+        remainder = until - state.time
+        if remainder > 1e-9 * self.dt:
+            events += self._steps(state, 1, remainder)
+        return events
+
+    def _steps(self, state: State, n_steps: int, dt: float) -> list:
+        core, work = self.core, self.work
+        if not self.history.continues(state):
+            self.history.start(state, work.in_contact)
+        events = []
+        while n_steps > 0:
+            status, done, n_events, self.contacts, where = symplectic_euler_steps(
+                n_steps, dt, state.time, state.origin, state.position, state.velocity, state.block_centre,
+                state.block_velocity, state.block_attitude, state.block_rate, state.spring, state.integrals,
+                core.spin, core.points, core.shell, core.blocks, work.gravity, core.surface, core.contact,
+                work.jets, work.outputs(), work.clearance, self.history.arrays, work.events, self.contacts)
+            self.steps += done
+            state.time += done * dt
+            events += events_list(work.events, n_events)
+            if status in (NON_FINITE, FOLDED, TOO_DEEP):
+                raise step_error(state.time, status, where, dt, core.shell[4], work.penetration,
+                                 "the explicit step is above the stability limit, or a force blew up")
+            n_steps -= done
+        self.history.stepped(state)
+        return events

@@ -1,0 +1,60 @@
+"""What a probe's steps change besides its state: the right-hand side's scratch and outputs, the jets' forces,
+the anchored gravity's anchor, the broad phase's clearances, the events buffer and what a sample reads.
+
+One workspace per probe, made from its :class:`~flexland_env.dynamics.scene.SceneModel` (which it does not
+change); the steppers and :meth:`SceneModel.refresh` write into it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .forces import N_ENERGIES, N_POWERS
+from .sample import N_READS, rim_rows
+
+#: an event: kind (1 contact starts, -1 contact ends), time [s], point [m], kinetic energy [J].
+EVENT_CAPACITY = 256
+
+
+class Workspace:
+    """Scratch and output arrays of the right-hand side, allocated once per probe (SI units).
+
+    ``jet_force`` (B,3) [N, body frame] holds the jets' forces (the simulator's ``set_jets`` writes it);
+    ``jets`` and ``gravity`` are the kernels' argument tuples of the jets (forces, points, weights) and of the
+    gravity rung (code, polyhedron, field): the field (17,) holds the anchored rung's anchor, which moves with the
+    probe. ``reads`` (13,) and ``rim_ends`` (2, n_rim, 3) receive what a sample reads
+    (:func:`flexland_env.dynamics.sample.sample_reads`).
+    """
+
+    def __init__(self, model):
+        n_points, n_blocks = model.probe.n_points, model.probe.n_blocks
+        self.acc = np.zeros((n_points, 3))
+        self.bacc = np.zeros((n_blocks, 3))
+        self.balpha = np.zeros((n_blocks, 3))
+        self.spring_out = np.zeros((n_points, 3))
+        self.spring_rate = np.zeros((n_points, 3))
+        self.in_contact = np.zeros(n_points, dtype=np.int8)
+        self.penetration = np.zeros(n_points)
+        self.energies = np.zeros(N_ENERGIES)
+        self.powers = np.zeros(N_POWERS)
+        self.nonconservative = np.zeros((N_POWERS, n_points, 3))
+        self.force = np.zeros((n_points, 3))
+        self.rotations = np.zeros((n_blocks, 3, 3))
+        self.clearance = np.zeros(n_points)
+        self.events = np.zeros((EVENT_CAPACITY, 6))  # kind, time, x, y, z, kinetic energy
+        self.jet_force = np.zeros((len(model.probe.jet_point), 3))
+        self.jets = (self.jet_force, model.probe.jet_point, model.probe.jet_weight)
+        code, polyhedron, field = model.core.gravity
+        self.gravity = (code, polyhedron, field.copy())
+        self.reads = np.full(N_READS, np.nan)
+        self.rim_ends = np.zeros((2, model.rim_edges.shape[1], 3))
+        self.rim_rows = rim_rows(self.rim_ends)
+
+    @property
+    def field(self) -> np.ndarray:
+        """The gravity rung's field (17,): its parameters and the anchored rung's anchor."""
+        return self.gravity[2]
+
+    def outputs(self) -> tuple:
+        return (self.acc, self.bacc, self.balpha, self.spring_out, self.spring_rate, self.in_contact,
+                self.penetration, self.energies, self.powers, self.nonconservative, self.force, self.rotations)

@@ -214,7 +214,7 @@ def approach(scene_file: str, overrides: dict) -> tuple[float, dict]:
     u, _, vt = np.linalg.svd((rest - rest.mean(axis=0)).T @ (now - now.mean(axis=0)))
     rotation = vt.T @ np.diag([1.0, 1.0, np.linalg.det(vt.T @ u.T)]) @ u.T  # rest -> now (Kabsch)
     centre = now.mean(axis=0) - rotation @ rest.mean(axis=0)  # the chassis centre, relative to the origin
-    body = RigidProbe(sim)
+    body = RigidProbe(sim.model, sim.state, sim.work)
     rate = body.omega - np.array([0.0, 0.0, sim.asteroid.spin_rate])  # relative to the rotating frame
     x, y, z, w = Rotation.from_matrix(rotation).as_quat()
     return sim.state.time, {

@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from flexland_env.config import ConfigError, load_scene
-from flexland_env.dynamics import SimulationError, Simulator, damped
+from flexland_env.dynamics import SimulationError, Simulator
+from flexland_env.dynamics.steppers import damped_kick
 from flexland_env.dynamics.steppers.damped_kick import DampedKick
 from flexland_env.dynamics.steppers.implicit import CorotatedFactors, frame_neighbours
 from flexland_env.dynamics.steppers.implicit_kernels import frame_turns, turn_generalised, vertex_frames
@@ -54,7 +55,7 @@ def test_one_damped_mode_follows_the_schemes_amplification_matrix(mode, zeta, om
     start = modal_coordinates(sim, shape, rest)
     start[0] *= omega[mode]
     h = omega_h / omega[mode]
-    stepper = DampedKick(sim, h, 1e-12)
+    stepper = DampedKick(sim.model, sim.work, h, 1e-12)
     n_steps = 6
     stepper.advance(sim.state, n_steps * h)
     end = modal_coordinates(sim, shape, rest)
@@ -161,7 +162,7 @@ def random_turn(rng, angle: float) -> tuple[np.ndarray, np.ndarray]:
 
 def test_vertex_frames_turn_with_the_chassis_and_the_generalised_turn_is_orthogonal():
     sim = Simulator(load_scene(None, COARSE))
-    stepper = DampedKick(sim, 4e-3, 1e-9)
+    stepper = DampedKick(sim.model, sim.work, 4e-3, 1e-9)
     rng = np.random.default_rng(3)
     position = sim.state.position + rng.normal(scale=0.01, size=sim.state.position.shape)  # a little bent
     turn, _ = random_turn(rng, 0.7)
@@ -241,8 +242,8 @@ def test_a_fresh_newton_matrix_is_used_unturned():
 
 
 def test_a_damping_stage_that_does_not_converge_stops_the_run_with_a_simulation_error(monkeypatch):
-    monkeypatch.setattr(damped, "REFACTOR_CG_ITERATIONS", 0)
-    monkeypatch.setattr(damped, "STAGE_RTOL", 1e-16)
+    monkeypatch.setattr(damped_kick, "REFACTOR_CG_ITERATIONS", 0)
+    monkeypatch.setattr(damped_kick, "STAGE_RTOL", 1e-16)
     sim = Simulator(load_scene(None, {**COARSE, **TUMBLING, "integrator.free_dt": 4e-3, "integrator.newton_tol": 1e-30}))
     with pytest.raises(SimulationError, match="the damping stage did not converge in 1 conjugate-gradient iterations"):
         sim.run(0.1)

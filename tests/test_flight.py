@@ -72,7 +72,7 @@ def test_relaxing_keeps_the_motion_and_books_the_energy(blocks):
     centre, velocity = sim.centre_of_mass()
     momentum = angular_momentum(sim)
     assert before.membrane + before.bending > 1e-3, "the chassis must be bent to start with"
-    relax(sim, RigidProbe(sim))
+    relax(RigidProbe(sim.model, sim.state, sim.work))
     after = sim.ledger()
     # the rest shape: no elastic energy, every chassis distance as at rest
     assert after.membrane + after.bending < 1e-9 * (before.membrane + before.bending)
@@ -118,7 +118,7 @@ def test_the_lowest_frequency_estimate_lies_below_the_shells_own_lowest_mode(mat
     omega, _ = shell_modes(sim.probe)
     elastic = omega[6]  # after the six rigid-body modes
     assert omega[5] < 1e-3 * elastic
-    assert lowest_frequency(sim) < elastic < 3.0 * lowest_frequency(sim)
+    assert lowest_frequency(sim.model) < elastic < 3.0 * lowest_frequency(sim.model)
 
 
 def test_a_probe_at_rest_high_above_the_surface_falls_on_the_fast_path():
@@ -136,9 +136,9 @@ def test_a_bent_chassis_near_the_surface_stays_on_the_full_model():
     low = {"initial.position": [0.0, 0.0, 255.2], "initial.velocity": [0.0, 0.0, -0.01],
            "initial.angular_velocity": [0.0, 0.0, 0.0]}
     sim = vibrating(moving=False, **low)
-    gap = float(np.min(point_gaps(sim, sim.state.origin, sim.state.position)))
+    gap = float(np.min(point_gaps(sim.model, sim.state.origin, sim.state.position)))
     ledger = sim.ledger()
-    assert 0.02 < gap < vibration_amplitude(sim, ledger.membrane + ledger.bending)
+    assert 0.02 < gap < vibration_amplitude(sim.model, ledger.membrane + ledger.bending)
     sim.advance(0.2)
     assert sim.flight_time == 0.0
 
@@ -150,31 +150,31 @@ def test_the_ring_down_guard_is_each_points_swing_about_the_rest_pose(beyond):
     or just not enough to swing down to that gap, E the vibration (kinetic relative to the rigid motion plus
     elastic) energy."""
     sim = vibrating(shake=0.1)  # enough to need a ring-down
-    flight = RigidProbe(sim)
+    flight = RigidProbe(sim.model, sim.state, sim.work)
     ledger = sim.ledger()
     energy = flight.removed + ledger.membrane + ledger.bending
-    turn, rest_centre = rest_fit(sim, flight)
+    turn, rest_centre = rest_fit(flight)
     pose = flight.centre + (sim.probe.rest_position - rest_centre) @ turn.T
-    gaps = point_gaps(sim, sim.state.origin, pose)
+    gaps = point_gaps(sim.model, sim.state.origin, pose)
     top = int(np.argmax(np.where(np.isfinite(gaps), gaps, -np.inf)))
     room = gaps[top] - hand_back_gap(flight, sim.asteroid.spin_rate)
     compliance = np.zeros(sim.probe.n_points)
     compliance[top] = (room * (1.0 + (1e-6 if beyond else -1e-6))) ** 2 / (2.0 * energy)
-    sim.point_compliance = compliance
-    assert ring_down(sim, flight) is not beyond
+    sim.model.point_compliance = compliance  # a stand-in compliance for this probe
+    assert ring_down(flight) is not beyond
     assert (sim.flight_freeze > 0.0) is not beyond
 
 
 def test_the_predicted_hop_uses_the_scenes_own_gravity():
     """Rising at 0.1 m/s: 2 v / g with the anchored field's pull below the probe; without gravity, no end near."""
     sim = vibrating()
-    flight = RigidProbe(sim)
+    flight = RigidProbe(sim.model, sim.state, sim.work)
     centre = sim.state.origin + flight.centre
     normal = sim.asteroid.surface.query(centre).normal[0]
     g = -sim.exact_gravity.acceleration(centre[None])[0] @ normal  # the exact polyhedron, independently
-    assert ballistic_flight_time(sim, flight) == pytest.approx(2.0 * flight.velocity @ normal / g, rel=2e-3)
+    assert ballistic_flight_time(flight) == pytest.approx(2.0 * flight.velocity @ normal / g, rel=2e-3)
     free = vibrating(**{"asteroid.gravity.model": "uniform", "asteroid.gravity.uniform_acceleration": [0.0, 0.0, 0.0]})
-    assert ballistic_flight_time(free, RigidProbe(free)) > 1e6  # above the pole: only the tiny centrifugal pull
+    assert ballistic_flight_time(RigidProbe(free.model, free.state, free.work)) > 1e6  # above the pole: only the tiny centrifugal pull
 
 
 def test_a_ring_down_setting_that_is_not_a_bool_is_refused_naming_the_field():
@@ -205,7 +205,7 @@ def test_a_kept_flight_goes_on_only_while_the_state_and_jets_are_untouched():
     fresh = Simulator(load_scene(None, HIGH))
     flights = []
     for k in range(1, 16):
-        fresh.flight = None  # the probe frozen afresh from the state at every sample
+        fresh.fast_flight.kept = None  # the probe frozen afresh from the state at every sample
         for sim in (kept, fresh):
             if k == 5:
                 sim.state.velocity[:] += [0.0, 0.02, 0.0]  # a caller pushes the whole probe
@@ -230,7 +230,7 @@ def test_the_up_direction_from_the_rim_is_the_triangles_mean_normal():
     x, tri = sim.state.position, sim.probe.shell.triangles
     normal = np.cross(x[tri[:, 1]] - x[tri[:, 0]], x[tri[:, 2]] - x[tri[:, 0]]).sum(axis=0)
     np.testing.assert_allclose(sim.up_direction(), normal / np.linalg.norm(normal), rtol=0.0, atol=1e-13)
-    assert len(sim._rim[0]) < len(tri) / 2  # the rim only
+    assert sim.model.rim_edges.shape[1] < len(tri) / 2  # the rim only
 
 
 def on_the_path() -> Simulator:
@@ -238,7 +238,7 @@ def on_the_path() -> Simulator:
     sim = Simulator(load_scene(None, HIGH))
     sim.advance(0.1)
     sim.advance(0.2)
-    assert sim.flight is not None and sim.flight.current()
+    assert sim.flight is not None and sim.flight.current(sim.state)
     return sim
 
 
@@ -252,15 +252,15 @@ def test_one_element_written_by_a_caller_ends_the_kept_flight(field):
     index = array.size // 2
     value = array[index]
     array[index] = value
-    assert sim.flight.current()
+    assert sim.flight.current(sim.state)
     array[index] = np.nextafter(value, np.inf)
-    assert not sim.flight.current()
+    assert not sim.flight.current(sim.state)
     array[index] = np.nan
-    assert not sim.flight.current()
+    assert not sim.flight.current(sim.state)
     array[index] = value
-    assert sim.flight.current()
+    assert sim.flight.current(sim.state)
     sim.state.time += 1e-9
-    assert not sim.flight.current()
+    assert not sim.flight.current(sim.state)
 
 
 def test_a_kept_flight_does_nothing_for_a_state_it_did_not_leave():
@@ -270,7 +270,7 @@ def test_a_kept_flight_does_nothing_for_a_state_it_did_not_leave():
     flight, time = sim.flight, sim.state.time
     centre, integrals = flight.body.centre.copy(), sim.state.integrals.copy()
     sim.state.velocity[0, 0] += 1e-9
-    assert flight.advance(time + 0.1) is None
+    assert flight.advance(sim.state, time + 0.1) is None
     assert sim.state.time == time and np.array_equal(flight.body.centre, centre)
     np.testing.assert_array_equal(sim.state.integrals, integrals)
     sim.advance(time + 0.1)
@@ -279,12 +279,12 @@ def test_a_kept_flight_does_nothing_for_a_state_it_did_not_leave():
 
 def test_a_jet_or_a_new_state_object_ends_the_kept_flight():
     sim = on_the_path()
-    sim.core.jet_force[0, 2] = 1e-12
-    assert not sim.flight.current()
-    sim.core.jet_force[:] = 0.0
-    assert sim.flight.current()
+    sim.work.jet_force[0, 2] = 1e-12
+    assert not sim.flight.current(sim.state)
+    sim.work.jet_force[:] = 0.0
+    assert sim.flight.current(sim.state)
     sim.state = sim.state.copy()
-    assert not sim.flight.current()
+    assert not sim.flight.current(sim.state)
 
 
 def test_refresh_recomputes_the_right_hand_side_of_a_state_it_did_not_write():
@@ -293,14 +293,14 @@ def test_refresh_recomputes_the_right_hand_side_of_a_state_it_did_not_write():
     sim = on_the_path()
     energies = sim.work.energies.copy()
     sim.work.energies[:] = 0.0
-    sim.flight.refresh()
+    sim.flight.refresh(sim.state)
     assert np.all(sim.work.energies == 0.0)
     sim.state = sim.state.copy()
     sim.work.in_contact[:] = 1
-    sim.flight.refresh()
+    sim.flight.refresh(sim.state)
     np.testing.assert_array_equal(sim.work.energies, energies)
     assert not sim.work.in_contact.any()
-    assert sim.flight.current()
+    assert sim.flight.current(sim.state)
 
 
 def full_rhs_without_the_shell(sim) -> tuple:
@@ -309,10 +309,10 @@ def full_rhs_without_the_shell(sim) -> tuple:
     it writes (the bound points placed) and its outputs."""
     s, core = sim.state.copy(), sim.core
     shell = tuple(a[:0] for a in core.shell[:-1]) + (core.shell[-1],)
-    work = Workspace(sim.probe.n_points, sim.probe.n_blocks)
+    work = Workspace(sim.model)
     evaluate(s.origin, s.position, s.velocity, s.block_centre, s.block_velocity, s.block_attitude, s.block_rate,
-             s.spring, np.full(sim.probe.n_points, np.inf), core.spin, core.points, shell, core.blocks, core.gravity,
-             core.surface, core.contact, core.jets, *work.outputs(), s.velocity, 0.0, work.in_contact)
+             s.spring, np.full(sim.probe.n_points, np.inf), core.spin, core.points, shell, core.blocks, sim.work.gravity,
+             core.surface, core.contact, sim.work.jets, *work.outputs(), s.velocity, 0.0, work.in_contact)
     return s, work
 
 
@@ -323,10 +323,10 @@ def test_the_samples_right_hand_side_is_the_full_one_without_the_shell_bit_for_b
     energies (the elastic ones the frozen shape's), the bound points' placing and the contacts are evaluate's
     without the shell, bit for bit; the outputs it leaves out are NaN, not stale numbers."""
     sim = vibrating(moving=False, **overrides)
-    sim.set_jets(np.tile([0.0, 0.5, 1.0], (len(sim.core.jet_force), 1)))
+    sim.set_jets(np.tile([0.0, 0.5, 1.0], (len(sim.work.jet_force), 1)))
     sim.advance(0.3)
     sim.advance(0.6)
-    assert sim.flight is not None and sim.flight.current()
+    assert sim.flight is not None and sim.flight.current(sim.state)
     bent = sim.flight.elastic.copy()
     assert bent.sum() > 1e-3
     placed, work = full_rhs_without_the_shell(sim)
@@ -335,7 +335,7 @@ def test_the_samples_right_hand_side_is_the_full_one_without_the_shell_bit_for_b
     sim.state.position[bound] = np.nan
     sim.state.velocity[bound] = 0.0
     sim.state = sim.state.copy()  # refresh computes again
-    sim.flight.refresh()
+    sim.flight.refresh(sim.state)
     expected = work.energies.copy()
     expected[1:3] = bent
     np.testing.assert_array_equal(sim.work.energies, expected)
@@ -351,7 +351,7 @@ def test_the_compiled_rigid_write_is_the_rigid_motion():
     """RigidProbe.write against the rigid motion written out with NumPy and SciPy's rotations: positions
     c + R p, velocities v + w x (R p), block attitudes q * q0_b, block rates R_b^T (w + Omega)."""
     sim = vibrating()
-    body = RigidProbe(sim)
+    body = RigidProbe(sim.model, sim.state, sim.work)
     rng = np.random.default_rng(7)
     body.attitude[:] = Rotation.random(random_state=rng).as_quat(scalar_first=True)
     body.omega[:] = rng.normal(size=3) * 0.1
@@ -380,19 +380,19 @@ def test_a_rigid_step_with_no_point_placed_moves_the_probe_as_one_that_queries_e
     and steps that place and query every point (none touches) move the rigid probe and book the jets' work bit for
     bit alike, the springs zero in both."""
     sim = Simulator(load_scene(None, HIGH))
-    sim.set_jets(np.tile([0.3, 0.0, 1.0], (len(sim.core.jet_force), 1)))
+    sim.set_jets(np.tile([0.3, 0.0, 1.0], (len(sim.work.jet_force), 1)))
     core, n = sim.core, sim.probe.n_points
     runs = []
     for clearance in (np.inf, 0.0):
-        body, stepper = RigidProbe(sim), RigidContact(sim, FLIGHT_STEP)
+        body, stepper = RigidProbe(sim.model, sim.state, sim.work), RigidContact(sim.model, sim.work, FLIGHT_STEP)
         springs, integrals, bounds = np.full((n, 3), np.nan), np.zeros(3), np.zeros(n)
         for _ in range(20):
             bounds[:] = clearance
             status, done, _, contacts, _ = rigid_contact_steps(
                 1, FLIGHT_STEP, 0.0, sim.state.origin, body.centre, body.velocity, body.attitude, body.omega,
                 body.previous, body.points, body.arm_length, body.inertia, body.inverse_inertia, body.mass,
-                core.jet_force, body.jet_arms(), springs, bounds, integrals, core.spin, stepper.points, core.surface, core.contact,
-                core.gravity, stepper.scratch, sim.work.events, 0)
+                sim.work.jet_force, body.jet_arms(), springs, bounds, integrals, core.spin, stepper.points, core.surface,
+                core.contact, sim.work.gravity, stepper.scratch, sim.work.events, 0)
             assert (status, done, contacts) == (OK, 1, 0)
         assert np.all(springs == 0.0)
         runs.append((body.centre, body.velocity, body.attitude, body.omega, integrals))
@@ -405,7 +405,7 @@ def test_a_non_finite_flight_stops_with_a_simulation_error():
     sim = on_the_path()
     sim.flight.body.velocity[0] = np.nan
     with pytest.raises(SimulationError, match="non-finite rigid-probe state"):
-        sim.flight.advance(0.3)
+        sim.flight.advance(sim.state, 0.3)
 
 
 def read_in_python(sim) -> dict:
@@ -417,7 +417,7 @@ def read_in_python(sim) -> dict:
     point, normal, scratch = np.empty(3), np.empty(3), np.empty((3, 3))
     contacts = contact_centroid(s.origin, s.position, sim.work.in_contact, point)
     surface.kernel(com, surface.kernel_args, normal, *scratch)
-    start, end = sim._rim
+    start, end = sim.model.rim_edges
     a0, a1, a2 = s.position.take(start, axis=0).T
     b0, b1, b2 = s.position.take(end, axis=0).T
     up = np.array([a1.dot(b2) - a2.dot(b1), a2.dot(b0) - a0.dot(b2), a0.dot(b1) - a1.dot(b0)])
@@ -448,7 +448,7 @@ def test_a_non_finite_centre_of_mass_stops_the_sample_naming_it():
     s = sim.state
     position = np.full_like(s.position, np.nan)
     sample_reads(s.origin, position, s.velocity, s.block_centre, s.block_velocity, sim.work.in_contact,
-                 *sim.read_args)
-    assert np.all(np.isnan(sim._reads[NORMAL:NORMAL + 3]))
+                 sim.model.mass_shares, sim.model.rim_edges, sim.core.surface, sim.work.reads, sim.work.rim_ends)
+    assert np.all(np.isnan(sim.work.reads[NORMAL:NORMAL + 3]))
     with pytest.raises(SimulationError, match="centre of mass is not finite"):
         sim._record_sample(sim.ledger())

@@ -31,7 +31,7 @@ def test_reset_state_reproduces_the_run_from_the_same_start_bit_for_bit(model):
     assert sim.ledger().jet_work != 0.0
     sim.reset_state(START)
     assert sim.state.time == 0.0 and sim.events == [] and len(sim.samples()["time"]) == 1
-    assert sim.scene.initial == START and not np.any(sim.core.jet_force)
+    assert sim.scene.initial == START and not np.any(sim.work.jet_force)
     sim.advance(1.5)
     state, events, ledger, metrics = first
     for field in dataclasses.fields(state):

@@ -26,8 +26,8 @@ MESSAGE = "compiling kernels, about a minute, once (the machine code is cached f
 
 
 #: the modules whose kernels a landing compiles first, and those of the environment (:func:`announce`).
-LANDING_KERNELS = ("flexland_env.probe.shell_kernels", "flexland_env.dynamics.integrators")
-ENV_KERNELS = ("flexland_env.dynamics.lander", "flexland_env.envs.step_kernels")
+LANDING_KERNELS = ("flexland_env.probe.shell_kernels", "flexland_env.dynamics.steppers.kernels")
+ENV_KERNELS = ("flexland_env.dynamics.steppers.landers", "flexland_env.envs.step_kernels")
 
 
 def cached_kernels(modules: tuple[str, ...] | None = None) -> tuple[int, int]:

@@ -13,8 +13,8 @@ import pytest
 
 from flexland_env.config import load_scene
 from flexland_env.dynamics import Simulator
-from flexland_env.dynamics.model import chassis_material
 from flexland_env.paper import reproduce as paper
+from flexland_env.probe.model import chassis_material
 
 
 @pytest.fixture(scope="module")

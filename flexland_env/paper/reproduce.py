@@ -56,7 +56,7 @@ from .figures import plot_fig11, plot_fig12, plot_fig13, plot_landing_figures
 from ..config import config_path, load_scene
 from ..dynamics import Simulator
 from ..dynamics.metrics import SPELL_GAP, contact_spells
-from ..dynamics.rigid_probe import RigidProbe
+from ..dynamics.steppers.rigid import RigidProbe
 from ..probe.chassis import BLOCKS_MASS, CHASSIS_MASS
 from ..recording.geometry import fit_rotation
 from ..resources import RADAR_MODEL
@@ -218,7 +218,7 @@ def approach(scene_file: str, overrides: dict) -> tuple[float, dict]:
     u, _, vt = np.linalg.svd((rest - rest.mean(axis=0)).T @ (now - now.mean(axis=0)))
     rotation = vt.T @ np.diag([1.0, 1.0, np.linalg.det(vt.T @ u.T)]) @ u.T  # rest -> now (Kabsch)
     centre = now.mean(axis=0) - rotation @ rest.mean(axis=0)  # the chassis centre, relative to the origin
-    body = RigidProbe(sim)
+    body = RigidProbe(sim.model, sim.state, sim.work)
     rate = body.omega - np.array([0.0, 0.0, sim.asteroid.spin_rate])  # relative to the rotating frame
     x, y, z, w = Rotation.from_matrix(rotation).as_quat()
     return sim.state.time, {

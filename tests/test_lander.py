@@ -54,8 +54,8 @@ def test_the_candidates_hold_the_lowest_point_of_every_direction():
 def test_dropping_the_inner_points_changes_nothing_on_a_smooth_surface(simulator):
     """Every point (margin inf) against the hull points: bit for bit the same landing, as the inner
     points never reach the ground."""
-    every = Landers(simulator, 1, margin=np.inf, dt_flight=0.0)
-    hull = Landers(simulator, 1, dt_flight=0.0)
+    every = Landers(simulator.model, 1, margin=np.inf, dt_flight=0.0)
+    hull = Landers(simulator.model, 1, dt_flight=0.0)
     assert hull.n_contact_points < 0.5 * every.n_contact_points
     hull.dt = every.dt  # the same step (the hull's own limit is larger)
     for landers in (every, hull):
@@ -68,8 +68,8 @@ def test_dropping_the_inner_points_changes_nothing_on_a_smooth_surface(simulator
 
 
 def test_flight_steps_reach_the_same_touchdown_as_contact_steps(simulator):
-    fixed = Landers(simulator, 1, dt_flight=0.0)  # every step the contact step
-    flying = Landers(simulator, 1)
+    fixed = Landers(simulator.model, 1, dt_flight=0.0)  # every step the contact step
+    flying = Landers(simulator.model, 1)
     for landers in (fixed, flying):
         landers.reset(0, simulator.scene.initial)
     events_fixed, _ = run(fixed, 40.0)
@@ -143,7 +143,7 @@ def test_the_led_dashpots_stable_step_holds_a_probe_resting_on_its_footprint():
     unled = damped_limit(max(limits["omega_translation"], limits["omega_rotation"]), limits["zeta_contact"])
     speeds = []
     for dt in (0.98 * limits["limit"], unled):
-        landers = Landers(sim, 1, dt_flight=0.0)
+        landers = Landers(sim.model, 1, dt_flight=0.0)
         landers.dt = dt
         landers.reset(0, sim.scene.initial)
         landers.advance(3.0)
@@ -157,7 +157,7 @@ def test_probes_are_independent_of_each_other_and_of_the_threads(simulator):
     """Four probes on two threads, one of them blowing up: each equals its own single-probe run."""
     starts = [dict(LANDING, **{"initial.velocity": [0.02 * k, 0.0, -0.05]}) for k in range(4)]
     initials = [load_scene(None, s).initial for s in starts]
-    together = Landers(simulator, 4, threads=2)
+    together = Landers(simulator.model, 4, threads=2)
     for i, initial in enumerate(initials):
         together.reset(i, initial)
     together.jet_force[3] = [[0.0, 0.0, -1e5]] * 3  # drives probe 3 deep into the ground
@@ -170,7 +170,7 @@ def test_probes_are_independent_of_each_other_and_of_the_threads(simulator):
                 active[i] = False
     assert len(failures) == 1 and failures[0][0] == 3 and "inside the surface" in failures[0][1]
     for i in range(3):
-        alone = Landers(simulator, 1, threads=1)
+        alone = Landers(simulator.model, 1, threads=1)
         alone.reset(0, initials[i])
         for k in range(1, 81):
             alone.advance(0.5 * k)
@@ -180,4 +180,4 @@ def test_probes_are_independent_of_each_other_and_of_the_threads(simulator):
 
 def test_a_scene_with_a_flexible_probe_is_refused():
     with pytest.raises(ValueError, match="probe.model: rigid"):
-        Landers(Simulator(load_scene(None, {"probe.edge_length": 0.15})), 2)
+        Landers(Simulator(load_scene(None, {"probe.edge_length": 0.15})).model, 2)

@@ -81,7 +81,7 @@ def lander_flat_drop(safety: float, restitution: float = 0.3, shift: float | Non
         sim = Simulator(load_scene(None, {**overrides, "initial.attitude": levelled(sim)}))
     touching = footprint(sim)
     omega = rigid_time_step(sim.probe, sim.scene.contact, touching)["omega_translation"]
-    landers = Landers(sim, 1, **({} if shift is None else {"dt_flight": 0.0}))
+    landers = Landers(sim.model, 1, **({} if shift is None else {"dt_flight": 0.0}))
     landers.reset(0, sim.scene.initial)
     start = 0.0 if shift is None else shift * landers.dt
     events = landers.advance(start)[0] if start > 0.0 else []

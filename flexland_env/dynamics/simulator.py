@@ -22,7 +22,7 @@ from .ledger import EnergyLedger
 from .metrics import LandingMetrics, landing_metrics
 from .sample import COM, COM_VELOCITY, CONTACT_POINT, CONTACTS, NORMAL, rim_normal
 from .scene import SceneModel
-from .stability import implicit_time_step, rigid_time_step, stable_time_step
+from .stability import fixed_step, implicit_time_step, rigid_time_step, stable_time_step
 from .state import CONTACT_WORK, DAMPING_WORK, JET_WORK
 from .steppers import STEPPERS
 from .steppers.base import SimulationError
@@ -156,12 +156,7 @@ class Simulator:
     def _fixed_step(self, what: str, field: str = "dt") -> float:
         """The scene's fixed step ``integrator.<field>`` (or ``safety`` times the limit), refused above the
         limit unless unsafe."""
-        config = self.scene.integrator
-        step = getattr(config, field)
-        self.dt = step if step is not None else config.safety * self.stability["limit"]
-        if self.dt > self.stability["limit"] and not config.unsafe:
-            raise ValueError(f"integrator.{field}={self.dt:.3g} s is above {what}: {self.stability['limit']:.3g} s; "
-                             "set integrator.unsafe: true to run it anyway")
+        self.dt = fixed_step(self.scene.integrator, self.stability, what, field)
         return self.dt
 
     def _damped_kick(self, dt: float):
@@ -177,6 +172,12 @@ class Simulator:
                                                          FREE_OMEGA_H / self.stability["omega_shell"])
         return STEPPERS["damped_kick"](self.model, self.work, step, config.newton_tol) \
             if step >= FREE_STEP_RATIO * dt else None
+
+    def written(self) -> None:
+        """The state (or the jets) was written from outside: the steppers forget what they kept of their last
+        steps, and the right-hand side is refreshed at the state (energies, contact flags, sample reads)."""
+        self.integrator.reset()
+        self._refresh()
 
     def _limits_text(self) -> str:
         return ", ".join(f"{k} {self.stability[k]:.3g} s" for k in ("shell", "contact", "combined"))

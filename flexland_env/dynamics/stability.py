@@ -177,3 +177,15 @@ def shell_modes(probe: ProbeModel) -> tuple[np.ndarray, np.ndarray]:
     shapes = np.zeros((len(lam), nv, 3))
     shapes[:, free, :] = (inv_sqrt_m[:, None] * vec).T.reshape(len(lam), len(free), 3)
     return np.sqrt(np.clip(lam, 0.0, None)), shapes
+
+
+def fixed_step(integrator, stability: dict, what: str, field: str = "dt") -> float:
+    """A scene's fixed step [s]: ``integrator.<field>`` (an :class:`flexland_env.config.IntegratorConfig`), or
+    ``safety`` times ``stability["limit"]`` when unset; above the limit refused (``ValueError`` naming ``what``)
+    unless ``integrator.unsafe``."""
+    step = getattr(integrator, field)
+    dt = step if step is not None else integrator.safety * stability["limit"]
+    if dt > stability["limit"] and not integrator.unsafe:
+        raise ValueError(f"integrator.{field}={dt:.3g} s is above {what}: {stability['limit']:.3g} s; "
+                         "set integrator.unsafe: true to run it anyway")
+    return dt

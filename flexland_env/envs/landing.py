@@ -208,8 +208,8 @@ class FlexProbeLanding(gym.Env):
     def sim(self) -> Simulator:
         """The simulator; for the rigid rung, with the probe's current pose written into its state."""
         if self._landers is not None:
-            self._landers.write_pose(self._slot)
-            return self._landers.sim
+            self._landers.write_pose(self._slot, self._sim)
+            return self._sim
         return self._sim
 
     def _attach(self, landers: Landers, episodes: Episodes, slot: int) -> None:
@@ -263,7 +263,7 @@ class FlexProbeLanding(gym.Env):
                                   f"raise reset.height ({self.config.reset.height}) or lower reset.tilt")
         if self.rigid:
             if self._landers is None:
-                self._landers = Landers(self._sim, 1)
+                self._landers = Landers(self._sim.model, 1)
             self._landers.reset(self._slot, initial)
         self._events: list = []
         surface = self._sim.asteroid.surface.query(site)

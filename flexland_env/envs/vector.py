@@ -78,7 +78,7 @@ class FlexProbeLandingVector(VectorEnv):
         if not first.rigid:
             raise ConfigError(f"scene.probe.model={first.scene.probe.model!r}: the native vector env steps the rigid "
                               "rung only; use gym.make_vec(..., vectorization_mode='sync') for the flexible chassis")
-        self.landers = Landers(first._sim, self.num_envs, threads=threads)
+        self.landers = Landers(first._sim.model, self.num_envs, threads=threads)
         self.episodes = Episodes(first.config, first.scene.simulation.rest_speed, first.scene.simulation.rest_duration,
                                  self.num_envs, first.n_blocks)
         for i, env in enumerate(self.envs):

@@ -30,9 +30,10 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 from numba import njit
 
-from ...asteroid.fields import surface_at
+from ...asteroid.fields import ANCHORED, anchor_gravity, surface_at
 from ...rotations import quaternion_to_matrix
-from ..stability import rigid_time_step
+from ..stability import fixed_step, rigid_time_step
+from ..workspace import Workspace
 from .base import CLEARANCE_SAFETY, EVENTS_FULL, NON_FINITE, OK, PENETRATION_LIMIT, TOO_DEEP, SimulationError
 from .rigid import RigidProbe, arm_lengths, record_contact_change, rigid_kinetic_energy, rigid_scratch, rigid_step
 
@@ -234,13 +235,14 @@ def read_landers(order, origin, centre, velocity, attitude, omega, up_shape, ine
 
 
 class Landers:
-    """N rigid probes of one simulator's probe and scene, advanced together in compiled code.
+    """N rigid probes of one scene, advanced together in compiled code.
 
     The batched sibling of the steppers (:data:`~flexland_env.dynamics.steppers.STEPPERS` ``"landers"``): it
     advances N probes' own arrays, not one :class:`~flexland_env.dynamics.state.State`.
 
-    Built from a :class:`flexland_env.dynamics.Simulator` (its probe, asteroid rungs, contact
-    parameters and rigid contact step ``sim.dt``; the scene must have ``probe.model: rigid``).
+    Built from a scene's :class:`~flexland_env.dynamics.scene.SceneModel` (its probe, asteroid rungs, contact
+    parameters and integrator settings; the scene must have ``probe.model: rigid``); the contact step ``dt`` is the
+    scene's fixed step against the limit of the contact points kept (``stability``).
     The probe's rest shape is frozen once; each probe i has its own pose, rates, friction springs
     and broad-phase clearances. ``reset(i, initial)`` places probe i; ``advance(until)`` moves
     every active probe; the read-outs (``centre_of_mass(i)``, ``rotation(i)`` ...) are per probe.
@@ -252,41 +254,41 @@ class Landers:
 
     name = "landers"
 
-    def __init__(self, sim, n: int, dt_flight: float = FLIGHT_STEP, threads: int | None = None,
+    def __init__(self, model, n: int, dt_flight: float = FLIGHT_STEP, threads: int | None = None,
                  margin: float = CANDIDATE_MARGIN):
-        if sim.scene.probe.model != "rigid":
-            raise ValueError(f"Landers needs a scene with probe.model: rigid, got {sim.scene.probe.model!r}")
+        scene = model.scene
+        if scene.probe.model != "rigid":
+            raise ValueError(f"Landers needs a scene with probe.model: rigid, got {scene.probe.model!r}")
         if n < 1:
             raise ValueError(f"n = {n!r}: need at least one probe")
-        self.sim, self.n, self.dt_flight = sim, int(n), float(dt_flight)
+        self.model, self.n, self.dt_flight = model, int(n), float(dt_flight)
         threads = min(self.n, os.cpu_count() or 1) if threads is None else int(threads)
         if threads < 1:
             raise ValueError(f"threads = {threads!r}: need at least one")
         self.threads = min(threads, self.n)
         self._pool = ThreadPoolExecutor(self.threads) if self.threads > 1 else None
-        core = sim.core
-        initial = sim.scene.initial
+        core = model.core
+        self._work = Workspace(model)  # where a start is placed and refreshed (reset)
         # the rest shape at the body's centre, unrotated: the same arrays whatever the scene's start
-        identity = dataclasses.replace(initial, position=(0.0, 0.0, 0.0), velocity=(0.0, 0.0, 0.0),
+        identity = dataclasses.replace(scene.initial, position=(0.0, 0.0, 0.0), velocity=(0.0, 0.0, 0.0),
                                        attitude=(1.0, 0.0, 0.0, 0.0), angular_velocity=(0.0, 0.0, 0.0))
-        sim.reset_state(identity)
-        body = RigidProbe(sim.model, sim.state, sim.work)  # rest shape in the probe frame, about the centre of mass
-        self._body = body  # its hand_back writes a probe's pose into the simulator (write_pose)
+        rest = self._start(identity)
+        body = RigidProbe(model, rest, self._work)  # rest shape in the probe frame, about the centre of mass
+        self._body = body  # its hand_back_to writes a probe's pose into a simulator (write_pose)
         mass, block, offset, contact_offset, contact_mass, e_star = core.points
         keep = contact_candidates(body.points, contact_offset, margin)
         self.candidates = keep
         # the contact limit of these points alone (the scene's integrator.dt / safety / unsafe apply)
-        sim.stability = rigid_time_step(sim.probe, sim.scene.contact, keep)
-        self.dt = float(sim._fixed_step("the rigid probe's stable contact step on its hull points"))
-        self.stability = sim.stability
+        self.stability = rigid_time_step(model.probe, scene.contact, keep)
+        self.dt = float(fixed_step(scene.integrator, self.stability,
+                                   "the rigid probe's stable contact step on its hull points"))
         self.shape = np.ascontiguousarray(body.points[keep])
         self.contact_arrays = tuple(np.ascontiguousarray(a[keep]) for a in (mass, block, offset, contact_offset,
                                                                              e_star))
         self.mass, self.inertia, self.inverse_inertia = body.mass, body.inertia, body.inverse_inertia
         self.radius = float(np.max(np.linalg.norm(self.shape, axis=1)) + contact_offset[keep].max())
         self.jet_arms = body.jet_arms()
-        self.up_shape = sim.up_direction()  # the chassis normal in the probe frame
-        sim.reset_state(initial)  # the scene's own start again
+        self.up_shape = model.up_direction(rest)  # the chassis normal in the probe frame
         self.spin = float(core.spin)
         nc = keep.size
         self.time = np.zeros(n)
@@ -296,8 +298,8 @@ class Landers:
         self.previous = np.zeros((n, 2, 3))  # each probe's velocity and omega before its last kick (RigidProbe's)
         self.springs, self.clearance = np.zeros((n, nc, 3)), np.zeros((n, nc))
         self.integrals = np.zeros((n, 3))
-        self.fields = np.tile(sim.work.field, (n, 1))  # each probe anchors its own gravity field
-        self.jet_force = np.zeros((n, sim.probe.n_blocks, 3))
+        self.fields = np.tile(self._work.field, (n, 1))  # each probe anchors its own gravity field
+        self.jet_force = np.zeros((n, model.probe.n_blocks, 3))
         self.contact_mass = np.zeros((n, nc))
         self.work = rigid_scratch(nc, (n,))
         self.events = np.zeros((n, EVENT_CAPACITY, 6))
@@ -325,18 +327,29 @@ class Landers:
     def n_contact_points(self) -> int:
         return int(self.candidates.size)
 
+    def _start(self, initial):
+        """The state ``initial`` gives, refreshed in the landers' workspace as a new simulator's start is: jets off,
+        every point queried, the anchored gravity anchored at its centre of mass."""
+        state, work = self.model.initial_state(initial), self._work
+        work.jet_force[:] = 0.0
+        work.clearance[:] = 0.0
+        code, poly, field = work.gravity
+        if code == ANCHORED:
+            anchor_gravity(self.model.centre_of_mass(state)[0], poly, field)
+        self.model.refresh(state, work)
+        return state
+
     def reset(self, i: int, initial) -> None:
         """Place probe ``i`` at ``initial`` (an :class:`flexland_env.config.InitialConfig`), springs unloaded, its
         contact law's history started afresh (no last kick, the contacts it starts with no onsets)."""
-        sim = self.sim
-        sim.reset_state(initial)
-        body = RigidProbe(sim.model, sim.state, sim.work)
+        state = self._start(initial)
+        body = RigidProbe(self.model, state, self._work)
         q = np.asarray(initial.attitude, dtype=float)
         q = q / np.linalg.norm(q)
         to_body = np.empty((3, 3))
         quaternion_to_matrix(q, to_body)
-        self.time[i] = sim.state.time
-        self.origin[i] = sim.state.origin
+        self.time[i] = state.time
+        self.origin[i] = state.origin
         self.centre[i] = body.centre
         self.velocity[i] = body.velocity
         self.attitude[i] = q
@@ -345,10 +358,10 @@ class Landers:
         self.springs[i] = 0.0
         self.clearance[i] = 0.0
         self.integrals[i] = 0.0
-        self.fields[i] = sim.work.field  # the simulator's field, anchored at this start by reset_state
+        self.fields[i] = self._work.field  # anchored at this start
         self.jet_force[i] = 0.0
         self.contacts[i] = 0
-        self.work[5][i] = sim.work.in_contact[self.candidates]  # the contacts it starts with are no onsets
+        self.work[5][i] = self._work.in_contact[self.candidates]  # the contacts it starts with are no onsets
 
     def advance(self, until, active: np.ndarray | None = None) -> list[list]:
         """Advance the ``active`` probes (default all) to ``until`` [s] (a number or one per probe).
@@ -364,7 +377,7 @@ class Landers:
         self._costs = self.steps.copy()  # the last advance's steps: what each probe will cost now
         self.steps[:] = 0
         mass_c, block_c, offset_c, contact_offset_c, e_star_c = self.contact_arrays
-        core = self.sim.core
+        core = self.model.core
         while active.any():
             arguments = (until, active, self.dt, self.dt_flight, self.time, self.origin, self.centre,
                          self.velocity, self.attitude, self.omega, self.previous, self.shape, self.inertia,
@@ -402,7 +415,7 @@ class Landers:
     def read(self, order: np.ndarray, frames: np.ndarray, sites: np.ndarray) -> np.ndarray:
         """Fill the ``readings`` rows of the probes in ``order`` (indices; :func:`read_landers`, each in its local
         frame ``frames[i]`` (rows: axes in the body frame) about ``sites[i]`` [m]) and return ``readings``."""
-        core = self.sim.core
+        core = self.model.core
         read_landers(np.asarray(order, dtype=np.int64), self.origin, self.centre, self.velocity, self.attitude,
                      self.omega, self.up_shape, self.inertia, self.mass, self.spin, self.work[5], self.work[0],
                      frames, sites, core.surface, self.readings)
@@ -412,16 +425,16 @@ class Landers:
         """(3,) [m] probe ``i``'s centre of mass in the body frame."""
         return self.origin[i] + self.centre[i]
 
-    def write_pose(self, i: int) -> None:
-        """Put probe ``i``'s pose, time, jets and work integrals into the simulator (its ledger and
-        contact flags follow), so that code reading a :class:`Simulator` (pictures, recordings) sees it."""
-        body, sim = self._body, self.sim
+    def write_pose(self, i: int, sim) -> None:
+        """Put probe ``i``'s pose, time, jets and work integrals into ``sim`` (a
+        :class:`~flexland_env.dynamics.Simulator` of the same scene; its ledger and contact flags follow), so that
+        code reading a simulator (pictures, recordings, metrics) sees it."""
+        body = self._body
         body.centre, body.velocity = self.centre[i].copy(), self.velocity[i].copy()
         body.attitude, body.omega = self.attitude[i].copy(), self.omega[i].copy()
         sim.state.origin[:] = self.origin[i]
         sim.state.time = float(self.time[i])
         sim.state.integrals[:] = self.integrals[i]
         sim.work.jet_force[:] = self.jet_force[i]
-        body.hand_back()
-        sim.integrator.history.forget()  # the rigid rung's steps did not leave this state
-        sim._refresh()  # energies and contact flags of the written state, as the simulator keeps them
+        body.hand_back_to(sim.state, sim.work)
+        sim.written()  # the rigid rung's steps did not leave this state

@@ -103,6 +103,12 @@ class RigidProbe:
         self.write(reset_springs)
         self.work.clearance[:] = 0.0
 
+    def hand_back_to(self, state, work) -> None:
+        """:meth:`hand_back` into another probe's ``state`` and ``work`` (of the same scene model), springs
+        reset."""
+        self.state, self.work = state, work
+        self.hand_back()
+
 
 @njit(cache=True)
 def add_to_rows(vector, rows, out):
@@ -459,6 +465,7 @@ class RigidContact(Stepper):
 
     def reset(self) -> None:
         self.contacts = 0
+        self.history.forget()
 
     def advance(self, state, until: float) -> list:
         """Step ``dt`` up to ``until`` [s] (the last step shortened to land on it); returns events."""

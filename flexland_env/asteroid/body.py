@@ -1,15 +1,20 @@
-"""The asteroid as a scene uses it: shape, gravity rung, surface model and spin, built from config."""
+"""The asteroid as a scene uses it: shape, gravity rung, surface model and spin, built from a scene's
+``asteroid`` section (any object with the fields of :class:`flexland_env.config.AsteroidConfig`: the asteroid
+room imports no configuration code)."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..config import AsteroidConfig
 from .gravity import GravityModel, make_gravity
 from .shape import ShapeModel, load_shape
 from .surface import GridSurface, Surface, make_surface
+
+if TYPE_CHECKING:
+    from ..config import AsteroidConfig
 
 #: where the built-in scenes land when no site is given: above the +z pole (the paper's case).
 DEFAULT_SITE_DIRECTION = np.array([0.0, 0.0, 1.0])

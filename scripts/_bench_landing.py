@@ -71,7 +71,7 @@ def _timed(sim: Simulator, until: float) -> tuple[float, float]:
 
 def _steps(sim: Simulator) -> dict:
     """The integrator's step counts: its own steps and (kick-drift) the damped kicks clear of the surface."""
-    free = getattr(sim.integrator, "free", None)
+    free = sim.ring_down
     return {"steps": sim.integrator.steps, "damped_kicks": free.steps if free else 0,
             "damped_kick_dt": free.dt if free else None}
 

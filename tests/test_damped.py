@@ -88,8 +88,8 @@ def test_the_damped_kick_follows_kick_drift_in_a_tumbling_free_flight_and_conver
     for step in (4e-3, 2e-3, 1e-3):
         sim = Simulator(load_scene(None, {**COARSE, **TUMBLING, "integrator.free_dt": step}))
         sim.run(0.4)
-        assert sim.integrator.free.dt == step and sim.integrator.steps == 0, "every step a damped kick"
-        assert sim.integrator.free.steps == round(0.4 / step)
+        assert sim.ring_down.dt == step and sim.integrator.steps == 0, "every step a damped kick"
+        assert sim.ring_down.steps == round(0.4 / step)
         ledger = sim.ledger()
         assert np.linalg.norm(sim.centre_of_mass()[0] - reference.centre_of_mass()[0]) < 1e-6
         assert ledger.kinetic == pytest.approx(expected.kinetic, rel=1e-3)
@@ -121,7 +121,7 @@ def test_near_the_surface_the_steps_are_kick_drifts_and_the_drop_rebounds_as_wit
     last_lift_off, end_error = [], []
     for step in (5e-3, 1e-3):
         sim = Simulator(load_scene(None, {**scene, "integrator.free_dt": step}))
-        free, kicks = sim.integrator.free, []
+        free, kicks = sim.ring_down, []
         advance = free.advance
         free.advance = lambda state, until: kicks.append(state.time) or advance(state, until)
         sim.run(0.25)
@@ -144,13 +144,13 @@ def test_free_dt_is_validated_and_capped_by_its_stability_limit():
     with pytest.raises(ConfigError, match="integrator.free_dt"):
         load_scene(None, {"integrator.free_dt": -1e-3})
     sim = Simulator(load_scene(None, {**COARSE, "integrator.free_dt": 10.0}))
-    assert sim.integrator.free.dt == pytest.approx(min(0.5 * sim.stability["free"], 6.0 / sim.stability["omega_shell"]))
+    assert sim.ring_down.dt == pytest.approx(min(0.5 * sim.stability["free"], 6.0 / sim.stability["omega_shell"]))
     stiff = Simulator(load_scene(None, {**COARSE, "integrator.free_dt": 10.0, "probe.material": 1e8}))
-    assert stiff.integrator.free.dt == pytest.approx(6.0 / stiff.stability["omega_shell"])  # the drift's strain cap
+    assert stiff.ring_down.dt == pytest.approx(6.0 / stiff.stability["omega_shell"])  # the drift's strain cap
     unsafe = Simulator(load_scene(None, {**COARSE, "integrator.free_dt": 10.0, "integrator.unsafe": True}))
-    assert unsafe.integrator.free.dt == 10.0
+    assert unsafe.ring_down.dt == 10.0
     # a step of fewer than four kick-drift steps is not worth its solve
-    assert Simulator(load_scene(None, {**COARSE, "integrator.free_dt": 2 * sim.dt})).integrator.free is None
+    assert Simulator(load_scene(None, {**COARSE, "integrator.free_dt": 2 * sim.dt})).ring_down is None
 
 def random_turn(rng, angle: float) -> tuple[np.ndarray, np.ndarray]:
     """A rotation by ``angle`` [rad] about a random axis: its matrix and its quaternion."""
@@ -216,10 +216,10 @@ def test_the_co_rotated_factors_stay_good_when_the_chassis_turns(method, co_rota
         {"integrator.method": "implicit", "integrator.dt": step, "integrator.newton_tol": 1e-9}
     sim = Simulator(load_scene(None, {**COARSE, **TUMBLING, **scheme}))
     sim.run(5 * step)
-    stepper = sim.integrator.free if method == "damped_kick" else sim.integrator
+    stepper = sim.ring_down if method == "damped_kick" else sim.integrator
     factorisations, iterations = stepper.factorisations, stepper.newton_iterations
     turn_the_probe(sim, 0.5)
-    sim.integrator.advance(sim.state, sim.state.time + step)
+    stepper.advance(sim.state, sim.state.time + step)
     if co_rotated:
         assert stepper.factorisations == factorisations
         if method == "damped_kick":

@@ -22,15 +22,16 @@ from .ledger import EnergyLedger
 from .metrics import LandingMetrics, landing_metrics
 from .sample import COM, COM_VELOCITY, CONTACT_POINT, CONTACTS, NORMAL, rim_normal
 from .scene import SceneModel
-from .stability import fixed_step, implicit_time_step, rigid_time_step, stable_time_step
 from .state import CONTACT_WORK, DAMPING_WORK, JET_WORK
 from .steppers import STEPPERS
 from .steppers.base import SimulationError
-from .steppers.damped_kick import FREE_OMEGA_H, FREE_STEP_RATIO
+from .threads import one_blas_thread
 from .workspace import Workspace
 
 __all__ = ["SimulationError", "Simulator"]
 
+#: with a damped kick configured, kick-drift steps between two looks at whether it may be taken.
+RING_DOWN_CHECK_STEPS = 16
 #: the ledger's balance may reach this fraction of the energy in play before the run is stopped
 #: (a stable run stays below 1e-4, see docs/DYNAMICS.md).
 ENERGY_TOLERANCE = 0.02
@@ -42,8 +43,9 @@ class Simulator:
     The scene is compiled once into :attr:`model` (:class:`~flexland_env.dynamics.scene.SceneModel`); the
     simulator holds the :attr:`state`, the probe's :attr:`work` space and the steppers of the scene's methods
     (:data:`~flexland_env.dynamics.steppers.STEPPERS`): :attr:`fast_flight` while no point is near the surface
-    (``integrator.fast_flight``), else :attr:`integrator`, the scene's method (whose kick-drift hands the steps
-    clear of the surface to its damped kick). It samples, keeps the ledger and the events.
+    (``integrator.fast_flight``), :attr:`ring_down` (the damped kick of ``integrator.free_dt``) for kick-drift's
+    steps clear of the surface and after a contact's ring-down, else :attr:`integrator`, the scene's method. It
+    samples, keeps the ledger and the events.
 
     Args:
         scene: a :class:`SceneConfig`, a path to a scene YAML, or None for the default scene.
@@ -54,27 +56,12 @@ class Simulator:
         self.model = SceneModel(self.scene)
         self.work = Workspace(self.model)
         config = self.scene.integrator
-        self.dt = None
-        if self.scene.probe.model == "rigid":
-            self.stability = rigid_time_step(self.probe, self.scene.contact)
-            self.integrator = STEPPERS["rigid"](self.model, self.work,
-                                                self._fixed_step("the rigid probe's stable contact step"))
-        elif config.method == "implicit":
-            self.stability = implicit_time_step(self.probe, self.scene.contact)
-            contact_dt = self._fixed_step("the contact limit of the implicit scheme (contact is explicit)",
-                                          "contact_dt")
-            self.integrator = STEPPERS["implicit"](self.model, self.work,
-                                                   config.dt if config.dt is not None else contact_dt, contact_dt,
-                                                   config.theta, config.newton_tol, config.newton_max_iterations)
-        else:
-            self.stability = stable_time_step(self.probe, self.scene.contact)
-            if config.method == "rk45":
-                self.integrator = STEPPERS["rk45"](self.model, self.work, config.rtol, config.atol)
-            else:
-                dt = self._fixed_step(f"the model's stable explicit step (limits: {self._limits_text()})")
-                self.integrator = STEPPERS["symplectic_euler"](self.model, self.work, dt, self._damped_kick(dt))
-        self.fast_flight = STEPPERS["fast_flight"](self.model, self.work, config.ring_down) \
-            if config.fast_flight else None
+        method = "rigid" if self.scene.probe.model == "rigid" else config.method
+        self.integrator = STEPPERS[method].from_scene(self.model, self.work)
+        self.stability, self.dt = self.integrator.stability, self.integrator.fixed_dt
+        self.ring_down = STEPPERS["damped_kick"].ring_down_of(self.model, self.work, self.integrator) \
+            if method == "symplectic_euler" else None
+        self.fast_flight = STEPPERS["fast_flight"].from_scene(self.model, self.work) if config.fast_flight else None
         self.reset_state(self.scene.initial)
 
     # ------------------------------------------------------------------ the compiled scene
@@ -143,6 +130,7 @@ class Simulator:
         if self.fast_flight is not None:
             self.fast_flight.reset()
         self.integrator.reset()
+        self._last_contact = -math.inf  # when a point last touched the surface [s] (the ring-down's settle time)
         g_code, poly, field = self.work.gravity
         if g_code == ANCHORED:
             anchor_gravity(self.centre_of_mass()[0], poly, field)
@@ -153,34 +141,11 @@ class Simulator:
         self.initial_energy, self.initial_kinetic = start.mechanical, start.kinetic
         self._record_sample(self._ledger_now())  # its balance from the initial energy just set
 
-    def _fixed_step(self, what: str, field: str = "dt") -> float:
-        """The scene's fixed step ``integrator.<field>`` (or ``safety`` times the limit), refused above the
-        limit unless unsafe."""
-        self.dt = fixed_step(self.scene.integrator, self.stability, what, field)
-        return self.dt
-
-    def _damped_kick(self, dt: float):
-        """The kick-drift integrator's steps clear of the surface: the shortest of ``integrator.free_dt``,
-        ``safety`` times their stability limit (``stability["free"]``) and ``FREE_OMEGA_H`` over the shell's
-        highest frequency (unsafe: ``free_dt`` as given);
-        None when unset or when that is less than ``FREE_STEP_RATIO`` kick-drift steps (its solve would cost
-        more than the steps it saves)."""
-        config = self.scene.integrator
-        if config.free_dt is None:
-            return None
-        step = config.free_dt if config.unsafe else min(config.free_dt, config.safety * self.stability["free"],
-                                                         FREE_OMEGA_H / self.stability["omega_shell"])
-        return STEPPERS["damped_kick"](self.model, self.work, step, config.newton_tol) \
-            if step >= FREE_STEP_RATIO * dt else None
-
     def written(self) -> None:
         """The state (or the jets) was written from outside: the steppers forget what they kept of their last
         steps, and the right-hand side is refreshed at the state (energies, contact flags, sample reads)."""
         self.integrator.reset()
         self._refresh()
-
-    def _limits_text(self) -> str:
-        return ", ".join(f"{k} {self.stability[k]:.3g} s" for k in ("shell", "contact", "combined"))
 
     # ------------------------------------------------------------------ stepping
     def set_jets(self, forces) -> None:
@@ -203,11 +168,38 @@ class Simulator:
         if on_path:  # at until on the fast path: the frozen probe's right-hand side, no shell, no queries
             self.fast_flight.refresh(self.state)
         else:
-            self.events += self.integrator.advance(self.state, until)
+            self.events += self._advance_full(until)
             self._refresh()
         ledger = self._ledger_now()
         self._record_sample(ledger)
         self._check_energy(ledger)
+
+    def _advance_full(self, until: float) -> list:
+        """The full model to ``until`` [s]: the scene's method, and with a damped kick configured, its steps
+        wherever no point is near the surface and none has touched it for ``ring_down.settle`` seconds
+        (checked every ``RING_DOWN_CHECK_STEPS`` kick-drift steps); the events."""
+        if self.ring_down is None:
+            return self.integrator.advance(self.state, until)
+        events = []
+        with one_blas_thread():  # the damped kick's band solves: one core, no spinning
+            while self.state.time < until - 1e-9 * self.integrator.dt:
+                events += self._next_phase(until)
+        return events
+
+    def _next_phase(self, until: float) -> list:
+        """Kick-drift steps near the surface and for ``ring_down.settle`` seconds after a contact, else one damped
+        kick (of equal steps of at most ``ring_down.dt`` to until)."""
+        state, kick_drift, damped = self.state, self.integrator, self.ring_down
+        damped.contacts = kick_drift.contacts
+        if state.time < self._last_contact + damped.settle or damped.near_surface(state):
+            events = kick_drift.advance(state, min(until, state.time + RING_DOWN_CHECK_STEPS * kick_drift.dt))
+            if kick_drift.contacts > 0 or events:
+                self._last_contact = state.time
+            return events
+        steps = math.ceil((until - state.time) / damped.dt - 1e-9)  # their sizes barely change between calls
+        events = damped.advance(state, state.time + (until - state.time) / steps)
+        kick_drift.contacts = damped.contacts
+        return events
 
     def _check_energy(self, ledger: EnergyLedger) -> None:
         """Stop when ``ledger`` (the ledger now) stops balancing: the energy grew (or vanished) beyond the

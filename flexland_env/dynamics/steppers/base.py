@@ -53,6 +53,16 @@ class Stepper:
 
     #: the method's name in :data:`~flexland_env.dynamics.steppers.STEPPERS`.
     name = ""
+    #: the model's stability limits the step is checked against (:mod:`flexland_env.dynamics.stability`).
+    stability: dict = {}
+    #: the fixed step [s] the scene gives it (None for a method that picks its own).
+    fixed_dt: float | None = None
+
+    @classmethod
+    def from_scene(cls, model, work) -> "Stepper":
+        """The stepper the scene's ``integrator`` section asks for (its limits in :attr:`stability`, its step in
+        :attr:`fixed_dt`, refused above the limit unless ``integrator.unsafe``)."""
+        raise NotImplementedError(f"{cls.__name__} is not built from a scene's integrator section")
 
     def advance(self, state: State, until: float) -> list:
         """Move ``state`` in place to ``until`` [s] (at most); the contact events on the way."""

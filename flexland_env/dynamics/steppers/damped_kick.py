@@ -120,6 +120,19 @@ class DampedKick(Implicit):
 
     name = "damped_kick"
 
+    @classmethod
+    def ring_down_of(cls, model, work, kick_drift) -> "DampedKick | None":
+        """The damped kick that takes ``kick_drift``'s steps clear of the surface: its step the shortest of
+        ``integrator.free_dt``, ``safety`` times its stability limit (``stability["free"]``) and ``FREE_OMEGA_H``
+        over the shell's highest frequency (unsafe: ``free_dt`` as given); None when unset or when that is less
+        than ``FREE_STEP_RATIO`` kick-drift steps (its solve would cost more than the steps it saves)."""
+        config, stability = model.scene.integrator, kick_drift.stability
+        if config.free_dt is None:
+            return None
+        step = config.free_dt if config.unsafe else min(config.free_dt, config.safety * stability["free"],
+                                                         FREE_OMEGA_H / stability["omega_shell"])
+        return cls(model, work, step, config.newton_tol) if step >= FREE_STEP_RATIO * kick_drift.dt else None
+
     def __init__(self, model, work, dt: float, newton_tol: float):
         super().__init__(model, work, dt, dt, 1.0, newton_tol, REFACTOR_CG_ITERATIONS)
         # after a contact, kick-drift's steps until the mesh modes it rang have died (they are overdamped and decay

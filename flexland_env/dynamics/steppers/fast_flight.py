@@ -536,6 +536,11 @@ class FastFlight(Stepper):
 
     name = "fast_flight"
 
+    @classmethod
+    def from_scene(cls, model, work) -> "FastFlight":
+        """The fast path with the scene's ``integrator.ring_down``."""
+        return cls(model, work, model.scene.integrator.ring_down)
+
     def __init__(self, model, work, ring_down: bool = True):
         self.model, self.work, self.ring_down = model, work, bool(ring_down)
         self.kept: Flight | None = None

@@ -57,6 +57,7 @@ from scipy.sparse.linalg import splu
 from ...probe.shell_kernels import bending_hessian_triplets, hinge_curvatures, membrane_hessian_triplets
 from .implicit_kernels import (any_within_reach, end_step, frame_turns, internal_residual, scaled_residual_norm,
                                start_step, turn_generalised, vertex_frames)
+from ..stability import fixed_step, implicit_time_step
 from ..state import State
 from .base import FOLD_LIMIT, NON_FINITE, OK, SimulationError, Stepper, events_list, step_error
 from .kernels import first_non_finite
@@ -149,6 +150,20 @@ class Implicit(Stepper):
     """
 
     name = "implicit"
+
+    @classmethod
+    def from_scene(cls, model, work) -> "Implicit":
+        """The scheme at the scene's steps: ``integrator.dt`` clear of the surface (default: the contact step) and
+        ``contact_dt`` (default: ``safety`` times the explicit contact's limit,
+        :func:`~flexland_env.dynamics.stability.implicit_time_step`); :attr:`fixed_dt` is the contact step."""
+        config = model.scene.integrator
+        stability = implicit_time_step(model.probe, model.scene.contact)
+        contact_dt = fixed_step(config, stability, "the contact limit of the implicit scheme (contact is explicit)",
+                                "contact_dt")
+        stepper = cls(model, work, config.dt if config.dt is not None else contact_dt, contact_dt, config.theta,
+                      config.newton_tol, config.newton_max_iterations)
+        stepper.stability, stepper.fixed_dt = stability, contact_dt
+        return stepper
 
     def __init__(self, model, work, dt: float, contact_dt: float, theta: float, newton_tol: float,
                  newton_max_iterations: int):

@@ -3,7 +3,7 @@
 Block attitudes advance with the exact exponential of the relative rate over the step; the contact law sees the
 velocities led by half a step and corrects a contact's onset within a step (:func:`symplectic_euler_steps`).
 Explicit: the step must stay below the model's stability limit (:mod:`flexland_env.dynamics.stability`). With a
-damped-kick step configured, its longer steps are taken instead clear of the surface
+damped-kick step configured, the simulator takes its longer steps instead clear of the surface
 (:mod:`flexland_env.dynamics.steppers.damped_kick`).
 """
 
@@ -17,15 +17,13 @@ from numba import njit
 from ...asteroid.fields import anchor_gravity, needs_anchor
 from ...rotations import rotate_quaternion
 from ..forces import evaluate
+from ..stability import fixed_step, stable_time_step
 from ..state import State, centre_of_mass
-from ..threads import one_blas_thread
 from .base import (EVENTS_FULL, FOLD_CHECK_INTERVAL, FOLD_LIMIT, FOLDED, NON_FINITE, OK, PENETRATION_LIMIT, TOO_DEEP,
                    StepHistory, Stepper, events_list, step_error)
 from .kernels import (advance_springs_and_clearance, first_folded_hinge, first_non_finite, kick, lead_velocities,
                       record_contact_change, recentre)
 
-#: with a damped-kick step configured, kick-drift steps between two looks at whether it may be taken.
-FREE_CHECK_STEPS = 16
 
 
 @njit(cache=True)
@@ -129,54 +127,35 @@ class KickDriftHistory(StepHistory):
 class SymplecticEuler(Stepper):
     """Fixed-step kick-drift integrator (see the module docstring).
 
-    ``free``: optional :class:`flexland_env.dynamics.steppers.damped_kick.DampedKick`, whose longer steps (the damping
-    implicit) are taken instead while no point is near the surface (:meth:`DampedKick.near_surface`) and
-    none has touched it for ``free.settle`` seconds; that is checked every ``FREE_CHECK_STEPS`` kick-drift
-    steps. ``steps`` counts the kick-drift steps,
-    ``free.steps`` the others. ``history`` (:class:`KickDriftHistory`) carries the contact law's view of the last
-    kick-drift step across calls, and starts afresh whenever something else has moved the state.
+    ``steps`` counts the kick-drift steps. ``history`` (:class:`KickDriftHistory`) carries the contact law's view
+    of the last step across calls, and starts afresh whenever something else has moved the state.
     """
 
     name = "symplectic_euler"
 
-    def __init__(self, model, work, dt: float, free=None):
+    @classmethod
+    def from_scene(cls, model, work) -> "SymplecticEuler":
+        """Kick-drift at the scene's fixed step (default: ``safety`` times the stable step,
+        :func:`~flexland_env.dynamics.stability.stable_time_step`)."""
+        stability = stable_time_step(model.probe, model.scene.contact)
+        limits = ", ".join(f"{k} {stability[k]:.3g} s" for k in ("shell", "contact", "combined"))
+        stepper = cls(model, work, fixed_step(model.scene.integrator, stability,
+                                              f"the model's stable explicit step (limits: {limits})"))
+        stepper.stability, stepper.fixed_dt = stability, stepper.dt
+        return stepper
+
+    def __init__(self, model, work, dt: float):
         self.model, self.core, self.work, self.dt = model, model.core, work, float(dt)
-        self.free = free
         self.contacts = 0
         self.steps = 0
-        self._state, self._last_contact = None, -math.inf  # the state advanced and when a point last touched [s]
         self.history = KickDriftHistory(work.in_contact.shape[0], work.bacc.shape[0])
 
     def reset(self) -> None:
         self.contacts = 0
-        if self.free is not None:
-            self.free.reset()
 
     def advance(self, state: State, until: float) -> list:
         """Step up to ``until`` [s], the last step shortened to land on it."""
-        if state is not self._state:
-            self._state, self._last_contact = state, -math.inf
-        if self.free is None:
-            return self._fixed(state, until)
-        events = []
-        with one_blas_thread():  # the damped kick's band solves: one core, no spinning
-            while state.time < until - 1e-9 * self.dt:
-                events += self._next(state, until)
-        return events
-
-    def _next(self, state: State, until: float) -> list:
-        """Kick-drift steps near the surface and for ``free.settle`` seconds after a contact, else one damped kick
-        (of equal steps of at most ``free.dt`` to until)."""
-        self.free.contacts = self.contacts
-        if state.time < self._last_contact + self.free.settle or self.free.near_surface(state):
-            events = self._fixed(state, min(until, state.time + FREE_CHECK_STEPS * self.dt))
-            if self.contacts > 0 or events:
-                self._last_contact = state.time
-            return events
-        steps = math.ceil((until - state.time) / self.free.dt - 1e-9)  # their sizes barely change between calls
-        events = self.free.advance(state, state.time + (until - state.time) / steps)
-        self.contacts = self.free.contacts
-        return events
+        return self._fixed(state, until)
 
     def _fixed(self, state: State, until: float) -> list:
         """Kick-drift steps of ``dt`` up to ``until`` [s], the last one shortened to land on it."""

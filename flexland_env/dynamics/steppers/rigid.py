@@ -17,6 +17,7 @@ from numba import njit
 from ...asteroid.fields import POLYHEDRON, anchor_gravity, cheap_gravity_at, gravity_at, needs_anchor
 from ..forces import contact_forces, query_contacts
 from ..frame import frame_acceleration
+from ..stability import fixed_step, rigid_time_step
 from ..state import contact_centroid
 from .base import (CLEARANCE_SAFETY, EVENTS_FULL, NON_FINITE, OK, PENETRATION_LIMIT, TOO_DEEP, SimulationError, StepHistory, Stepper, events_list)
 from .kernels import lead, record_event
@@ -447,6 +448,15 @@ class RigidContact(Stepper):
     """
 
     name = "rigid"
+
+    @classmethod
+    def from_scene(cls, model, work) -> "RigidContact":
+        """The rigid rung at the scene's fixed contact step (:func:`~flexland_env.dynamics.stability.rigid_time_step`)."""
+        stability = rigid_time_step(model.probe, model.scene.contact)
+        stepper = cls(model, work, fixed_step(model.scene.integrator, stability,
+                                              "the rigid probe's stable contact step"))
+        stepper.stability, stepper.fixed_dt = stability, stepper.dt
+        return stepper
 
     def __init__(self, model, work, dt: float):
         self.model, self.work, self.dt = model, work, float(dt)

@@ -14,6 +14,7 @@ from scipy.integrate import RK45
 
 from ...asteroid.fields import anchor_gravity, needs_anchor
 from ..forces import evaluate
+from ..stability import stable_time_step
 from ..state import State, centre_of_mass, contact_centroid
 from .base import CLEARANCE_SAFETY, SimulationError, Stepper
 
@@ -22,6 +23,14 @@ class ScipyRK45(Stepper):
     """The paper's RK45 (scipy's Dormand-Prince pair) on the Numba right-hand side (see the module docstring)."""
 
     name = "rk45"
+
+    @classmethod
+    def from_scene(cls, model, work) -> "ScipyRK45":
+        """RK45 at the scene's ``rtol`` and ``atol``; its :attr:`stability` the explicit limits, for reference."""
+        config = model.scene.integrator
+        stepper = cls(model, work, config.rtol, config.atol)
+        stepper.stability = stable_time_step(model.probe, model.scene.contact)
+        return stepper
 
     def __init__(self, model, work, rtol: float, atol: float):
         self.core, self.work, self.rtol, self.atol = model.core, work, rtol, atol

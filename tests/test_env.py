@@ -115,7 +115,7 @@ def test_bad_arguments_and_scenes_raise_at_the_call():
     with pytest.raises(ConfigError, match="site_angle"):
         FlexProbeLanding(overrides={**SHORT, "reset.site_angle": 10.0})
     with pytest.raises(ValueError, match="render_mode"):
-        FlexProbeLanding(render_mode="human", overrides=SHORT)
+        FlexProbeLanding(render_mode="window", overrides=SHORT)
 
 
 def test_the_yaml_file_holds_the_defaults():
@@ -262,13 +262,21 @@ def test_human_mode_streams_every_step_to_a_rerun_viewer(tmp_path, monkeypatch):
     rr = pytest.importorskip("rerun", reason="the live view needs the viz extra")
     from flexland_env.recording.readback import summarise
 
-    spawned = []
+    spawned, served = [], []
     monkeypatch.setattr(rr.RecordingStream, "spawn", lambda self, **kw: spawned.append(kw))
+    monkeypatch.setattr(rr.RecordingStream, "serve_grpc", lambda self, **kw: served.append(kw) or "rerun+http://x")
+    monkeypatch.setenv("DISPLAY", ":0")
     env = gym.make("FlexProbeLanding-v0", render_mode="human", overrides=SHORT)
     env.reset(seed=0)
     env.step(np.zeros(9, np.float32))
     env.close()
-    assert len(spawned) == 1  # the default target starts a viewer
+    assert len(spawned) == 1 and not served  # the default target starts a viewer
+    monkeypatch.delenv("DISPLAY")
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    env = gym.make("FlexProbeLanding-v0", render_mode="human", overrides=SHORT)
+    env.reset(seed=0)
+    env.close()
+    assert len(spawned) == 1 and len(served) == 1  # no display: the stream is served instead
 
     env = gym.make("FlexProbeLanding-v0", render_mode="human", render_target="memory", overrides=SHORT)
     env.reset(seed=0)

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+import os
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -19,10 +21,17 @@ ARROW_PER_NEWTON = 0.5
 LAYOUT_RUNS = 10
 #: wall seconds between the batcher's writes to the file (what a killed process can lose at most).
 FLUSH_SECONDS = 1.0
-#: the live targets a recording may stream to instead of a file: "spawn" starts a rerun viewer and streams to it,
+#: the live targets a recording may stream to instead of a file: "spawn" starts a rerun viewer and streams to it
+#: (without a display, as on a headless server, it serves the stream like "serve"),
 #: "serve" serves the stream over gRPC for viewers that connect (its address is printed), "memory" keeps it in
 #: memory (``Recording.memory``; for notebooks and tests); a ``rerun+http://`` address streams to a running viewer.
 LIVE_TARGETS = ("spawn", "serve", "memory")
+
+
+def has_display() -> bool:
+    """False on Linux without an X or Wayland display (where "spawn" serves the stream instead)."""
+    return not sys.platform.startswith("linux") or bool(os.environ.get("DISPLAY")
+                                                        or os.environ.get("WAYLAND_DISPLAY"))
 
 
 def is_live(target) -> bool:
@@ -88,10 +97,12 @@ class Recording:
         self.memory = None
         if not is_live(path):
             self.stream.save(str(self.path))
-        elif path == "spawn":
+        elif path == "spawn" and has_display():
             self.stream.spawn()
-        elif path == "serve":
-            print(f"rerun: serving the recording at {self.stream.serve_grpc()} (open it with: rerun --connect ADDRESS)")
+        elif path in ("spawn", "serve"):  # no screen for a viewer's window: serve the stream instead
+            reason = "" if path == "serve" else " (no display for a viewer window)"
+            print(f"rerun: serving the recording at {self.stream.serve_grpc()}{reason}; watch it with: "
+                  f"rerun --connect ADDRESS")
         elif path == "memory":
             self.memory = self.stream.memory_recording()
         else:

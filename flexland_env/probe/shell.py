@@ -28,14 +28,58 @@ couple: the model has no anticlastic (Poisson) relaxation, so a free strip of wi
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
 
 from . import shell_kernels as K
+from .koiter import MIDEDGE_VARIANTS, KoiterBending
 from .materials import Material, material as lookup_material
 
-__all__ = ["DiscreteShell"]
+__all__ = ["BENDING_MODELS", "DiscreteShell", "EdgeTopology", "edge_topology"]
+
+BENDING_MODELS = ("hinge", "koiter")
+
+
+@dataclass(frozen=True)
+class EdgeTopology:
+    """The edges of a consistently oriented manifold triangle mesh, as entries ``j = 3 t + i`` (edge ``i`` of
+    triangle ``t``, opposite its vertex ``i``, running ``tails[j] -> heads[j]``; ``owner[j] = t``,
+    ``opposite[j]`` its vertex ``i``): each interior edge is the pair of entries ``first[k]``, ``second[k]``
+    (``first`` traverses it ``tails -> heads``), each boundary edge the single entry ``boundary[k]``."""
+
+    tails: np.ndarray
+    heads: np.ndarray
+    owner: np.ndarray
+    opposite: np.ndarray
+    first: np.ndarray
+    second: np.ndarray
+    boundary: np.ndarray
+
+
+def edge_topology(triangles: np.ndarray, n_vertices: int) -> EdgeTopology:
+    """Pair up the triangles' edges; raises ``ValueError`` for a non-manifold or inconsistently oriented mesh."""
+    tri = triangles
+    nt = len(tri)
+    tails = tri[:, [1, 2, 0]].ravel()  # edge i of triangle t runs tails -> heads
+    heads = tri[:, [2, 0, 1]].ravel()
+    owner = np.repeat(np.arange(nt), 3)
+    opposite = tri.ravel()
+    key = np.minimum(tails, heads) * n_vertices + np.maximum(tails, heads)
+    order = np.argsort(key, kind="stable")
+    ks = key[order]
+    counts = np.bincount(np.unique(ks, return_inverse=True)[1])
+    if counts.max() > 2:
+        raise ValueError("mesh is not manifold: an edge has more than two triangles")
+    same_next = np.r_[ks[1:] == ks[:-1], False]
+    same_prev = np.r_[False, ks[1:] == ks[:-1]]
+    first = order[np.flatnonzero(same_next)]
+    second = order[np.flatnonzero(same_prev)]
+    if np.any(tails[first] != heads[second]):
+        raise ValueError("mesh is not consistently oriented: two triangles traverse a shared edge the same way")
+    boundary = order[np.flatnonzero(~same_next & ~same_prev)]
+    return EdgeTopology(tails, heads, owner, opposite, first, second, boundary)
 
 
 def _per_triangle(name: str, value, n: int) -> np.ndarray:
@@ -58,14 +102,24 @@ class DiscreteShell:
             entry per triangle (e.g. steel block regions in a rubber chassis).
         thickness: shell thickness h [m], scalar or per triangle.
         curvature: ``"tan"`` (Phi = 2 tan(psi/2), the paper's), ``"sin"`` or ``"angle"``.
+        bending: ``"hinge"`` (the rank-one hinge energy below) or ``"koiter"`` (Eq. 11 per triangle from the
+            mid-edge second fundamental form, :class:`~flexland_env.probe.koiter.KoiterBending`).
+        midedge: with ``bending="koiter"``: ``"director"`` (a director angle per edge, extra degrees of
+            freedom) or ``"average"`` (bisecting mid-edge normals).
 
     Rest-data attributes (the kernel arguments): ``triangles``, ``tri_rest_sq``,
     ``tri_stiffness``, ``tri_loss_time``, ``hinges``, ``hinge_stiffness``,
     ``hinge_rest_phi``, ``hinge_loss_time``, ``curvature_code``; and ``rest_positions``,
-    ``rest_areas`` [m^2], ``masses`` [kg] (lumped: density * h * area / 3 per vertex).
+    ``rest_areas`` [m^2], ``masses`` [kg] (lumped: density * h * area / 3 per vertex); ``koiter`` (the
+    :class:`~flexland_env.probe.koiter.KoiterBending` with ``bending="koiter"``, else ``None``).
+
+    Degrees of freedom: the positions (n, 3) and, with ``bending="koiter", midedge="director"``,
+    ``n_directors`` edge director angles [rad] (``directors`` arguments; ``None`` means all zero, the rest
+    value). The hinge model's kernels and arrays are built either way.
     """
 
-    def __init__(self, vertices, triangles, material, thickness, curvature: str = "tan"):
+    def __init__(self, vertices, triangles, material, thickness, curvature: str = "tan", bending: str = "hinge",
+                 midedge: str = "director"):
         x = np.ascontiguousarray(vertices, dtype=float)
         tri = np.ascontiguousarray(triangles, dtype=np.int64)
         if x.ndim != 2 or x.shape[1] != 3:
@@ -76,6 +130,10 @@ class DiscreteShell:
             raise ValueError(f"triangles index vertices in [{tri.min()}, {tri.max()}]; allowed [0, {len(x) - 1}]")
         if curvature not in K.CURVATURE_CODES:
             raise ValueError(f"curvature = {curvature!r}; allowed: {sorted(K.CURVATURE_CODES)}")
+        if bending not in BENDING_MODELS:
+            raise ValueError(f"bending = {bending!r}; allowed: {BENDING_MODELS}")
+        if midedge not in MIDEDGE_VARIANTS:
+            raise ValueError(f"midedge = {midedge!r}; allowed: {MIDEDGE_VARIANTS}")
         nt = len(tri)
         mats = self._materials(material, nt)
         h = _per_triangle("thickness", thickness, nt)
@@ -90,8 +148,12 @@ class DiscreteShell:
         self.thickness = h
         self.tri_loss_time = np.array([m.loss_time for m in mats])
         self._build_membrane(young, nu, h)
-        bending = young * h**3 / (12.0 * (1.0 - nu**2))
+        bending_model, bending = bending, young * h**3 / (12.0 * (1.0 - nu**2))
         self._build_hinges(bending)
+        self.bending = bending_model
+        self.koiter = None
+        if bending_model == "koiter":
+            self.koiter = KoiterBending(x, tri, edge_topology(tri, len(x)), bending, nu, self.curvature_code, midedge)
         rho = np.array([m.density for m in mats])
         self.masses = np.bincount(tri.ravel(), np.repeat(rho * h * self.rest_areas / 3.0, 3), minlength=len(x))
 
@@ -124,26 +186,13 @@ class DiscreteShell:
         self.tri_stiffness = np.ascontiguousarray(K.membrane_quadratic_form(e2d, self.rest_areas, young, nu, h))
 
     def _build_hinges(self, bending):
-        tri = self.triangles
-        nt = len(tri)
-        tails = tri[:, [1, 2, 0]].ravel()  # edge i of triangle t runs tails -> heads
-        heads = tri[:, [2, 0, 1]].ravel()
-        owner = np.repeat(np.arange(nt), 3)
-        opposite = tri.ravel()
-        key = np.minimum(tails, heads) * self.n_vertices + np.maximum(tails, heads)
-        order = np.argsort(key, kind="stable")
-        ks = key[order]
-        counts = np.bincount(np.unique(ks, return_inverse=True)[1])
-        if counts.max() > 2:
-            raise ValueError("mesh is not manifold: an edge has more than two triangles")
-        first = order[np.flatnonzero(np.r_[ks[1:] == ks[:-1], False])]
-        second = order[np.flatnonzero(np.r_[False, ks[1:] == ks[:-1]])]
-        if np.any(tails[first] != heads[second]):
-            raise ValueError("mesh is not consistently oriented: two triangles traverse a shared edge the same way")
+        topo = edge_topology(self.triangles, self.n_vertices)
+        tails, heads, owner, opposite, first, second = (topo.tails, topo.heads, topo.owner, topo.opposite,
+                                                        topo.first, topo.second)
         self.hinges = np.ascontiguousarray(
             np.column_stack((tails[first], heads[first], opposite[first], opposite[second])), dtype=np.int64
         )
-        self.n_boundary_edges = int(np.sum(counts == 1))
+        self.n_boundary_edges = len(topo.boundary)
         ta, tb = owner[first], owner[second]
         area = self.rest_areas[ta] + self.rest_areas[tb]
         l2 = self.tri_rest_sq.ravel()[first]
@@ -165,27 +214,49 @@ class DiscreteShell:
         """Membrane energy W_m [J] at positions x [m]."""
         return K.membrane_energy(self._x(x), self.triangles, self.tri_rest_sq, self.tri_stiffness)
 
-    def bending_energy(self, x) -> float:
-        """Bending energy W_b [J] at positions x [m]."""
+    @property
+    def n_directors(self) -> int:
+        """Edge director angles among the degrees of freedom (0 unless ``bending="koiter", midedge="director"``)."""
+        return self.koiter.n_directors if self.koiter is not None else 0
+
+    def _no_directors(self, directors) -> None:
+        if directors is not None and self.koiter is None:
+            raise ValueError("directors given, but the hinge bending model has no director angles")
+
+    def bending_energy(self, x, directors=None) -> float:
+        """Bending energy W_b [J] at positions x [m] (and director angles [rad], Koiter director variant)."""
+        self._no_directors(directors)
+        if self.koiter is not None:
+            return self.koiter.energy(self._x(x), directors)
         return K.bending_energy(self._x(x), self.hinges, self.hinge_stiffness, self.hinge_rest_phi, self.curvature_code)
 
-    def energy(self, x) -> float:
+    def energy(self, x, directors=None) -> float:
         """Total elastic energy W_m + W_b [J] (Eq. 12)."""
-        return self.membrane_energy(x) + self.bending_energy(x)
+        return self.membrane_energy(x) + self.bending_energy(x, directors)
 
     def hinge_angles(self, x) -> np.ndarray:
         """Signed bend angles psi = pi - theta [rad] per hinge."""
         return K.hinge_angles(self._x(x), self.hinges)
 
-    def forces(self, x) -> np.ndarray:
+    def forces(self, x, directors=None) -> np.ndarray:
         """Internal elastic forces -dW/dx [N], shape (n, 3)."""
+        return self.generalized_forces(x, directors)[0]
+
+    def generalized_forces(self, x, directors=None) -> tuple[np.ndarray, np.ndarray]:
+        """``(-dW/dx [N] (n, 3), -dW/dtheta [J] (n_directors,))``."""
+        self._no_directors(directors)
         x = self._x(x)
         f = np.zeros_like(x)
         K.add_membrane_forces(x, self.triangles, self.tri_rest_sq, self.tri_stiffness, f)
+        if self.koiter is not None:
+            return f, self.koiter.add_forces(x, directors, f)[1]
         K.add_bending_forces(x, self.hinges, self.hinge_stiffness, self.hinge_rest_phi, self.curvature_code, f)
-        return f
+        return f, np.zeros(0)
 
     def _damping(self, x, v):
+        if self.koiter is not None:
+            raise NotImplementedError("Kelvin-Voigt damping is built for the hinge bending model only "
+                                      "(bending='hinge'); the Koiter bending has no damping kernel")
         x = self._x(x)
         v = self._x(v)
         f = np.zeros_like(x)
@@ -203,18 +274,24 @@ class DiscreteShell:
         """Power dissipated by material damping [W] (>= 0; twice the Rayleigh function)."""
         return self._damping(x, v)[1]
 
-    def hessian(self, x) -> sp.csr_matrix:
-        """Sparse Hessian d^2 W / dx^2 [N/m], (3n, 3n): analytic membrane part, bending part
-        from element-local central differences of the analytic hinge gradients."""
+    def hessian(self, x, directors=None) -> sp.csr_matrix:
+        """Sparse Hessian d^2 W / dq^2, (3n + n_directors) square: positions first (dof 3 * vertex + component)
+        [N/m], then the director angles [J]. Membrane: analytic; hinge bending: element-local central
+        differences of the analytic hinge gradients; Koiter bending: analytic."""
+        self._no_directors(directors)
         x = self._x(x)
         nt, nh = len(self.triangles), len(self.hinges)
-        rows = np.empty(81 * nt + 144 * nh, dtype=np.int64)
+        n = 3 * self.n_vertices
+        m = 81 * nt
+        rows = np.empty(m if self.koiter is not None else 81 * nt + 144 * nh, dtype=np.int64)
         cols = np.empty_like(rows)
         vals = np.empty(len(rows))
-        m = 81 * nt
         K.membrane_hessian_triplets(x, self.triangles, self.tri_rest_sq, self.tri_stiffness, rows[:m], cols[:m], vals[:m])
+        if self.koiter is not None:
+            size = n + self.n_directors
+            membrane = sp.coo_matrix((vals, (rows, cols)), shape=(size, size)).tocsr()
+            return membrane + self.koiter.hessian(x, directors)
         K.bending_hessian_triplets(
             x, self.hinges, self.hinge_stiffness, self.hinge_rest_phi, self.curvature_code, rows[m:], cols[m:], vals[m:]
         )
-        n = 3 * self.n_vertices
         return sp.coo_matrix((vals, (rows, cols)), shape=(n, n)).tocsr()

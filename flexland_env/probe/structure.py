@@ -132,7 +132,7 @@ class ShellStructure:
         return StaticResult(x, self.displacements.copy(), iterations, res, steps)
 
 
-DIAGONALS = ("rows", "uniform", "checkerboard")
+DIAGONALS = ("rows", "uniform", "checkerboard", "crossed")
 
 
 def strip_mesh(length: float, width: float, n_length: int, n_width: int, start: float = 0.0,
@@ -143,8 +143,9 @@ def strip_mesh(length: float, width: float, n_length: int, n_width: int, start: 
     ``diagonals="rows"`` (default): the diagonal direction alternates from one row (along
     the length) to the next; with ``n_width`` even the mesh is mirror-symmetric about the
     centre line, so it has no bending–twist coupling.  ``"uniform"`` (all diagonals alike)
-    and ``"checkerboard"`` make the hinge shell markedly too soft under a tip load
-    (docs/SHELL.md); they are kept to measure that.
+    and ``"checkerboard"`` (alternating from cell to cell: the union-jack pattern) make the hinge shell
+    markedly too soft under a tip load (docs/SHELL.md); they are kept to measure that. ``"crossed"``: both
+    diagonals, each cell cut into four triangles by a vertex at its centre (appended after the grid vertices).
 
     Returns ``vertices (n, 3)`` [m] and ``triangles (nt, 3)`` (counter-clockwise seen from +z);
     vertex ``(i, j)`` (i along the length, j across) has index ``i * (n_width + 1) + j``.
@@ -163,6 +164,11 @@ def strip_mesh(length: float, width: float, n_length: int, n_width: int, start: 
     b, c, d = a + n_width + 1, a + n_width + 2, a + 1
     if diagonals not in DIAGONALS:
         raise ValueError(f"diagonals = {diagonals!r}; allowed: {DIAGONALS}")
+    if diagonals == "crossed":
+        centres = 0.25 * (vertices[a] + vertices[b] + vertices[c] + vertices[d])
+        m = len(vertices) + np.arange(len(a))
+        triangles = np.vstack([np.column_stack(p) for p in ((a, b, m), (b, c, m), (c, d, m), (d, a, m))])
+        return np.vstack((vertices, centres)), triangles
     even = {"rows": j % 2 == 0, "uniform": np.ones(len(i), bool), "checkerboard": (i + j) % 2 == 0}[diagonals]
     t1 = np.where(even[:, None], np.column_stack((a, b, c)), np.column_stack((a, b, d)))
     t2 = np.where(even[:, None], np.column_stack((a, c, d)), np.column_stack((b, c, d)))

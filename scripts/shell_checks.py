@@ -6,7 +6,14 @@ table, and writes docs/figures/shell_beam_checks.csv and .png.  With --large-def
 adds a geometrically nonlinear cantilever against the elastica; with --chassis it measures
 the uniform-bending energy of the chassis mesh against the continuum.
 
+With --plates it solves Kirchhoff plates (circle on the ring mesh, square on each diagonal pattern; simply
+supported, clamped and clamped by a pinned ghost ring; uniform and central point load) for each bending model
+(hinge, Koiter average normal, Koiter director angle) at several refinements, and the dome's point-load
+stiffness against Reissner's; prints a table, writes docs/figures/shell_plate_checks.csv, .json and .png
+(the convergence figure).
+
     python scripts/shell_checks.py
+    python scripts/shell_checks.py --plates --no-strips
 """
 
 from __future__ import annotations
@@ -18,7 +25,11 @@ from pathlib import Path
 import numpy as np
 
 from flexland_env.probe import DiscreteShell, Material, beam_check, disk_mesh, material
+from flexland_env.probe.plates import PLATE_LOADS, dome_check, plate_check
 from flexland_env.probe.structure import DIAGONALS, elastica_tip_deflection
+
+MODELS = {"hinge": ("hinge", "director"), "average": ("koiter", "average"), "director": ("koiter", "director")}
+PLATE_GOALS = {"uniform": 0.02, "point": 0.05}  # relative error at edges of a twentieth of the span or finer
 
 CASES = (
     ("cantilever", "steel", 0.01, "Fig. 9: clamped steel strip, tip load"),
@@ -71,8 +82,152 @@ def main(argv=None) -> int:
     parser.add_argument("--no-plot", action="store_true", help="skip the .png")
     parser.add_argument("--chassis", type=float, nargs="*", metavar="EDGE",
                         help="also measure uniform bending of the chassis mesh at these edge lengths [m]")
+    parser.add_argument("--no-strips", action="store_true", help="skip the strip checks (and their files)")
+    parser.add_argument("--plates", action="store_true",
+                        help="also run the plate and dome checks (writes shell_plate_checks.csv/.json/.png)")
+    parser.add_argument("--rings", type=_int_list, default=[5, 10, 20, 40],
+                        help="circle refinements: rings of the ring mesh, radius / edge (default 5,10,20,40)")
+    parser.add_argument("--cells", type=_int_list, default=[10, 20, 40],
+                        help="square refinements: cells per side, even (default 10,20,40)")
+    parser.add_argument("--square-meshes", type=lambda t: t.split(","), default=["uniform", "checkerboard", "crossed"],
+                        help=f"square diagonal patterns, of {DIAGONALS} (default uniform,checkerboard,crossed)")
+    parser.add_argument("--models", type=lambda t: t.split(","), default=list(MODELS),
+                        help="bending models: hinge,average,director (default all three)")
+    parser.add_argument("--dome-edges", type=float, nargs="*", default=[0.06, 0.04, 0.03],
+                        help="dome edge lengths [m] for the Reissner check (default 0.06 0.04 0.03)")
+    parser.add_argument("--plate-out", type=Path, default=Path("docs/figures/shell_plate_checks"),
+                        help="plate output path without suffix (writes .csv, .json and .png)")
     args = parser.parse_args(argv)
+    bad = [m for m in args.models if m not in MODELS] + [m for m in args.square_meshes if m not in DIAGONALS]
+    if bad:
+        parser.error(f"unknown model or mesh {bad}; models {list(MODELS)}, meshes {list(DIAGONALS)}")
+    if any(n % 2 for n in args.cells):
+        parser.error(f"--cells {args.cells}: the square needs even cell counts (a vertex at the centre)")
+    if not args.no_strips:
+        _strip_checks(args)
+    for edge in args.chassis or ():
+        for label, err in chassis_bending(edge):
+            print(f"chassis mesh edge {edge:g} m, {label:24s}: energy / continuum - 1 = {err:+.3f}")
+    if args.plates:
+        _plate_checks(args)
+    return 0
 
+
+def _int_list(text: str) -> list[int]:
+    try:
+        values = [int(v) for v in text.split(",")]
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected integers, e.g. 10,20,40") from exc
+    if any(v < 2 for v in values):
+        raise argparse.ArgumentTypeError(f"{text!r}: every refinement must be >= 2")
+    return values
+
+
+def _plate_cases(args):
+    """(shape, mesh, refinements) x support x load x model, in the order of the table."""
+    geometries = [("circle", "ring", args.rings)] + [("square", m, args.cells) for m in args.square_meshes]
+    for shape, mesh, ns in geometries:
+        for support in ("simple", "clamped", "ghost_ring"):
+            for load in PLATE_LOADS:
+                for model in args.models:
+                    if support == "clamped" and model == "hinge":
+                        continue  # the hinge model has no boundary rotation: its clamp is the ghost ring
+                    yield shape, mesh, ns, support, load, model
+
+
+def _plate_checks(args) -> None:
+    import json
+
+    from tqdm import tqdm
+
+    cases = list(_plate_cases(args))
+    rows = []
+    with tqdm(total=sum(len(c[2]) for c in cases) + len(args.dome_edges) * len(args.models), desc="plates",
+              unit="solve") as bar:
+        for shape, mesh, ns, support, load, model in cases:
+            bending, midedge = MODELS[model]
+            for n in ns:
+                c = plate_check(shape, support, load, mesh, n, bending, midedge)
+                rows.append({"case": "plate", "shape": shape, "mesh": mesh, "support": support, "load": load,
+                             "model": model, "n": n, "edge_over_span": c.edge_length / (2.0 if shape == "circle" else 1.0),
+                             "w_m": c.w, "w_reference_m": c.w_reference, "error": c.error,
+                             "vertices": c.vertices, "unknowns": c.unknowns, "wall_s": c.wall_s})
+                bar.update()
+        for model in args.models:
+            bending, midedge = MODELS[model]
+            for edge in args.dome_edges:
+                d = dome_check(edge, bending, midedge)
+                rows.append({"case": "dome", "shape": "dome", "mesh": "ring", "support": "simple", "load": "point",
+                             "model": model, "n": 0, "edge_over_span": edge / 2.0, "w_m": d.stiffness,
+                             "w_reference_m": d.reissner, "error": d.ratio - 1.0, "vertices": d.vertices,
+                             "unknowns": 0, "wall_s": d.wall_s})
+                bar.update()
+    out = args.plate_out
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with open(out.with_suffix(".csv"), "w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    out.with_suffix(".json").write_text(json.dumps(rows, indent=1))
+    print(f"wrote {out.with_suffix('.csv')} and {out.with_suffix('.json')}")
+    _print_plate_table(rows)
+    if not args.no_plot:
+        _plot_plates(rows, out.with_suffix(".png"))
+        print(f"wrote {out.with_suffix('.png')}")
+
+
+def _print_plate_table(rows) -> None:
+    """Markdown table: one line per (geometry, support, load, model), the errors at each refinement."""
+    groups = {}
+    for r in rows:
+        groups.setdefault((r["shape"], r["mesh"], r["support"], r["load"], r["model"]), []).append(r)
+    print("| plate | mesh | support | load | model | error at edge / span = ... | goal met |")
+    print("|---|---|---|---|---|---|---|")
+    for (shape, mesh, support, load, model), rs in groups.items():
+        cells = ", ".join(f"{r['error']:+.2%} ({r['edge_over_span']:.3g})" for r in rs)
+        if shape == "dome":
+            goal = abs(rs[-1]["error"]) <= 0.03
+        else:
+            fine = [r for r in rs if r["edge_over_span"] <= 0.05 + 1e-12]
+            errs = [abs(r["error"]) for r in rs]
+            falling = all(b <= a for a, b in zip(errs, errs[1:]))
+            goal = bool(fine) and all(abs(r["error"]) <= PLATE_GOALS[load] for r in fine) and falling
+        print(f"| {shape} | {mesh} | {support} | {load} | {model} | {cells} | {'yes' if goal else 'no'} |")
+
+
+def _plot_plates(rows, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    panels = sorted({(r["shape"], r["mesh"]) for r in rows if r["case"] == "plate"}, key=lambda p: (p[0], p[1]))
+    panels.append(("dome", "ring"))
+    fig, axes = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 4.2), squeeze=False)
+    colours = {"hinge": "tab:red", "average": "tab:orange", "director": "tab:blue"}
+    styles = {("simple", "uniform"): "o-", ("simple", "point"): "o--", ("clamped", "uniform"): "s-",
+              ("clamped", "point"): "s--", ("ghost_ring", "uniform"): "^:", ("ghost_ring", "point"): "v:"}
+    for ax, (shape, mesh) in zip(axes[0], panels):
+        groups = {}
+        for r in rows:
+            if r["shape"] == shape and r["mesh"] == mesh:
+                groups.setdefault((r["support"], r["load"], r["model"]), []).append(r)
+        for (support, load, model), rs in groups.items():
+            ax.loglog([r["edge_over_span"] for r in rs], [max(abs(r["error"]), 1e-5) for r in rs],
+                      styles[(support, load)], color=colours[model], ms=4, lw=1,
+                      label=f"{model}, {support}, {load}" if shape != "dome" else model)
+        ax.axhline(0.02, color="grey", lw=0.6)
+        ax.axhline(0.05, color="grey", lw=0.6, ls="--")
+        ax.axvline(0.05, color="grey", lw=0.6, ls=":")
+        ax.set(title=f"{shape} ({mesh})" if shape != "dome" else "dome vs Reissner", xlabel="edge / span",
+               ylabel="|relative error|")
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=5 if shape != "dome" else 7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+
+
+def _strip_checks(args) -> None:
     results = []
     print(f"{'case':18s} {'mesh':>6s} {'w_shell [m]':>13s} {'w_beam [m]':>13s} {'error':>9s}")
     for kind, mat, h, _ in CASES:
@@ -118,11 +273,6 @@ def main(argv=None) -> int:
             w = beam_check("cantilever", steel_nu0, n, ny, deflection_ratio=1 / 3, diagonals=args.diagonals).w_shell[-1]
             print(f"large deflection P L^2/(E I) = 1, {n}x{ny}: w_tip/L = {w:.6f}, "
                   f"elastica {reference:.6f}, error {w / reference - 1:+.2e}")
-
-    for edge in args.chassis or ():
-        for label, err in chassis_bending(edge):
-            print(f"chassis mesh edge {edge:g} m, {label:24s}: energy / continuum - 1 = {err:+.3f}")
-    return 0
 
 
 if __name__ == "__main__":

@@ -1,8 +1,9 @@
 """Small structural interface for the shell checks: supports, nodal loads, static equilibrium.
 
     s = ShellStructure(DiscreteShell(vertices, triangles, "steel", 0.01))
-    s.pin(clamped_vertices)                 # all three components
+    s.pin(held_vertices)                    # all three components
     s.pin(support_line, components="z")     # a simply supported line
+    s.clamp(boundary_line)                  # displacements and rotation held (bending="koiter")
     s.add_load(tip_vertices, [0, 0, -1.0])  # N per vertex
     result = s.solve_static()
     w = result.displacements[:, 2]
@@ -14,7 +15,7 @@ search and load stepping (the increment halves when a step does not converge).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse.linalg as spla
@@ -30,23 +31,31 @@ _AXES = {"x": 0, "y": 1, "z": 2}
 @dataclass(frozen=True)
 class StaticResult:
     """Static equilibrium: positions [m], displacements [m] (both (n, 3)), Newton
-    iterations in total, final residual norm [N] on the free dofs (includes the round-off
-    floor of the membrane forces), load steps used."""
+    iterations in total, final residual norm on the free dofs (includes the round-off
+    floor of the membrane forces), load steps used, and the edge director angles [rad]
+    (empty unless the shell has them)."""
 
     positions: np.ndarray
     displacements: np.ndarray
     iterations: int
     residual: float
     load_steps: int
+    directors: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
 
 class ShellStructure:
-    """A :class:`DiscreteShell` with pinned degrees of freedom and nodal loads."""
+    """A :class:`DiscreteShell` with supports (pinned displacement components, clamped boundaries) and nodal
+    loads. The unknowns are the positions and, for the Koiter bending's director variant, the edge director
+    angles (minimised over: they carry no load)."""
 
     def __init__(self, shell: DiscreteShell):
         self.shell = shell
         n = shell.n_vertices
         self.fixed = np.zeros((n, 3), dtype=bool)
+        self.fixed_directors = np.zeros(shell.n_directors, dtype=bool)
+        if shell.koiter is not None and shell.n_directors:
+            self.fixed_directors[:] = True
+            self.fixed_directors[shell.koiter.director_dofs] = False
         self.loads = np.zeros((n, 3))
         self.displacements = np.zeros((n, 3))
 
@@ -58,7 +67,8 @@ class ShellStructure:
         return idx
 
     def pin(self, vertices, components: str = "xyz") -> None:
-        """Hold the given displacement components (any of ``"xyz"``) of ``vertices`` at zero."""
+        """Hold the given displacement components (any of ``"xyz"``) of ``vertices`` at zero (a simple support:
+        the rotation stays free)."""
         bad = set(components) - set(_AXES)
         if bad or not components:
             raise ValueError(f"components = {components!r}; allowed: a non-empty subset of 'xyz'")
@@ -66,46 +76,69 @@ class ShellStructure:
         for c in components:
             self.fixed[idx, _AXES[c]] = True
 
+    def clamp(self, vertices) -> np.ndarray:
+        """Clamp ``vertices`` (a boundary line): their displacements are held at zero and so is the rotation of
+        every boundary edge between two of them (its mid-edge normal keeps its rest direction; its director
+        angle, if any, leaves the unknowns). Needs ``bending="koiter"``: the hinge model has no boundary rotation
+        (hold it there by pinning a ghost row of vertices outside the boundary). Returns the clamped edges."""
+        if self.shell.koiter is None:
+            raise ValueError("clamp needs a shell with bending='koiter': the hinge model has no boundary rotation "
+                             "to hold (pin a ghost row of vertices outside the boundary instead)")
+        idx = self._vertices(vertices)
+        self.fixed[idx, :] = True
+        edges = self.shell.koiter.clamp_edges(idx)
+        if self.shell.n_directors:
+            self.fixed_directors[edges] = True
+        return edges
+
     def add_load(self, vertices, force) -> None:
         """Add a nodal force [N] (a 3-vector, or one 3-vector per vertex) to ``vertices``."""
         idx = self._vertices(vertices)
         np.add.at(self.loads, idx, np.broadcast_to(np.asarray(force, dtype=float), (len(idx), 3)))
 
-    def _newton(self, x, load, free, tol, max_iter):
-        """Newton iterations at fixed ``load``; converged when the Newton decrement
-        ``-r . step`` falls below ``tol`` times the load work ``|f . u|``.  (A residual-force
-        test would stall at the round-off floor of stiff membranes: squared edge lengths
+    def _split(self, q):
+        n = 3 * self.shell.n_vertices
+        return q[:n].reshape(-1, 3), (q[n:] if self.shell.n_directors else None)
+
+    def _newton(self, q, load, free, tol, max_iter):
+        """Newton iterations at fixed ``load`` (over the packed unknowns ``q``: positions, then directors);
+        converged when the Newton decrement ``-r . step`` falls below ``tol`` times the load work ``|f . u|``.
+        (A residual-force test would stall at the round-off floor of stiff membranes: squared edge lengths
         of a steel strip carry force noise far above a small-deflection load.)"""
         shell, rest = self.shell, self.shell.rest_positions
+        nd = shell.n_directors
+        load_q = np.r_[load.ravel(), np.zeros(nd)]
 
         def potential(y):
-            return shell.energy(y) - np.sum(load * (y - rest))
+            x, d = self._split(y)
+            return shell.energy(x, d) - np.sum(load * (x - rest))
 
-        def residual(y):  # dPi/dx on the free dofs
-            return (-shell.forces(y) - load).ravel()[free]
+        def residual(y):  # dPi/dq on the free dofs
+            f, g = shell.generalized_forces(*self._split(y))
+            return (-np.r_[f.ravel(), g] - load_q)[free]
 
-        r = residual(x)
+        r = residual(q)
         for it in range(1, max_iter + 1):
-            step = spla.spsolve(shell.hessian(x)[free][:, free].tocsc(), -r)
+            step = spla.spsolve(shell.hessian(*self._split(q))[free][:, free].tocsc(), -r)
             slope = r @ step
             if not np.isfinite(slope) or slope >= 0:  # indefinite Hessian: retry with a smaller load step
-                return x, it, np.linalg.norm(r), False
-            trial = x.copy()
-            trial.ravel()[free] += step
-            work = abs(np.sum(load * (trial - rest)))
+                return q, it, np.linalg.norm(r), False
+            trial = q.copy()
+            trial[free] += step
+            work = abs(np.sum(load * (self._split(trial)[0] - rest)))
             if -slope <= tol * work:
                 return trial, it, np.linalg.norm(residual(trial)), True
-            pi0, alpha = potential(x), 1.0
+            pi0, alpha = potential(q), 1.0
             for _ in range(30):
-                trial = x.copy()
-                trial.ravel()[free] += alpha * step
+                trial = q.copy()
+                trial[free] += alpha * step
                 if potential(trial) <= pi0 + 1e-4 * alpha * slope:
                     break
                 alpha *= 0.5
             else:
-                return x, it, np.linalg.norm(r), False
-            x, r = trial, residual(trial)
-        return x, max_iter, np.linalg.norm(r), False
+                return q, it, np.linalg.norm(r), False
+            q, r = trial, residual(trial)
+        return q, max_iter, np.linalg.norm(r), False
 
     def solve_static(self, tol: float = 1e-12, max_iter: int = 30, max_load_steps: int = 64) -> StaticResult:
         """Static equilibrium under the current loads and supports.
@@ -114,22 +147,24 @@ class ShellStructure:
         displacement error is about its square root).  Raises ``RuntimeError`` when full
         load is not reached within ``max_load_steps`` Newton solves.
         """
-        free = np.flatnonzero(~self.fixed.ravel())
-        x = self.shell.rest_positions.copy()
+        free = np.flatnonzero(~np.r_[self.fixed.ravel(), self.fixed_directors])
+        q = np.r_[self.shell.rest_positions.ravel(), np.zeros(self.shell.n_directors)]
         done, increment, iterations, steps = 0.0, 1.0, 0, 0
         while done < 1.0:
             target = min(1.0, done + increment)
-            x_new, it, res, ok = self._newton(x, target * self.loads, free, tol, max_iter)
+            q_new, it, res, ok = self._newton(q, target * self.loads, free, tol, max_iter)
             iterations += it
             steps += 1
             if ok:
-                x, done = x_new, target
+                q, done = q_new, target
             else:
                 increment *= 0.5
             if steps > max_load_steps:
-                raise RuntimeError(f"static solve did not converge: residual {res:.3e} N at load fraction {target:.4f}")
+                raise RuntimeError(f"static solve did not converge: residual {res:.3e} at load fraction {target:.4f}")
+        x, d = self._split(q)
         self.displacements = x - self.shell.rest_positions
-        return StaticResult(x, self.displacements.copy(), iterations, res, steps)
+        return StaticResult(x.copy(), self.displacements.copy(), iterations, res, steps,
+                            d.copy() if d is not None else np.zeros(0))
 
 
 DIAGONALS = ("rows", "uniform", "checkerboard", "crossed")

@@ -5,7 +5,10 @@ membrane and bending Kelvin–Voigt damping), all four in sequence, and the two 
 (membrane and bending, each elastic + damping in one pass), on the chassis shell
 (``make_chassis(edge)``, silicone rubber, 2 cm) for each ``--edges`` length. The calls run in a
 compiled loop, as the simulator calls them from its compiled right-hand side (no Python
-dispatch). ``x`` and ``v`` carry a few extra rows like the simulator's extra mass points. Each
+dispatch). It also times the Koiter bending force (:mod:`flexland_env.probe.koiter_kernels`, director-angle and
+average-normal variants, all three kernels of a force evaluation) and the bending Hessians (the hinge model's
+element-local differences against the Koiter analytic Hessian, triplets only, no sparse assembly).
+``x`` and ``v`` carry a few extra rows like the simulator's extra mass points. Each
 kernel is warmed up (compiled) first; within every repeat the kernels take turns so that load
 from other processes hits them alike; figures are medians over ``--repeats``.
 """
@@ -20,6 +23,7 @@ import numpy as np
 from numba import njit
 
 from flexland_env.probe import DiscreteShell, make_chassis
+from flexland_env.probe import koiter_kernels as KK
 from flexland_env.probe import shell_kernels as K
 
 EXTRA_ROWS = 4  # rows of x, v, f past the shell's vertices (the simulator's extra mass points)
@@ -63,6 +67,51 @@ def _fused_step(x, v, triangles, tri_rest_sq, tri_stiffness, tri_loss_time, hing
     w_b, p_b = K.add_bending_forces_with_damping(x, v, hinges, hinge_stiffness, hinge_rest_phi, curvature,
                                                  hinge_loss_time, f, f)
     return w_m + p_m + w_b + p_b
+
+
+@njit(cache=True)
+def _hinge_hessian(x, hinges, hinge_stiffness, hinge_rest_phi, curvature, rows, cols, vals):
+    """The hinge model's bending Hessian triplets; returns 0."""
+    K.bending_hessian_triplets(x, hinges, hinge_stiffness, hinge_rest_phi, curvature, rows, cols, vals)
+    return 0.0
+
+
+@njit(cache=True)
+def _koiter_hessian(x, directors, edges, edge_kind, edge_ghost, edge_psi_weight, edge_director_weight, tri_edges,
+                    tri_edge_sign, tri_bending_form, tri_rest_phi, curvature, n_vertices, psi, grad, hess, rows, cols,
+                    vals):
+    """The Koiter bending Hessian triplets (edge angle derivatives, then the per-triangle assembly); returns 0."""
+    KK.edge_angle_derivatives(x, edges, edge_kind, edge_ghost, psi, grad, hess, True)
+    KK.koiter_hessian_triplets(psi, grad, hess, directors, edges, edge_kind, edge_psi_weight, edge_director_weight,
+                               tri_edges, tri_edge_sign, tri_bending_form, tri_rest_phi, curvature, n_vertices, rows,
+                               cols, vals)
+    return 0.0
+
+
+def _koiter_calls(chassis, x, f, seed: int) -> dict:
+    """name -> (kernel, args) of the Koiter bending force (both variants) and the two bending Hessians."""
+    calls = {}
+    rng = np.random.default_rng(seed)
+    for variant in ("director", "average"):
+        shell = DiscreteShell(chassis.vertices, chassis.triangles, "silicone_rubber", 0.02, bending="koiter",
+                              midedge=variant)
+        k = shell.koiter
+        ne, nt = len(k.edges), len(k.triangles)
+        directors = 0.01 * rng.standard_normal(ne) if variant == "director" else np.zeros(ne)
+        rest = (directors, k.edges, k.edge_kind, k.edge_ghost, k.edge_psi_weight, k.edge_director_weight,
+                k.tri_edges, k.tri_edge_sign, k.tri_bending_form, k.tri_rest_phi, k.curvature_code)
+        calls[f"koiter_{variant}_forces"] = (KK.add_koiter_forces, (x,) + rest + (
+            np.empty(ne), np.empty((ne, 4, 3)), np.empty(ne), np.empty(ne), f))
+        if variant == "director":
+            m = KK.HESSIAN_SLOTS**2 * nt
+            calls["koiter_director_hessian"] = (_koiter_hessian, (x,) + rest + (
+                shell.n_vertices, np.empty(ne), np.empty((ne, 4, 3)), np.empty((ne, 12, 12)), np.empty(m, np.int64),
+                np.empty(m, np.int64), np.empty(m)))
+            nh = len(shell.hinges)
+            calls["hinge_hessian"] = (_hinge_hessian, (x, shell.hinges, shell.hinge_stiffness, shell.hinge_rest_phi,
+                                                       shell.curvature_code, np.empty(144 * nh, np.int64),
+                                                       np.empty(144 * nh, np.int64), np.empty(144 * nh)))
+    return calls
 
 
 def _state(edge: float, amplitude: float, speed: float, seed: int):
@@ -114,12 +163,16 @@ def run(args: argparse.Namespace) -> dict:
            "speed_m_per_s": args.speed, "seed": args.seed, "chassis": {}}
     for edge in args.edges:
         shell, x, v, f = _state(edge, args.amplitude, args.speed, args.seed)
-        us = _median_us_per_call(_kernel_calls(shell, x, v, f), args.calls, args.repeats, f)
+        calls = {**_kernel_calls(shell, x, v, f), **_koiter_calls(make_chassis(edge), x, f, args.seed)}
+        us = _median_us_per_call(calls, args.calls, args.repeats, f)
         out["chassis"][f"edge_{edge:g}"] = {
             "vertices": shell.n_vertices,
             "triangles": len(shell.triangles),
             "hinges": len(shell.hinges),
             **{f"{name}_us": value for name, value in us.items()},
             "fused_speedup (all_four / fused_pair)": us["all_four"] / us["fused_pair"],
+            "koiter_director_forces / bending_forces": us["koiter_director_forces"] / us["bending_forces"],
+            "koiter_average_forces / bending_forces": us["koiter_average_forces"] / us["bending_forces"],
+            "koiter_director_hessian / hinge_hessian": us["koiter_director_hessian"] / us["hinge_hessian"],
         }
     return out

@@ -57,7 +57,7 @@ from _paper_figures import plot_fig11, plot_fig12, plot_fig13, plot_landing_figu
 from flexland_env.config import load_scene
 from flexland_env.dynamics import Simulator
 from flexland_env.dynamics.metrics import SPELL_GAP, contact_spells
-from flexland_env.dynamics.rigid_probe import RigidProbe
+from flexland_env.dynamics.steppers.rigid import RigidProbe
 from flexland_env.probe.chassis import BLOCKS_MASS, CHASSIS_MASS
 from flexland_env.recording.geometry import fit_rotation
 
@@ -214,7 +214,7 @@ def approach(scene_file: str, overrides: dict) -> tuple[float, dict]:
     u, _, vt = np.linalg.svd((rest - rest.mean(axis=0)).T @ (now - now.mean(axis=0)))
     rotation = vt.T @ np.diag([1.0, 1.0, np.linalg.det(vt.T @ u.T)]) @ u.T  # rest -> now (Kabsch)
     centre = now.mean(axis=0) - rotation @ rest.mean(axis=0)  # the chassis centre, relative to the origin
-    body = RigidProbe(sim)
+    body = RigidProbe(sim.model, sim.state, sim.work)
     rate = body.omega - np.array([0.0, 0.0, sim.asteroid.spin_rate])  # relative to the rotating frame
     x, y, z, w = Rotation.from_matrix(rotation).as_quat()
     return sim.state.time, {

@@ -196,35 +196,59 @@ def _print_plate_table(rows) -> None:
 
 
 def _plot_plates(rows, path: Path) -> None:
+    """Convergence figure: one row per plate mesh (and the dome), one column per support and load; the colour
+    is the bending model, dotted lines the pinned ghost ring in the clamped columns."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    panels = sorted({(r["shape"], r["mesh"]) for r in rows if r["case"] == "plate"}, key=lambda p: (p[0], p[1]))
-    panels.append(("dome", "ring"))
-    fig, axes = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 4.2), squeeze=False)
+    geometries = list(dict.fromkeys((r["shape"], r["mesh"]) for r in rows if r["case"] == "plate"))
+    columns = [("simple", "uniform"), ("simple", "point"), ("clamped", "uniform"), ("clamped", "point")]
     colours = {"hinge": "tab:red", "average": "tab:orange", "director": "tab:blue"}
-    styles = {("simple", "uniform"): "o-", ("simple", "point"): "o--", ("clamped", "uniform"): "s-",
-              ("clamped", "point"): "s--", ("ghost_ring", "uniform"): "^:", ("ghost_ring", "point"): "v:"}
-    for ax, (shape, mesh) in zip(axes[0], panels):
-        groups = {}
-        for r in rows:
-            if r["shape"] == shape and r["mesh"] == mesh:
-                groups.setdefault((r["support"], r["load"], r["model"]), []).append(r)
-        for (support, load, model), rs in groups.items():
-            ax.loglog([r["edge_over_span"] for r in rs], [max(abs(r["error"]), 1e-5) for r in rs],
-                      styles[(support, load)], color=colours[model], ms=4, lw=1,
-                      label=f"{model}, {support}, {load}" if shape != "dome" else model)
-        ax.axhline(0.02, color="grey", lw=0.6)
-        ax.axhline(0.05, color="grey", lw=0.6, ls="--")
-        ax.axvline(0.05, color="grey", lw=0.6, ls=":")
-        ax.set(title=f"{shape} ({mesh})" if shape != "dome" else "dome vs Reissner", xlabel="edge / span",
-               ylabel="|relative error|")
-        ax.grid(alpha=0.3, which="both")
-        ax.legend(fontsize=5 if shape != "dome" else 7)
+    fig, axes = plt.subplots(len(geometries) + 1, len(columns), figsize=(3.6 * len(columns),
+                                                                          2.9 * (len(geometries) + 1)), squeeze=False)
+    for i, geometry in enumerate(geometries):
+        for j, (support, load) in enumerate(columns):
+            ax = axes[i, j]
+            for model, colour in colours.items():
+                for sup, style in ((support, "o-"), ("ghost_ring", "v:")) if support == "clamped" else ((support, "o-"),):
+                    rs = [r for r in rows if (r["shape"], r["mesh"]) == geometry and r["support"] == sup
+                          and r["load"] == load and r["model"] == model]
+                    if rs:
+                        ax.loglog([r["edge_over_span"] for r in rs], [max(abs(r["error"]), 1e-5) for r in rs], style,
+                                  color=colour, ms=3, lw=1, label=f"{model}{' (ghost ring)' if sup == 'ghost_ring' else ''}")
+            ax.axhline(PLATE_GOALS[load], color="grey", lw=0.6, ls="--")
+            ax.axvline(0.05, color="grey", lw=0.6, ls=":")
+            ax.set_title(f"{geometry[0]} ({geometry[1]}): {support}, {load}", fontsize=8)
+            ax.grid(alpha=0.3, which="both")
+            ax.tick_params(labelsize=7)
+            if i == len(geometries) - 1:
+                ax.set_xlabel("edge / span", fontsize=8)
+            if j == 0:
+                ax.set_ylabel("|relative error|", fontsize=8)
+            if i == 0 and j in (0, 2):
+                ax.legend(fontsize=6)
+    dome = axes[-1, 0]
+    for model, colour in colours.items():
+        rs = [r for r in rows if r["case"] == "dome" and r["model"] == model]
+        if rs:
+            dome.loglog([r["edge_over_span"] for r in rs], [max(abs(r["error"]), 1e-5) for r in rs], "o-",
+                        color=colour, ms=3, lw=1, label=model)
+    dome.axhline(0.03, color="grey", lw=0.6, ls="--")
+    dome.set_title("dome: apex stiffness vs Reissner", fontsize=8)
+    dome.set_xlabel("edge / diameter", fontsize=8)
+    dome.set_ylabel("|k / k_Reissner - 1|", fontsize=8)
+    dome.grid(alpha=0.3, which="both")
+    dome.legend(fontsize=6)
+    for ax in axes[-1, 1:]:
+        ax.axis("off")
+    from matplotlib.ticker import NullFormatter
+
+    for ax in axes.ravel():
+        ax.xaxis.set_minor_formatter(NullFormatter())
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    fig.savefig(path, dpi=110)
 
 
 def _strip_checks(args) -> None:

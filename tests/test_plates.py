@@ -102,6 +102,7 @@ def test_clamp_holds_the_displacements_and_the_boundary_rotation():
 
 
 def test_the_domes_point_load_stiffness_with_koiter_bending_approaches_reissners():
-    """The 0.3 m dome at 0.06 and 0.04 m edges (tests/test_dome.py holds the hinge model's)."""
-    ratios = [dome_check(edge, "koiter", "director").ratio for edge in (0.06, 0.04)]
+    """The 0.3 m dome at 0.06 and 0.04 m edges, director variant: 0.833, 0.900, 0.938 (0.03 m) of Reissner,
+    rising at first order (tests/test_dome.py holds the hinge model's: 0.896, 0.912 at 0.04, 0.03 m)."""
+    ratios = [dome_check(edge, "koiter", "director").ratio for edge in (0.06, 0.04)]  # measured 0.833, 0.900
     assert ratios[0] < ratios[1] < 1.0 and abs(ratios[1] - 1.0) < 0.12, ratios

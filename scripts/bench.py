@@ -4,6 +4,7 @@
     python scripts/bench.py gravity [--points N] [--repeats K]
     python scripts/bench.py surface [--queries N]
     python scripts/bench.py shell
+    python scripts/bench.py directors [--edge H] [--materials ...]
     python scripts/bench.py step [--config SCENE]
     python scripts/bench.py env [--episodes N] [--max-steps K] [--num-envs N] [--set FIELD=VALUE]
     python scripts/bench.py landing [--rtol R] [--reference CSV] [--skip landing rebound steel]
@@ -26,6 +27,7 @@ BENCHMARKS = {
     "gravity": "_bench_gravity",
     "surface": "_bench_surface",
     "shell": "_bench_shell",
+    "directors": "_bench_directors",
     "step": "_bench_step",
     "env": "_bench_env",
     "landing": "_bench_landing",

@@ -41,7 +41,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .shell_kernels import CURVATURE_ANGLE, CURVATURE_SIN, CURVATURE_TAN, _cross, _dot, _row, _sub
+from .shell_kernels import CURVATURE_SIN, CURVATURE_TAN, _cross, _dot, _row, _sub
 
 __all__ = ["EDGE_CLAMPED", "EDGE_FREE", "EDGE_INTERIOR", "add_koiter_forces", "edge_angle_derivatives",
            "koiter_energy", "koiter_hessian_triplets", "triangle_curvatures"]
@@ -54,12 +54,12 @@ HESSIAN_SLOTS = 21  # local dofs of a triangle: its 3 vertices, the 3 opposite v
 
 # ------------------------------------------------------------------------------------------- edge angle
 @njit(cache=True, inline="always", error_model="numpy")
-def _eps(k, l, v):
+def _eps(k, q, v):
     """``sum_m eps_klm v_m`` (Levi-Civita contraction)."""
-    if k == l:
+    if k == q:
         return 0.0
-    m = 3 - k - l
-    return v[m] if (l - k) % 3 == 1 else -v[m]
+    m = 3 - k - q
+    return v[m] if (q - k) % 3 == 1 else -v[m]
 
 
 @njit(cache=True, error_model="numpy")
@@ -96,22 +96,22 @@ def _edge_angle(p0, p1, p2, p3, g, hess, want_hessian, gx, gy, hx, hy):
         g[3, k] = gb
     if want_hessian:
         for k in range(3):
-            for l in range(3):
-                d = 1.0 if k == l else 0.0
-                hx[k, l] = a[k] * b[l] + b[k] * a[l] - 2.0 * ab * d
-                hx[k, 3 + l] = d * eb + b[k] * e[l] - 2.0 * e[k] * b[l]
-                hx[k, 6 + l] = a[k] * e[l] + d * ea - 2.0 * e[k] * a[l]
-                hx[3 + k, 6 + l] = e[k] * e[l] - ee * d
-                hx[3 + k, 3 + l] = 0.0
-                hx[6 + k, 6 + l] = 0.0
+            for q in range(3):
+                d = 1.0 if k == q else 0.0
+                hx[k, q] = a[k] * b[q] + b[k] * a[q] - 2.0 * ab * d
+                hx[k, 3 + q] = d * eb + b[k] * e[q] - 2.0 * e[k] * b[q]
+                hx[k, 6 + q] = a[k] * e[q] + d * ea - 2.0 * e[k] * a[q]
+                hx[3 + k, 6 + q] = e[k] * e[q] - ee * d
+                hx[3 + k, 3 + q] = 0.0
+                hx[6 + k, 6 + q] = 0.0
                 # Y = -|e| T, T = det(e, a, b): d2Y = -(T d2|e| + d|e| dT^T + dT d|e|^T + |e| d2T)
-                hl = (d - e[k] * e[l] / ee) / length
-                hy[k, l] = -(det * hl + (e[k] * axb[l] + axb[k] * e[l]) / length)
-                hy[k, 3 + l] = -(e[k] / length * bxe[l] + length * _eps(k, l, b))
-                hy[k, 6 + l] = -(e[k] / length * exa[l] - length * _eps(k, l, a))
-                hy[3 + k, 6 + l] = -length * _eps(k, l, e)
-                hy[3 + k, 3 + l] = 0.0
-                hy[6 + k, 6 + l] = 0.0
+                hl = (d - e[k] * e[q] / ee) / length
+                hy[k, q] = -(det * hl + (e[k] * axb[q] + axb[k] * e[q]) / length)
+                hy[k, 3 + q] = -(e[k] / length * bxe[q] + length * _eps(k, q, b))
+                hy[k, 6 + q] = -(e[k] / length * exa[q] - length * _eps(k, q, a))
+                hy[3 + k, 6 + q] = -length * _eps(k, q, e)
+                hy[3 + k, 3 + q] = 0.0
+                hy[6 + k, 6 + q] = 0.0
         for i in range(3, 9):
             for j in range(i):
                 hx[i, j] = hx[j, i]
@@ -124,22 +124,22 @@ def _edge_angle(p0, p1, p2, p3, g, hess, want_hessian, gx, gy, hx, hy):
                             - 2.0 * gi * (big_x * gx[j] + big_y * gy[j])) / r2
         # to the four points: p0 = -(e + a + b) + ..., p1 -> e, p2 -> a, p3 -> b (scratch hx now holds d2 psi)
         for k in range(3):
-            for l in range(3):
+            for q in range(3):
                 s00 = 0.0
                 for bi in range(3):
                     for bj in range(3):
-                        s00 += hx[3 * bi + k, 3 * bj + l]
-                hess[k, l] = s00
+                        s00 += hx[3 * bi + k, 3 * bj + q]
+                hess[k, q] = s00
                 for bj in range(3):
                     col = 0.0
                     for bi in range(3):
-                        col += hx[3 * bi + k, 3 * bj + l]
-                    hess[k, 3 * (bj + 1) + l] = -col
-                    hess[3 * (bj + 1) + l, k] = -col
+                        col += hx[3 * bi + k, 3 * bj + q]
+                    hess[k, 3 * (bj + 1) + q] = -col
+                    hess[3 * (bj + 1) + q, k] = -col
                 for bi in range(3):
                     for bj in range(3):
-                        hess[3 * (bi + 1) + k, 3 * (bj + 1) + l] = 0.5 * (hx[3 * bi + k, 3 * bj + l]
-                                                                          + hx[3 * bj + l, 3 * bi + k])
+                        hess[3 * (bi + 1) + k, 3 * (bj + 1) + q] = 0.5 * (hx[3 * bi + k, 3 * bj + q]
+                                                                          + hx[3 * bj + q, 3 * bi + k])
         for i in range(12):  # exact symmetry (the 9 x 9 form is symmetric up to round-off)
             for j in range(i):
                 m = 0.5 * (hess[i, j] + hess[j, i])

@@ -97,6 +97,8 @@ def test_clamp_holds_the_displacements_and_the_boundary_rotation():
     structure.add_load(tip, -load * weights[:, None] * np.array([0.0, 0.0, 1.0]))
     w = -structure.solve_static().displacements[tip, 2].mean()
     assert w == pytest.approx(1e-3, rel=0.02)
+    with pytest.raises(ValueError, match="no boundary edge joins two of the given vertices"):
+        ShellStructure(shell).clamp([v.shape[0] // 2])
     with pytest.raises(ValueError, match="clamp needs a shell with bending='koiter'"):
         ShellStructure(DiscreteShell(v, t, mat, 0.01)).clamp(root)
 

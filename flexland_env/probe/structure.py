@@ -85,8 +85,13 @@ class ShellStructure:
             raise ValueError("clamp needs a shell with bending='koiter': the hinge model has no boundary rotation "
                              "to hold (pin a ghost row of vertices outside the boundary instead)")
         idx = self._vertices(vertices)
+        koiter = self.shell.koiter
+        boundary = koiter.edges[koiter.n_interior:, :2]
+        if not np.isin(boundary, idx).all(axis=1).any():
+            raise ValueError("clamp: no boundary edge joins two of the given vertices (a clamp holds a boundary "
+                             "line; use pin for other vertices)")
         self.fixed[idx, :] = True
-        edges = self.shell.koiter.clamp_edges(idx)
+        edges = koiter.clamp_edges(idx)
         if self.shell.n_directors:
             self.fixed_directors[edges] = True
         return edges

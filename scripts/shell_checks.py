@@ -85,8 +85,8 @@ def main(argv=None) -> int:
     parser.add_argument("--no-strips", action="store_true", help="skip the strip checks (and their files)")
     parser.add_argument("--plates", action="store_true",
                         help="also run the plate and dome checks (writes shell_plate_checks.csv/.json/.png)")
-    parser.add_argument("--rings", type=_int_list, default=[5, 10, 20, 40],
-                        help="circle refinements: rings of the ring mesh, radius / edge (default 5,10,20,40)")
+    parser.add_argument("--rings", type=_int_list, default=[5, 10, 20],
+                        help="circle refinements: rings of the ring mesh, radius / edge (default 5,10,20)")
     parser.add_argument("--cells", type=_int_list, default=[10, 20, 40],
                         help="square refinements: cells per side, even (default 10,20,40)")
     parser.add_argument("--square-meshes", type=lambda t: t.split(","), default=["uniform", "checkerboard", "crossed"],

@@ -137,7 +137,7 @@ def evaluate(policy: Policy, episodes: int, seed: int, rerun: str | None = None,
 
 
 def goal(policy: dict, passive: dict) -> dict:
-    """Issue 6's goal: success >= 95% and >= 15 points above the passive probe, mean drift <= 1/3 of its."""
+    """The learning goal (docs/RESULTS.md): success >= 95% and >= 15 points above the passive probe, mean drift <= 1/3 of its."""
     drift_policy = policy["drift_m"]["mean"] if policy["drift_m"] else None
     drift_passive = passive["drift_m"]["mean"] if passive["drift_m"] else None
     drift_ok = drift_policy is not None and drift_passive is not None and drift_policy <= drift_passive / 3

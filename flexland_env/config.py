@@ -47,7 +47,7 @@ def require_vector(field: str, value: Any, length: int = 3) -> None:
 
 @dataclasses.dataclass(frozen=True)
 class GravityConfig:
-    """Which gravity rung to use (DESIGN.md section 3).
+    """Which gravity rung to use (docs/DESIGN.md section 3).
 
     model: "polyhedron" (exact constant-density polyhedron), "anchored" (polyhedron at an
     anchor point plus its gradient tensor, re-anchored beyond ``anchor_radius`` [m]),

@@ -1,8 +1,8 @@
 """Physical constants and reference numbers of the target body (SI units).
 
 Every number the package uses for Bennu lives here, with its source, so a scene can
-override it in one place. Sources: ../shared/DESIGN.md section 2 and
-../shared/data/README.md (OSIRIS-REx values, Lauretta et al. 2019; Scheeres et al. 2019).
+override it in one place. Sources: OSIRIS-REx values (Lauretta et al. 2019; Scheeres et al. 2019),
+as collected in docs/DESIGN.md section 2.
 """
 
 import math

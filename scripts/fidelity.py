@@ -6,7 +6,7 @@
 Scene: ``configs/paper_silicone.yaml`` (built-in body unless ``--shape``). The top rung is the
 scene with gravity anchored every 1 m (median acceleration error 4e-5 at 1 m, docs/GRAVITY.md;
 the per-point polyhedron costs 35 ms a step) and the other defaults; each rung changes one
-piece (DESIGN.md section 3). For each: wall time (after short compiling runs of the rung: numba compiles each
+piece (docs/DESIGN.md section 3). For each: wall time (after short compiling runs of the rung: numba compiles each
 gravity and surface model's kernels on first use), first contact time, rebound kinetic energy,
 rest time and drift (when the probe rests within the run), and the centre of mass at the end
 against the top rung's. Writes ``docs/figures/fidelity.csv`` and ``.png`` and prints the table.

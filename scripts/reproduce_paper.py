@@ -1,5 +1,5 @@
 #!/usr/bin/env python
-"""Reproduce the paper's Sec. IV results and its Fig. 11 (issue 7): Figs. 11-16 and the landing table.
+"""Reproduce the paper's Sec. IV results and its Fig. 11: Figs. 11-16 and the landing table.
 
     python scripts/reproduce_paper.py [--out docs/figures] [--quick] [--shape FILE.obj | --shape builtin]
 
@@ -14,7 +14,7 @@
   spherical-cap chassis) from 0.1 m above the surface until its rebound is clear: snapshots,
   its deformation and energies against time, and a rerun recording (``paper_fig11_dome.rrd``,
   in the cache folder unless ``--recording`` says otherwise: 2.3 MB, kept out of git).
-* a table and ``paper_summary.json`` side by side with the paper's numbers (DESIGN.md section 2).
+* a table and ``paper_summary.json`` side by side with the paper's numbers (docs/DESIGN.md section 2).
 
 How each run is made: the scene files ``configs/paper_<material>.yaml`` (the sweep's other
 moduli override ``probe.material`` of ``paper_silicone.yaml``). Chassis below
@@ -95,7 +95,7 @@ DOME_SCENE = "configs/paper_dome.yaml"
 SNAPSHOT_TIMES = (0.0, 6.5, 150.0, 360.0)
 #: the quick path's chassis edge [m] (the default is 0.1 m).
 QUICK_EDGE = 0.15
-#: the paper's Sec. IV.B numbers (DESIGN.md section 2).
+#: the paper's Sec. IV.B numbers (docs/DESIGN.md section 2).
 PAPER = {"first_contact_s": 6.0, "later_contacts_s": [185.0, 235.0, 270.0, 310.0], "rest_s": 325.0,
          "drift_m": 19.0366, "overturned": False,
          "escapes": {"silicone_rubber": False, "vulcanised_rubber": False, "polyurethane": False, "steel": True}}

@@ -2,7 +2,7 @@
 """Work-precision chart: error against CPU time for every integrator over its step or tolerance sweep.
 
     python scripts/work_precision.py                       # the full chart (1 MPa, 100 MPa, 201 GPa)
-    python scripts/work_precision.py --moduli 1e6 --out /tmp/wp   # one modulus
+    python scripts/work_precision.py --moduli 1e6 --out wp   # one modulus
     python scripts/work_precision.py --plot a.csv b.csv    # redraw (and merge) charts from CSVs
 
 Scene: the paper's silicone landing (``configs/paper_silicone.yaml``) with only the chassis'

@@ -1,7 +1,7 @@
-"""Shared fixtures: the reference shape models of the workplace's shared data (skipped when absent).
+"""Shared fixtures: the reference shape models, kept outside the repository (skipped when absent).
 
-Looked for in ``$FLEXLAND_SHARED_DATA``, then ``../shared/data`` beside the checkout, then
-``/work/shared/data``; no test needs the network.
+Looked for in ``$FLEXLAND_SHARED_DATA``, then ``../shared/data`` beside the checkout (docs/DESIGN.md
+section 5); no test needs the network.
 """
 
 import os

@@ -165,7 +165,7 @@ def test_blocks_as_steel_shell_regions_keep_the_mass_and_run():
     sim = simulator(**{"probe.blocks": "shell"})
     assert sim.probe.n_blocks == 0 and sim.probe.total_mass == pytest.approx(118.0, abs=1e-12)
     rigid = simulator()
-    # steel footprints set a far smaller explicit step than rigid blocks (the stiff case of issue 4)
+    # steel footprints set a far smaller explicit step than rigid blocks (the stiff case the implicit scheme is for)
     assert sim.stability["limit"] < 0.1 * rigid.stability["limit"]
     sim.advance(200 * sim.dt)
     assert sim.integrator.steps == 200 and np.isfinite(sim.ledger().mechanical)

@@ -1,8 +1,8 @@
 """Gravity rungs: the polyhedron against polyhedral-gravity, physics identities, cheaper rungs.
 
 polyhedral-gravity uses the geodesy sign (V > 0, g = +grad V, tensor = grad grad V), so its
-V is our -U, its g our a and its tensor our T. Shape files come from ../shared/data (skipped
-when absent); no test needs the network.
+V is our -U, its g our a and its tensor our T. Shape files come from the reference data folder
+(docs/DESIGN.md section 5; skipped when absent); no test needs the network.
 """
 
 from __future__ import annotations
@@ -39,7 +39,7 @@ TENSOR_ORDER = [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)]  # polyhedral-gr
 def _load(name: str):
     path, density = BODIES[name]
     if not path.exists():
-        pytest.skip(f"shape file {path} not present (see ../shared/data/README.md)")
+        pytest.skip(f"shape file {path} not present (see docs/DESIGN.md section 5)")
     return load_shape(path, units="km", star_directions=0), density
 
 

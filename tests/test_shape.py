@@ -53,7 +53,7 @@ def test_bennu_radar_model_loads_in_metres_in_its_body_frame(bennu_radar_path):
     shape = load_shape(bennu_radar_path, units="km", star_directions=0)
     assert (len(shape.vertices), len(shape.faces), len(shape.edges)) == (1348, 2692, 4038)
     assert shape.sha256 == BENNU_RADAR_SHA256 and shape.is_bennu_radar_model
-    # volume and extents as measured independently in ../shared/data/README.md
+    # volume and extents as measured independently of this code (the reference data, docs/DESIGN.md section 5)
     assert shape.volume == pytest.approx(0.0622656e9, rel=1e-5)
     np.testing.assert_allclose(np.sort(shape.extents), np.sort([566.4, 535.9, 508.8]), atol=1.0)
     np.testing.assert_allclose(centre_of_mass(shape.vertices, shape.faces), 0.0, atol=1e-9)

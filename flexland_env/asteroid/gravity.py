@@ -8,7 +8,7 @@ Every model has one interface, in the body frame, SI units:
 * ``evaluate(points)`` -> ``(U, a, T)`` together.
 
 ``points`` is an (n,3) array of positions [m] (a single (3,) point gives unbatched results).
-The rungs (DESIGN.md section 3), by name in :data:`GRAVITY_MODELS` / :func:`make_gravity`:
+The rungs (docs/DESIGN.md section 3), by name in :data:`GRAVITY_MODELS` / :func:`make_gravity`:
 ``"polyhedron"`` (exact, Werner & Scheeres), ``"anchored"`` (polyhedron at an anchor point
 plus its gradient tensor), ``"point_mass"`` and ``"uniform"``.
 """

@@ -1,6 +1,6 @@
 """Shape models in the asteroid body frame.
 
-The body frame (DESIGN.md section 2): origin at the centre of mass of the uniform-density
+The body frame (docs/DESIGN.md section 2): origin at the centre of mass of the uniform-density
 polyhedron, x along the axis of minimum inertia, z along the axis of maximum inertia (the
 spin axis), right-handed; axis signs as in :func:`mass_properties.principal_frame`.
 Coordinates are metres. ``load_shape`` reads a file (or builds the synthetic default body),

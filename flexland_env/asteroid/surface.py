@@ -1,4 +1,4 @@
-"""Asteroid surface models with one interface, for the contact model (DESIGN.md sections 2-3).
+"""Asteroid surface models with one interface, for the contact model (docs/DESIGN.md sections 2-3).
 
 Every model answers ``surface.query(points) -> SurfaceQuery`` for (n, 3) body-frame points (m):
 
@@ -14,7 +14,7 @@ and exposes the same thing to njit code: ``surface.kernel`` is the single-point 
 ``depth, curvature_radius = kernel(x, surface.kernel_args, normal, tangent1, tangent2, foot)``
 (outputs (3,) arrays, see ``surface_kernels``), ``surface.batch_kernel`` its loop over points.
 
-Models (DESIGN.md section 3, top rung first):
+Models (docs/DESIGN.md section 3, top rung first):
 
 * ``SphericalHarmonicSurface`` - radius function R(theta, phi) fitted to the shape model (Eq. 3-5),
   exact evaluation;

@@ -26,7 +26,7 @@ These are defaults to be tuned against data; the loss factor of a Kelvin–Voigt
 grows with frequency, so it over-damps the fastest (mesh-scale) modes.
 
 Elastic constants: the paper's range 1 MPa (silicone) .. 300 GPa; steel 201 GPa with
-Poisson ratio 0.28; the chassis Poisson ratio 0.4 (DESIGN.md section 2).  Densities are
+Poisson ratio 0.28; the chassis Poisson ratio 0.4 (docs/DESIGN.md section 2).  Densities are
 typical handbook values; the probe's chassis mass is fixed at 44 kg by
 :mod:`flexland_env.probe.chassis`, independently of the preset density.
 """

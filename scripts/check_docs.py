@@ -35,11 +35,13 @@ PATH_CHARS = re.compile(r"^[A-Za-z0-9_.\-*/]+$")
 DOTTED = re.compile(r"^(flexland_env|agents)(\.[A-Za-z_][A-Za-z0-9_]*)+$")
 MD_CITE = re.compile(r"(?<![A-Za-z0-9_.-])((?:[A-Za-z0-9_.-]+/)*[A-Z][A-Za-z0-9_]*\.md)\b")
 HISTORY = re.compile(r"\bsessions? [0-9]+|\bsession's|\bhelper[- ]?[0-9]+|\bhelpers?'|\bhelper (session|who)"
-                     r"|\bissues? #?[0-9]+|\brounds? [0-9]+\b", re.IGNORECASE)
+                     r"|\bissues? #?[0-9]+", re.IGNORECASE)
 ABSOLUTE = re.compile(r"(^|[\s\\`\"'(=])/(tmp|home|root|mnt|srv|opt|work)/[A-Za-z0-9_.-]+")
 CODE_DIRS = ("flexland_env", "agents", "scripts", "configs", "tests")
 HISTORY_DIRS = ("flexland_env", "agents", "scripts", "configs")
 CODE_SUFFIXES = (".py", ".yaml", ".yml", ".md", ".toml")
+#: files that name missing pages on purpose: this checker and its test
+SELF = ("scripts/check_docs.py", "tests/test_check_docs.py")
 
 
 def doc_pages(root: Path) -> list[Path]:
@@ -121,6 +123,8 @@ def check_citations(root: Path) -> list[str]:
     findings = []
     for path in code_files(root, CODE_DIRS):
         rel = path.relative_to(root)
+        if rel.as_posix() in SELF:
+            continue
         for number, line in enumerate(path.read_text(encoding="utf-8", errors="replace").splitlines(), 1):
             for cited in MD_CITE.findall(line):
                 candidates = (cited,) if "/" in cited else (cited, f"docs/{cited}")

@@ -13,7 +13,7 @@ Prints a table and (``--json``) writes, for each controller, the outcome rates (
 escape, overturn, time limit, numerical failure), the drift of the settled episodes (first contact
 point to rest point, m; mean, median, 90th percentile), the time to rest [s], the propellant used
 [N s] and the horizontal distance from the site at the end [m], with every episode's record; and
-whether the issue's goal holds (success >= 95% and >= 15 points above the passive probe, mean drift
+whether the learning goal holds (success >= 95% and >= 15 points above the passive probe, mean drift
 <= a third of the passive probe's). ``--figure`` draws the distributions of drift, time to rest and
 final distance from the site for both. ``--rerun`` records every step of both controllers' episodes
 (runs ``/policy_<i>`` and ``/passive_<i>``) to one rerun file (:mod:`flexland_env.recording`).

@@ -1,4 +1,4 @@
-"""The landing benchmarks of the integration issue, ratios measured in one run.
+"""The landing benchmarks, ratios measured in one run.
 
 * ``landing``: the paper's silicone landing at the default fidelity (fast path on), CPU time
   for ``--duration`` simulated seconds, the real-time factor, and where the full model's

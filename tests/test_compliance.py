@@ -78,7 +78,7 @@ def test_the_bound_is_attained_by_the_static_deflection_under_a_point_load(chass
 
 def saddle_point_compliance(probe) -> np.ndarray:
     """c_i from the dense inverse of the saddle-point matrix [[K, M R], [R^T M, 0]], whose top-left block is G
-    (the route the module took before its band solve)."""
+    (the dense route, against which the module's band solve is checked)."""
     t, mass, rigid = reduced_coordinates(probe)
     mr = mass @ rigid
     saddle = np.block([[stiffness(probe, t).toarray(), mr], [mr.T, np.zeros((6, 6))]])

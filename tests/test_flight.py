@@ -303,7 +303,7 @@ def test_refresh_recomputes_the_right_hand_side_of_a_state_it_did_not_write():
 
 def full_rhs_without_the_shell(sim) -> tuple:
     """:func:`evaluate` at copies of the state's arrays with the shell's triangles and hinges left out and no point
-    queried (as the fast path's sample right-hand side was computed before :func:`frozen_rhs`): the state arrays
+    queried (the full evaluation that :func:`frozen_rhs` stands in for on the path): the state arrays
     it writes (the bound points placed) and its outputs."""
     s, core = sim.state.copy(), sim.core
     shell = tuple(a[:0] for a in core.shell[:-1]) + (core.shell[-1],)
@@ -407,8 +407,8 @@ def test_a_non_finite_flight_stops_with_a_simulation_error():
 
 
 def read_in_python(sim) -> dict:
-    """What a sample reads of the simulator now, read in Python from its state (the simulator's own reads before
-    they were compiled): the centre of mass and its speed, the contacts, and the chassis normal's (summed over the
+    """What a sample reads of the simulator now, read in Python from its state (the reads the compiled
+    ``sample_reads`` must equal bit for bit): the centre of mass and its speed, the contacts, and the chassis normal's (summed over the
     rim's edges with NumPy's dot products) component along the surface normal under the centre of mass."""
     s, surface = sim.state, sim.asteroid.surface
     com, velocity = sim.centre_of_mass()

@@ -97,8 +97,8 @@ def test_one_mass_stepped_like_the_probe_rebounds_alike_wherever_the_touchdown_f
 
 def test_a_levelled_flat_drops_rebound_neither_depends_on_where_the_time_grid_falls_nor_stays_first_order():
     """The landers' flat drop, every point of the footprint touching at once, its time grid moved by quarter steps.
-    Before the contact law's corrections the rebound spanned 0.91-1.03 e at the env's step (safety 0.5) and
-    0.95-1.01 e at half of it; now 0.989-0.993 e, then 0.9987-0.9999 e."""
+    Without the contact law's corrections the rebound spans 0.91-1.03 e at safety 0.5 and 0.95-1.01 e at half
+    of it; with them 0.989-0.993 e, then 0.9987-0.9999 e."""
     spans = {}
     for safety in (0.5, 0.25):
         rebounds = [lander_flat_drop(safety, shift=shift, level=True)["rebound"] for shift in (0.0, 0.25, 0.5, 0.75)]

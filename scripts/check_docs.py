@@ -17,7 +17,7 @@ Three checks, each finding printed as ``file:line: what``; the exit status is 1 
   tests, every Markdown page cited by name exists in the repository (in docs/ or at its root).
 * **history**: README, the docs pages (but the changelog), the package, agents, scripts and configs say
   nothing of how the work was organised (work sessions, helpers, issue numbers) and cite no absolute
-  path of a machine.
+  path of a machine; nor do the result records (JSON, CSV) under docs/.
 """
 
 from __future__ import annotations
@@ -135,11 +135,12 @@ def check_citations(root: Path) -> list[str]:
 
 def check_history(root: Path) -> list[str]:
     files = [p for p in doc_pages(root) if p.name != "CHANGELOG.md"] + code_files(root, HISTORY_DIRS)
+    records = [p for p in sorted((root / "docs").rglob("*")) if p.suffix in (".json", ".csv") and p.is_file()]
     findings = []
-    for path in files:
+    for path in files + records:
         rel = path.relative_to(root)
         for number, line in enumerate(path.read_text(encoding="utf-8", errors="replace").splitlines(), 1):
-            if HISTORY.search(line):
+            if path in files and HISTORY.search(line):
                 findings.append(f"{rel}:{number}: narrates how the work was organised: {line.strip()[:100]}")
             if ABSOLUTE.search(line):
                 findings.append(f"{rel}:{number}: cites an absolute path of a machine: {line.strip()[:100]}")

@@ -87,3 +87,9 @@ def test_the_command_fails_on_findings_and_names_them(tree):
 def test_a_root_that_is_not_a_checkout_is_refused(tmp_path):
     done = subprocess.run([sys.executable, str(SCRIPT), "--root", str(tmp_path)], capture_output=True, text=True)
     assert done.returncode == 2 and "not a checkout" in done.stderr
+
+
+def test_a_machine_path_in_a_result_record_is_found(tree):
+    (tree / "docs" / "results.json").write_text('{"command": "python -m agents.evaluate --json /tmp/eval.json"}\n')
+    findings = check_docs.run_checks(tree)["history"]
+    assert any(line.startswith("docs/results.json:1:") and "absolute path" in line for line in findings)

@@ -6,7 +6,7 @@ model (placeholders of the right types for the ones not in use) and branches. Th
 are built here from the Python models of :mod:`flexland_env.asteroid`; the kernels called are
 theirs, nothing is re-implemented.
 
-Gravity codes (DESIGN.md section 3): ``POLYHEDRON`` per point; ``ANCHORED`` the polyhedron
+Gravity codes (docs/DESIGN.md section 3): ``POLYHEDRON`` per point; ``ANCHORED`` the polyhedron
 at an anchor plus its gradient tensor (the anchor is moved by the integrator when the probe
 has travelled more than the anchor radius); ``POINT_MASS``; ``UNIFORM``.
 Surface codes: ``HARMONICS``, ``GRID``, ``MESH``, ``PLANE``.

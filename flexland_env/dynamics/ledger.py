@@ -1,4 +1,4 @@
-"""The energy ledger (DESIGN.md section 2), in the rotating body frame.
+"""The energy ledger (docs/DESIGN.md section 2), in the rotating body frame.
 
 Mechanical energy E = kinetic (relative to the rotating frame) + membrane + bending +
 gravitational + centrifugal + contact springs. The Jacobi integral of a uniformly rotating

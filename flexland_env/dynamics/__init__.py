@@ -1,4 +1,4 @@
-"""Landing dynamics: state, forces in the rotating frame, integrators, ledger, metrics, simulator."""
+"""Landing dynamics: state, forces in the rotating frame, steppers, ledger, metrics, simulator."""
 
 from .steppers.base import SimulationError
 from .simulator import Simulator

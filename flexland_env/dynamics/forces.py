@@ -264,7 +264,7 @@ def evaluate(origin, pos, vel, bc, bv, bq, bw, springs, clearance, spin, points,
     [m]; ``clearance`` (np,) [m] broad-phase bounds (zeros: query every point). Outputs:
     ``acc`` (np,3) [m/s^2] (zero for bound points), ``bacc`` (B,3) [m/s^2], ``balpha`` (B,3)
     [rad/s^2], the contact outputs of :func:`add_contact_forces`, and ``nonconservative``
-    (3,np,3) [N]: per point the material damping, contact and jet forces (for the integrators'
+    (3,np,3) [N]: per point the material damping, contact and jet forces (for the steppers'
     exact work accounting). ``force`` (np,3) and ``rotations`` (B,3,3) are scratch.
 
     The contact law (its dashpots and friction) sees the velocities ``contact_velocity`` (np,3)

@@ -66,7 +66,7 @@ def mass_centre(origin, point_share, block_share, position, velocity, block_cent
 
 @dataclasses.dataclass
 class State:
-    """Everything the integrators advance (arrays are owned and updated in place)."""
+    """Everything the steppers advance (arrays are owned and updated in place)."""
 
     time: float
     origin: np.ndarray  # (3,)

@@ -72,8 +72,7 @@ def single_env(args, overrides: dict) -> dict:
             "steps_per_second_median": statistics.median(rates), "steps_per_cpu_second_median":
             statistics.median(cpu_rates), "simulated_seconds_per_wall_second_median": statistics.median(realtime),
             "control_interval_s": env.config.control_interval, "model": env.scene.probe.model,
-            "integrator_dt_s": env._landers.dt if env.rigid else env._sim.dt,
-            "contact_points": env._landers.n_contact_points if env.rigid else env._sim.probe.n_points}
+            "integrator_dt_s": env.backend.dt, "contact_points": env.backend.n_contact_points}
 
 
 def vector_rate(envs, steps: int, seed: int) -> float:
@@ -100,7 +99,7 @@ def vector_comparison(args, overrides: dict) -> dict:
             "native_steps_per_second": native_rates, "sync_steps_per_second": sync_rates,
             "native_median": statistics.median(native_rates), "sync_median": statistics.median(sync_rates),
             "native_over_sync": statistics.median(native_rates) / statistics.median(sync_rates),
-            "threads": native.unwrapped.landers.threads}
+            "threads": native.unwrapped.backend.threads}
 
 
 def run(args: argparse.Namespace) -> dict:

@@ -13,8 +13,8 @@ from gymnasium.utils.env_checker import check_env
 
 import flexland_env  # noqa: F401  (registers FlexProbeLanding-v0)
 from flexland_env.config import ConfigError
-from flexland_env.dynamics.lander import READINGS
 from flexland_env.envs import OBSERVATION_NAMES, EnvConfig, FlexProbeLanding, load_env_config
+from flexland_env.envs.backends import READINGS, read_simulator
 from flexland_env.envs.reward import TERMS
 
 SHORT = {
@@ -208,8 +208,9 @@ def test_render_rgb_array():
 
 
 def test_the_rigid_readings_agree_with_the_simulator_state_they_describe():
-    """The compiled read-out of the rigid probe (lander.read_landers) against the same quantities
-    computed from the full point state it writes into the simulator (points, blocks, ledger)."""
+    """The rigid backend's compiled read-out (lander.read_landers) against the same quantities computed
+    from the full point state it writes into the simulator (points, blocks, ledger), as the flexible backend
+    reads them (backends.read_simulator)."""
     env = FlexProbeLanding()
     env.reset(seed=5)
     zero = np.zeros(9, dtype=np.float32)
@@ -218,9 +219,8 @@ def test_the_rigid_readings_agree_with_the_simulator_state_they_describe():
         if env.quantity("contact_fraction") > 0 and np.linalg.norm(env.quantity("rate")) > 1e-3:
             break
     assert env.quantity("contact_fraction") > 0
-    rigid = env._read_landers()[0][0]
-    env.sim  # writes the rigid pose into the simulator's points and blocks
-    flexible = env._read_simulator()[0][0]
+    rigid = env.backend.read(np.array([0]), env.frame[None], env.site[None])[0][0]
+    flexible = read_simulator(env.sim, env.frame, env.site)[0][0]  # env.sim: the rigid pose in the point state
     for name in ("position", "velocity", "up", "rate", "height", "kinetic_energy", "speed", "drift"):
         column = READINGS[name]
         np.testing.assert_allclose(rigid[column], flexible[column], rtol=1e-9, atol=1e-12, err_msg=name)

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from flexland_env.dynamics.lander import N_READINGS, READINGS
 from flexland_env.envs import load_env_config
+from flexland_env.envs.backends import N_READINGS, READINGS
 from flexland_env.envs.episodes import Episodes
 
 

@@ -13,11 +13,11 @@ import math
 from pathlib import Path
 
 from ..config import ConfigError, apply_overrides, build, read_yaml, require, require_positive
-from ..dynamics.metrics import ESCAPE_ALTITUDE
+from .backends import ESCAPE_ALTITUDE
 
 #: the env's default scene fields: the rigid rung (the probe as one rigid body, stepped by
-#: flexland_env.dynamics.lander; a hundred times faster than the flexible chassis, and a different task: docs/ENV.md) on
-#: the coarse chassis (its 60 hull points touch the ground), and a rest test an episode can reach
+#: flexland_env.envs.backends.RigidBackend; a hundred times faster than the flexible chassis, and a different
+#: task: docs/ENV.md) on the coarse chassis (its 60 hull points touch the ground), and a rest test an episode can reach
 #: (3 mm/s for 5 s), its contact step 0.7 of its stability limit (docs/ENV.md, "Restitution"). The flexible chassis:
 #: overrides={"scene.probe.model": "flexible"} (with "scene.integrator.safety": 0.5 for the scene's own step).
 _DEFAULT_SCENE = {"probe": {"edge_length": 0.15, "model": "rigid"}, "integrator": {"safety": 0.7},

@@ -6,9 +6,9 @@ runs :meth:`Episodes.throttle` and :meth:`Episodes.finish` once per step over ev
 so that nothing of a step is a loop over Python environments. What is per environment and rare
 (drawing a start, the landing metrics when an episode ends) stays with the environment object.
 
-The quantities a step is judged by come in as rows of :data:`flexland_env.dynamics.lander.READINGS`
-columns (what :func:`flexland_env.dynamics.lander.read_landers` writes for the rigid rung; the
-flexible chassis fills the first 17 columns from its simulator) plus the chassis' elastic energy.
+The quantities a step is judged by come in as rows of :data:`flexland_env.envs.backends.READINGS`
+columns (what the env's backend reads, :meth:`flexland_env.envs.backends.Backend.read`) plus the
+chassis' elastic energy.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from ..dynamics.lander import N_READINGS, READINGS
+from .backends import N_READINGS, READINGS
 from .config import EnvConfig
 from .reward import reward_sum, reward_terms
 from .step_kernels import AT_REST, ESCAPED, OVERTURNED, SETTLED, TIME_LIMIT, judge_rows, observe_rows, throttle_rows
@@ -54,7 +54,8 @@ def non_finite_names(values: np.ndarray) -> list[str]:
 class Episodes:
     """N episodes of one env configuration (see the module docstring).
 
-    Per row i: the propellant left [N s], the steps taken, when the probe last came to rest [s]
+    Per row i: whether its episode is running (from :meth:`start` to the step that ends it), the
+    propellant left [N s], the steps taken, when the probe last came to rest [s]
     (NaN when not resting), the site [m] and its escape energy [J], the site frame (rows: tangent1,
     tangent2, normal in the body frame), the jets of the last step [N, site frame], the last
     quantities and observation, the chassis material's name, and the samples of the episode for
@@ -64,6 +65,7 @@ class Episodes:
 
     def __init__(self, config: EnvConfig, rest_speed: float, rest_duration: float, n: int, n_blocks: int):
         self.config, self.rest_speed, self.rest_duration, self.n = config, rest_speed, rest_duration, n
+        self.running = np.zeros(n, dtype=np.bool_)
         self.impulse_left = np.zeros(n)
         self.steps = np.zeros(n, dtype=np.int64)
         self.rest_since = np.full(n, np.nan)
@@ -82,6 +84,7 @@ class Episodes:
     def start(self, i: int, site: np.ndarray, frame: np.ndarray, escape_energy: float, material) -> None:
         """Begin episode ``i`` at ``site`` [m, body frame] of local ``frame`` with a full tank (its first
         quantities follow from :meth:`observe`)."""
+        self.running[i] = True
         self.impulse_left[i] = self.config.thrusters.total_impulse
         self.steps[i] = 0
         self.rest_since[i] = np.nan
@@ -146,7 +149,7 @@ class Episodes:
         Returns a dict over the rows: ``observation``, ``reward``, ``terms`` (a dict of arrays,
         :data:`flexland_env.envs.reward.TERMS`), ``terminated``, ``truncated``, ``outcome`` (codes) and
         ``non_finite``: for each row j whose observation was not finite (the simulation having gone
-        well), the names of its non-finite entries.
+        well), the names of its non-finite entries. The rows whose episode ended stop ``running``.
         """
         cfg = self.config
         before = self.quantities[rows, READINGS["drift"]]
@@ -164,9 +167,10 @@ class Episodes:
         non_finite = {}
         if not finite.all():
             non_finite = {j: non_finite_names(values[j]) for j in np.flatnonzero(~finite & ~failed)}
+        terminated, truncated = (outcome >= SETTLED) & (outcome <= ESCAPED), outcome >= TIME_LIMIT
+        self.running[rows[terminated | truncated]] = False
         return {"observation": self.observations[rows], "reward": reward_sum(terms), "terms": terms,
-                "terminated": (outcome >= SETTLED) & (outcome <= ESCAPED), "truncated": outcome >= TIME_LIMIT,
-                "outcome": outcome, "non_finite": non_finite}
+                "terminated": terminated, "truncated": truncated, "outcome": outcome, "non_finite": non_finite}
 
     def infos(self, rows: np.ndarray, times: np.ndarray, outcome: np.ndarray, impulse: np.ndarray, terms) -> dict:
         """The info entries every step and reset gives, as arrays over ``rows`` (at ``times`` [s], outcome codes,

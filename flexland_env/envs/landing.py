@@ -11,11 +11,8 @@ import numpy as np
 from gymnasium import spaces
 from scipy.spatial.transform import Rotation
 
-from ..config import ConfigError, InitialConfig, load_scene
-from ..dynamics import SimulationError, Simulator
-from ..dynamics.lander import N_READINGS, READINGS, Landers
-from ..dynamics.metrics import landing_metrics
-from ..dynamics.model import rotation_matrix
+from ..config import ConfigError, InitialConfig, SceneConfig, load_scene
+from .backends import READINGS, Backend, SimulationError, Simulator, make_backend
 from .config import EnvConfig, load_env_config
 from .episodes import OBSERVATION_HIGH, OBSERVATION_LOW, OBSERVATION_NAMES, Episodes, non_finite_names
 from .step_kernels import RUNNING
@@ -185,121 +182,99 @@ class FlexProbeLanding(gym.Env):
             raise ConfigError(f"reset.site_angle={self.config.reset.site_angle!r}: must be 0 with a local surface "
                               f"or gravity rung ({self.scene.asteroid.surface.model} surface, "
                               f"{self.scene.asteroid.gravity.model} gravity), whose site is fixed")
-        self._simulators: dict = {}
-        first = self._simulator(None if self.config.paper_case else self.config.reset.materials[0])
-        self.n_blocks = first.probe.n_blocks
+        #: what steps the probe (:data:`flexland_env.envs.backends.BACKENDS`, by ``scene.probe.model``)
+        self.backend: Backend = make_backend(self._scene_of,
+                                             None if self.config.paper_case else self.config.reset.materials[0])
+        self.n_blocks = self.backend.n_blocks
         self.action_space = spaces.Box(-1.0, 1.0, (3 * self.n_blocks,), np.float32)
         self.observation_space = spaces.Box(OBSERVATION_LOW, OBSERVATION_HIGH, dtype=np.float32)
-        self._sim: Simulator = first
-        #: the rigid rung's compiled probes (``scene.probe.model: rigid``), the episodes' arrays and this
-        #: env's slot (row) in both; a vector env shares its own among its sub-environments (``_attach``)
-        self._landers: Landers | None = None
-        self._episodes = Episodes(self.config, self.scene.simulation.rest_speed, self.scene.simulation.rest_duration,
-                                  1, self.n_blocks)
-        self._slot, self._rows = 0, np.zeros(1, dtype=np.int64)
-        self._episode_started = False
+        self.attach(self.backend, Episodes(self.config, self.scene.simulation.rest_speed,
+                                           self.scene.simulation.rest_duration, 1, self.n_blocks), 0)
 
-    @property
-    def rigid(self) -> bool:
-        """True when the probe is the rigid rung, stepped by :class:`flexland_env.dynamics.lander.Landers`."""
-        return self.scene.probe.model == "rigid"
+    def _scene_of(self, material) -> SceneConfig:
+        """The env's scene with the chassis ``material`` (None: the scene's own)."""
+        if material is None:
+            return self.scene
+        return load_scene(self.config.scene_file, {**self.config.scene_overrides(), "probe.material": material})
+
+    def attach(self, backend: Backend, episodes: Episodes, row: int) -> None:
+        """Step this env's probe as row ``row`` of ``backend`` and keep its episode in row ``row`` of ``episodes``
+        (a vector env shares both among its sub-environments); the next step needs a reset."""
+        self.backend, self._episodes = backend, episodes
+        self.row, self._rows = int(row), np.array([row], dtype=np.int64)
+        self._active = np.zeros(backend.n, dtype=np.bool_)  # the rows an advance moves: this env's
+        self._active[self.row] = True
+        episodes.running[self.row] = False
 
     @property
     def sim(self) -> Simulator:
-        """The simulator; for the rigid rung, with the probe's current pose written into its state."""
-        if self._landers is not None:
-            self._landers.write_pose(self._slot)
-            return self._landers.sim
-        return self._sim
-
-    def _attach(self, landers: Landers, episodes: Episodes, slot: int) -> None:
-        """Step this env's probe as probe ``slot`` of ``landers`` and keep its episode in row ``slot`` of
-        ``episodes`` (both shared by a vector env)."""
-        self._landers, self._episodes = landers, episodes
-        self._slot, self._rows = int(slot), np.array([slot], dtype=np.int64)
+        """A simulator whose state is the probe now (for the rigid rung, its pose written into the state)."""
+        return self.backend.simulator(self.row)
 
     @property
     def impulse_left(self) -> float:
         """Propellant left [N s]."""
-        return float(self._episodes.impulse_left[self._slot])
+        return float(self._episodes.impulse_left[self.row])
 
     @property
     def jets(self) -> np.ndarray:
         """The jet forces (B, 3) [N] of the last step, site frame (zero after a reset)."""
-        return self._episodes.jets_local[self._slot].copy()
+        return self._episodes.jets_local[self.row].copy()
 
     def quantity(self, name: str):
-        """The last observed value of a :data:`flexland_env.dynamics.lander.READINGS` column (site frame)."""
-        return self._episodes.quantities[self._slot, READINGS[name]]
+        """The last observed value of a :data:`flexland_env.envs.backends.READINGS` column (site frame)."""
+        return self._episodes.quantities[self.row, READINGS[name]]
 
     # ------------------------------------------------------------------ episode
-    def _simulator(self, material) -> Simulator:
-        """The simulator of a chassis material (None: the scene's own), built once and reused."""
-        key = repr(material)
-        if self.rigid and self._simulators:  # the rigid rung does not depend on the chassis material
-            return next(iter(self._simulators.values()))
-        if key not in self._simulators:
-            scene = self.scene if material is None else load_scene(
-                self.config.scene_file, {**self.config.scene_overrides(), "probe.material": material})
-            self._simulators[key] = Simulator(scene)
-        return self._simulators[key]
-
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
+        backend = self.backend
         if self.config.paper_case:
             self._material = self.scene.probe.material
-            self._sim = self._simulator(None)
-            site = self._sim.asteroid.site.copy()
-            initial = self.scene.initial
-            self._sim.reset_state(initial)
+            backend.select(self.row, None)
+            site = backend.asteroid.site.copy()
+            backend.reset(self.row, self.scene.initial)
         else:
             for _ in range(MAX_DRAWS):
                 initial, site = self._draw_start()
-                self._sim.reset_state(initial)
-                if not self._sim.work.in_contact.any():
+                if not backend.reset(self.row, initial):
                     break
             else:
                 raise ConfigError(f"reset: {MAX_DRAWS} draws in a row started the probe touching the surface; "
                                   f"raise reset.height ({self.config.reset.height}) or lower reset.tilt")
-        if self.rigid:
-            if self._landers is None:
-                self._landers = Landers(self._sim, 1)
-            self._landers.reset(self._slot, initial)
-        self._events: list = []
-        surface = self._sim.asteroid.surface.query(site)
+        surface = backend.asteroid.surface.query(site)
         frame = np.stack([surface.tangent1[0], surface.tangent2[0], surface.normal[0]])
-        escape_energy = -self._sim.probe.total_mass * self._sim.effective_potential(site)
-        self._episodes.start(self._slot, site, frame, escape_energy, self._material)
-        self._episode_started = True
+        self._episodes.start(self.row, site, frame, backend.escape_energy(site), self._material)
         quantities, elastic = self._read()
-        finite, values = self._episodes.observe(self._rows, quantities, elastic, np.array([self._time()]),
-                                                np.zeros(1, np.bool_), samples=self.rigid)
+        finite, values = self._episodes.observe(self._rows, quantities, elastic, backend.time(self._rows),
+                                                np.zeros(1, np.bool_), samples=backend.needs_samples)
         if not finite[0]:
             raise SimulationError(0.0, f"non-finite observation at reset: {non_finite_names(values[0])}")
-        return self._episodes.observations[self._slot].copy(), self._info(RUNNING, {}, 0.0)
+        return self._episodes.observations[self.row].copy(), self._info(RUNNING, {}, 0.0)
 
     @property
     def site(self) -> np.ndarray:
         """The episode's landing site (3,) [m, body frame]."""
-        return self._episodes.sites[self._slot]
+        return self._episodes.sites[self.row]
 
     @property
     def frame(self) -> np.ndarray:
         """The site frame of the episode (3, 3): rows tangent1, tangent2, normal of the site in the body frame
         (a site-frame vector = frame @ body-frame vector)."""
-        return self._episodes.frames[self._slot]
+        return self._episodes.frames[self.row]
 
     @property
     def escape_energy(self) -> float:
         """The escape energy [J] at the episode's site (see Episode Termination)."""
-        return float(self._episodes.escape_energy[self._slot])
+        return float(self._episodes.escape_energy[self.row])
 
     def _draw_start(self) -> tuple[InitialConfig, np.ndarray]:
         """Draw the material, site and initial state from ``config.reset`` (see the docstring)."""
         r, rng = self.config.reset, self.np_random
         self._material = r.materials[int(rng.integers(len(r.materials)))]
-        self._sim = self._simulator(self._material)
-        site = self._sim.asteroid.site.copy()
+        self.backend.select(self.row, self._material)
+        asteroid = self.backend.asteroid
+        site = asteroid.site.copy()
         if r.site_angle > 0:
             axis = site / np.linalg.norm(site)
             e1 = np.cross(axis, [1.0, 0.0, 0.0] if abs(axis[0]) < 0.9 else [0.0, 1.0, 0.0])
@@ -309,8 +284,8 @@ class FlexProbeLanding(gym.Env):
             azimuth = rng.uniform(0.0, 2.0 * math.pi)
             sin_angle = math.sqrt(max(0.0, 1.0 - cos_angle * cos_angle))
             direction = cos_angle * axis + sin_angle * (math.cos(azimuth) * e1 + math.sin(azimuth) * e2)
-            site = self._sim.asteroid.surface.query(direction * np.linalg.norm(site)).foot[0]
-        q = self._sim.asteroid.surface.query(site)
+            site = asteroid.surface.query(direction * np.linalg.norm(site)).foot[0]
+        q = asteroid.surface.query(site)
         t1, t2, n = q.tangent1[0], q.tangent2[0], q.normal[0]
 
         def in_disk(radius):  # uniform over a disk of ``radius`` in the tangent plane
@@ -332,7 +307,7 @@ class FlexProbeLanding(gym.Env):
         return initial, site
 
     def step(self, action):
-        if not self._episode_started:
+        if not self._episodes.running[self.row]:
             raise RuntimeError("call reset() before step()")
         action = np.asarray(action)
         if action.shape != self.action_space.shape:
@@ -341,22 +316,9 @@ class FlexProbeLanding(gym.Env):
         if not np.all(np.isfinite(action)):
             raise ValueError(f"action must be finite, got {action.tolist()}")
         force, impulse = self._episodes.throttle(self._rows, action[None])
-        until = float(self._episodes.until(self._rows)[0])
-        failure = None
-        if self.rigid:
-            self._landers.jet_force[self._slot] = force[0]
-            active = np.zeros(self._landers.n, dtype=np.bool_)
-            active[self._slot] = True
-            self._events += self._landers.advance(until, active=active)[self._slot]
-            error = self._landers.failure(self._slot)
-            failure = None if error is None else error.reason
-        else:
-            self._sim.set_jets(force[0])
-            try:
-                self._sim.advance(until)
-            except SimulationError as error:
-                failure = error.reason
-        return self._finish(impulse, failure)
+        self.backend.set_jets(self._rows, force)
+        self.backend.advance(float(self._episodes.until(self._rows)[0]), self._active)
+        return self._finish(impulse, self.backend.failure(self.row))
 
     def _finish(self, impulse: np.ndarray, failure: str | None):
         """Observation, reward, ends and info of the step just simulated (``impulse`` (1,) [N s] its spending,
@@ -364,13 +326,11 @@ class FlexProbeLanding(gym.Env):
         failed = np.array([failure is not None])
         quantities, elastic = self._read() if failure is None else (self._episodes.quantities[self._rows],
                                                                      self._episodes.elastic[self._rows])
-        step = self._episodes.finish(self._rows, quantities, elastic, impulse, failed, np.array([self._time()]),
-                                     lambda i: self._metrics().overturned, samples=self.rigid)
+        step = self._episodes.finish(self._rows, quantities, elastic, impulse, failed, self.backend.time(self._rows),
+                                     lambda i: self.metrics().overturned, samples=self.backend.needs_samples)
         if 0 in step["non_finite"]:
             failure = f"non-finite observation: {step['non_finite'][0]}"
         terminated, truncated = bool(step["terminated"][0]), bool(step["truncated"][0])
-        if terminated or truncated:
-            self._episode_started = False
         info = self._info(int(step["outcome"][0]), {k: float(v[0]) for k, v in step["terms"].items()},
                           float(impulse[0]))
         if failure is not None:
@@ -378,44 +338,18 @@ class FlexProbeLanding(gym.Env):
         return step["observation"][0].copy(), float(step["reward"][0]), terminated, truncated, info
 
     def _time(self) -> float:
-        return float(self._landers.time[self._slot]) if self.rigid else self._sim.state.time
+        return float(self.backend.time(self._rows)[0])
 
-    def _metrics(self):
-        """The landing metrics of the episode so far (:mod:`flexland_env.dynamics.metrics`)."""
-        if not self.rigid:
-            return self._sim.metrics()
-        simulation = self.scene.simulation
-        return landing_metrics(self._events, self._episodes.sample_arrays(self._slot), self._landers.mass,
-                               self._sim.effective_potential, simulation.rest_speed, simulation.rest_duration)
+    def metrics(self):
+        """The landing metrics of the episode so far (:mod:`flexland_env.dynamics.metrics`; ``info["landing"]``
+        holds them at the episode's end)."""
+        return self.backend.metrics(self.row, self._episodes.sample_arrays(self.row))
 
     # ------------------------------------------------------------------ reading
     def _read(self) -> tuple[np.ndarray, np.ndarray]:
         """The probe's quantities now, a (1, N_READINGS) row of :data:`READINGS` columns in the site frame,
-        and its chassis' elastic energy (1,) [J] (0 on the rigid rung)."""
-        return self._read_landers() if self.rigid else self._read_simulator()
-
-    def _read_landers(self) -> tuple[np.ndarray, np.ndarray]:
-        """:meth:`_read` of the rigid rung: its compiled read-out (:func:`flexland_env.dynamics.lander.read_landers`)."""
-        episodes = self._episodes
-        return self._landers.read(self._rows, episodes.frames, episodes.sites)[self._rows], np.zeros(1)
-
-    def _read_simulator(self) -> tuple[np.ndarray, np.ndarray]:
-        """:meth:`_read` from the simulator's point state (the flexible chassis; the columns from "position" to
-        "drift")."""
-        sim, frame = self._sim, self.frame
-        com, velocity = sim.centre_of_mass()
-        spin = np.array([0.0, 0.0, sim.asteroid.spin_rate])
-        rate = np.mean([rotation_matrix(q) @ w for q, w in zip(sim.state.block_attitude, sim.state.block_rate)],
-                       axis=0) - spin
-        ledger = sim.ledger()
-        relative = frame @ (com - self.site)
-        row = np.zeros((1, N_READINGS))
-        for name, value in (("position", relative), ("velocity", frame @ velocity), ("up", frame @ sim.up_direction()),
-                            ("rate", frame @ rate), ("height", -sim.asteroid.surface.query(com).depth[0]),
-                            ("contact_fraction", np.mean(sim.work.in_contact > 0)), ("kinetic_energy", ledger.kinetic),
-                            ("speed", np.linalg.norm(velocity)), ("drift", np.hypot(relative[0], relative[1]))):
-            row[0, READINGS[name]] = value
-        return row, np.array([ledger.membrane + ledger.bending])
+        and its chassis' elastic energy (1,) [J] (0 on the rigid rung): :meth:`Backend.read`."""
+        return self.backend.read(self._rows, self._episodes.frames, self._episodes.sites)
 
     def _info(self, outcome: int, terms: dict, impulse: float) -> dict:
         """The step's (or reset's) info: the entries of :meth:`Episodes.infos` (``outcome``: its code), the reward
@@ -425,7 +359,7 @@ class FlexProbeLanding(gym.Env):
         info = {key: value if isinstance(value, dict) else value[0] if value.dtype == object else value[0].item()
                 for key, value in arrays.items()}
         if outcome != RUNNING:
-            info["landing"] = self._metrics().as_dict()
+            info["landing"] = self.metrics().as_dict()
         return info
 
     def render(self):

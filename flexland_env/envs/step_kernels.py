@@ -1,7 +1,7 @@
 """Compiled kernels of an env step's judgement over rows of :class:`flexland_env.envs.episodes.Episodes`.
 
 Row j of the inputs belongs to environment ``rows[j]``; quantities are rows of
-:data:`flexland_env.dynamics.lander.READINGS` columns (site frame, SI units). One call serves a
+:data:`flexland_env.envs.backends.READINGS` columns (site frame, SI units). One call serves a
 single environment (one row) and a vector env (all its stepping rows) alike.
 """
 
@@ -12,7 +12,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ..dynamics.lander import READINGS
+from .backends import READINGS
 
 #: outcome codes (``info["outcome"]``: :data:`flexland_env.envs.episodes.OUTCOMES`); ``AT_REST`` is the
 #: judgement's own: come to rest, upright or not is for the landing metrics to say.

@@ -2,10 +2,10 @@
 
 ``gym.make_vec("FlexProbeLanding-v0", num_envs=N, vectorization_mode="vector_entry_point", **kwargs)``
 returns :class:`FlexProbeLandingVector`. Each sub-environment is a :class:`FlexProbeLanding`
-(same keyword arguments, same reset draws, rewards and ends), but their probes live in one
-:class:`flexland_env.dynamics.lander.Landers`, which advances all N in compiled code spread over
-threads (the kernel releases the GIL) instead of one Python ``step`` after another, and their
-episodes in one :class:`flexland_env.envs.episodes.Episodes`, whose throttle, observation and
+(same keyword arguments, same reset draws, rewards and ends), but their probes are the rows of one
+backend of N rows (:mod:`flexland_env.envs.backends`; the rigid rung's advances all N in compiled code
+spread over threads, the kernel releasing the GIL) instead of one Python ``step`` after another, and
+their episodes the rows of one :class:`flexland_env.envs.episodes.Episodes`, whose throttle, observation and
 judgement run once per step over all stepping rows. Only resets (drawing a start) and the
 landing metrics at an episode's end are per sub-environment. Episode i of a vector env reset
 with ``seed`` equals a single env reset with ``seed + i`` (as ``SyncVectorEnv`` seeds them),
@@ -25,8 +25,6 @@ import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from ..config import ConfigError
-from ..dynamics.lander import Landers
 from .episodes import Episodes
 from .landing import FlexProbeLanding
 from .reward import TERMS
@@ -75,14 +73,12 @@ class FlexProbeLandingVector(VectorEnv):
         self.num_envs = int(num_envs)
         self.envs = [FlexProbeLanding(**kwargs) for _ in range(self.num_envs)]
         first = self.envs[0]
-        if not first.rigid:
-            raise ConfigError(f"scene.probe.model={first.scene.probe.model!r}: the native vector env steps the rigid "
-                              "rung only; use gym.make_vec(..., vectorization_mode='sync') for the flexible chassis")
-        self.landers = Landers(first._sim, self.num_envs, threads=threads)
+        #: the probes of all sub-environments, row i env i's (ConfigError for a model that steps one probe only)
+        self.backend = first.backend.with_rows(self.num_envs, threads=threads)
         self.episodes = Episodes(first.config, first.scene.simulation.rest_speed, first.scene.simulation.rest_duration,
                                  self.num_envs, first.n_blocks)
         for i, env in enumerate(self.envs):
-            env._attach(self.landers, self.episodes, i)
+            env.attach(self.backend, self.episodes, i)
         self.render_mode = first.render_mode
         self.single_action_space = first.action_space
         self.single_observation_space = first.observation_space
@@ -123,23 +119,21 @@ class FlexProbeLandingVector(VectorEnv):
         if actions.shape != self.action_space.shape:
             raise ValueError(f"actions must have shape {self.action_space.shape} (num_envs x 9 throttles), "
                              f"got shape {actions.shape}")
-        episodes, landers, n = self.episodes, self.landers, self.num_envs
+        episodes, backend, n = self.episodes, self.backend, self.num_envs
         stepping = ~self._needs_reset
         rows = np.flatnonzero(stepping)
-        if not all(self.envs[i]._episode_started for i in rows):
+        if not episodes.running[rows].all():
             raise RuntimeError("call reset() before step()")
         if not np.all(np.isfinite(actions[rows])):  # the actions of envs being reset are not used
             bad = sorted({int(rows[j]) for j in np.argwhere(~np.isfinite(actions[rows]))[:, 0]})
             raise ValueError(f"actions must be finite, got non-finite throttles for environments {bad}")
         force, impulse = episodes.throttle(rows, actions[rows])
-        landers.jet_force[rows] = force
-        events = landers.advance(episodes.until(np.arange(n)), active=stepping)
-        landers.read(rows, episodes.frames, episodes.sites)  # every stepped probe's readings in one call
-        failed = landers.failed(rows)
-        for i in rows:
-            self.envs[i]._events += events[i]
-        step = episodes.finish(rows, landers.readings[rows], np.zeros(len(rows)), impulse, failed, landers.time[rows],
-                               lambda i: self.envs[i]._metrics().overturned, samples=True)
+        backend.set_jets(rows, force)
+        backend.advance(episodes.until(np.arange(n)), stepping)
+        quantities, elastic = backend.read(rows, episodes.frames, episodes.sites)  # every stepped probe's at once
+        failed = backend.failed(rows)
+        step = episodes.finish(rows, quantities, elastic, impulse, failed, backend.time(rows),
+                               lambda i: self.envs[i].metrics().overturned, samples=backend.needs_samples)
         rewards = np.zeros(n)
         terminated = np.zeros(n, dtype=np.bool_)
         truncated = np.zeros(n, dtype=np.bool_)
@@ -154,10 +148,9 @@ class FlexProbeLandingVector(VectorEnv):
         extras: list[dict] = [{} for _ in range(n)]  # the rare entries: landing metrics and failures
         for j in np.flatnonzero(ended[rows]):
             i = rows[j]
-            self.envs[i]._episode_started = False
-            extras[i]["landing"] = self.envs[i]._metrics().as_dict()
+            extras[i]["landing"] = self.envs[i].metrics().as_dict()
             if failed[j]:
-                extras[i]["failure"] = landers.failure(i).reason
+                extras[i]["failure"] = backend.failure(i)
             elif j in step["non_finite"]:
                 extras[i]["failure"] = f"non-finite observation: {step['non_finite'][j]}"
         terms: dict = {}
@@ -167,7 +160,7 @@ class FlexProbeLandingVector(VectorEnv):
                 terms[name][rows] = step["terms"][name]
                 terms[f"_{name}"] = stepping.copy()
         infos = {}
-        for key, value in episodes.infos(np.arange(n), landers.time.copy(), outcome, spent, terms).items():
+        for key, value in episodes.infos(np.arange(n), backend.time(np.arange(n)), outcome, spent, terms).items():
             infos[key], infos[f"_{key}"] = value, np.ones(n, dtype=np.bool_)
         infos.update(batch_infos(extras))
         self._needs_reset = ended

@@ -129,9 +129,10 @@ class Backend(ABC):
 
 class RigidBackend(Backend):
     """The rigid rung (``scene.probe.model: rigid``): the rows are the probes of one
-    :class:`flexland_env.dynamics.lander.Landers`, advanced together in compiled code; the chassis
-    material does not change the rigid body, so every row runs on the one simulator the landers
-    are built from. The landing metrics read the env's samples and the events kept here."""
+    :class:`flexland_env.dynamics.lander.Landers`, advanced together in compiled code, on the one
+    simulator the landers are built from (the first chassis material's: a rigid body has no stiffness,
+    so the material an episode draws does not change its motion). The landing metrics read the env's
+    samples and the events kept here."""
 
     needs_samples = True
 

@@ -208,7 +208,7 @@ def test_render_rgb_array():
 
 
 def test_the_rigid_readings_agree_with_the_simulator_state_they_describe():
-    """The rigid backend's compiled read-out (lander.read_landers) against the same quantities computed
+    """The rigid backend's compiled read-out (steppers.landers.read_landers) against the same quantities computed
     from the full point state it writes into the simulator (points, blocks, ledger), as the flexible backend
     reads them (backends.read_simulator)."""
     env = FlexProbeLanding()

@@ -31,9 +31,9 @@ import numpy as np
 
 from ..config import ConfigError, InitialConfig, SceneConfig
 from ..dynamics import SimulationError, Simulator
-from ..dynamics.lander import N_READINGS, READINGS, Landers
+from ..dynamics.steppers.landers import N_READINGS, READINGS, Landers
 from ..dynamics.metrics import ESCAPE_ALTITUDE, LandingMetrics, landing_metrics
-from ..dynamics.model import rotation_matrix
+from ..rotations import rotation_matrix
 
 __all__ = ["BACKENDS", "ESCAPE_ALTITUDE", "N_READINGS", "READINGS", "Backend", "FlexibleBackend", "RigidBackend",
            "SimulationError", "Simulator", "make_backend", "read_simulator"]
@@ -129,7 +129,7 @@ class Backend(ABC):
 
 class RigidBackend(Backend):
     """The rigid rung (``scene.probe.model: rigid``): the rows are the probes of one
-    :class:`flexland_env.dynamics.lander.Landers`, advanced together in compiled code, on the one
+    :class:`flexland_env.dynamics.steppers.landers.Landers`, advanced together in compiled code, on the one
     simulator the landers are built from (the first chassis material's: a rigid body has no stiffness,
     so the material an episode draws does not change its motion). The landing metrics read the env's
     samples and the events kept here."""
@@ -170,7 +170,7 @@ class RigidBackend(Backend):
         return None if error is None else error.reason
 
     def read(self, rows: np.ndarray, frames: np.ndarray, sites: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """:meth:`Backend.read` in one compiled call (:func:`flexland_env.dynamics.lander.read_landers`); the
+        """:meth:`Backend.read` in one compiled call (:func:`flexland_env.dynamics.steppers.landers.read_landers`); the
         rigid body stores no elastic energy."""
         return self.landers.read(rows, frames, sites)[rows], np.zeros(len(rows))
 

@@ -2,8 +2,8 @@
 
 A backend holds ``n`` rows, one probe each, of one scene. The single env
 (:class:`flexland_env.envs.landing.FlexProbeLanding`) drives a backend of one row; the native vector
-env (:class:`flexland_env.envs.vector.FlexProbeLandingVector`) one of N rows, its sub-environments
-each resetting their own row. The env sees a backend only through :class:`Backend`:
+env (:class:`flexland_env.envs.vector.FlexProbeLandingVector`) one of N rows stacked from its
+sub-environments' backends, each sub-environment resetting its own row. The env sees a backend only through :class:`Backend`:
 
 * ``select(row, material)``, ``asteroid``, ``reset(row, initial)``, ``escape_energy(site)``: start an
   episode (the chassis material, the scene's asteroid to draw a site on, the start, and whether it
@@ -14,7 +14,8 @@ each resetting their own row. The env sees a backend only through :class:`Backen
 * ``metrics(row, samples)``: the landing metrics of the row's episode so far;
 * ``simulator(row)``: a :class:`flexland_env.dynamics.Simulator` showing the row's probe (pictures,
   recordings);
-* ``with_rows(n, threads)``: a backend of ``n`` rows of the same model (the native vector env's).
+* ``stack(backends, threads)``: one backend whose rows are the probes of one-row backends of one scene
+  (the native vector env's, of its sub-environments' backends).
 
 :data:`BACKENDS` maps each probe model to its class; :func:`make_backend` picks it from the scene.
 This module is the env's one door into :mod:`flexland_env.dynamics`: the reading columns
@@ -121,39 +122,49 @@ class Backend(ABC):
     def simulator(self, row: int) -> Simulator:
         """A simulator whose state is row ``row``'s probe now (for code that reads a Simulator)."""
 
+    @classmethod
     @abstractmethod
-    def with_rows(self, n: int, threads: int | None = None) -> "Backend":
-        """A backend of ``n`` rows of this one's scene and model, its advance shared by ``threads`` threads
-        (default: the CPU count, at most ``n``); raises ``ConfigError`` when the model steps one probe only."""
+    def stack(cls, backends: list["Backend"], threads: int | None = None) -> "Backend":
+        """One backend whose row i is the probe of ``backends[i]`` (one-row backends of this class and one scene),
+        its advance shared by ``threads`` threads (default: the CPU count, at most the rows); raises
+        ``ConfigError`` when the model steps one probe at a time."""
 
 
 class RigidBackend(Backend):
     """The rigid rung (``scene.probe.model: rigid``): the rows are the probes of one
-    :class:`flexland_env.dynamics.steppers.landers.Landers`, advanced together in compiled code, on the one
-    simulator the landers are built from (the first chassis material's: a rigid body has no stiffness,
-    so the material an episode draws does not change its motion). The landing metrics read the env's
-    samples and the events kept here."""
+    :class:`flexland_env.dynamics.steppers.landers.Landers`, advanced together in compiled code. Each
+    row has a simulator of the scene (``simulators[i]``, of the first chassis material: a rigid body has no
+    stiffness, so the material an episode draws does not change its motion), reset to each start of the
+    row and written with the row's pose for :meth:`simulator`. The landing metrics read the env's samples
+    and the events kept here."""
 
     needs_samples = True
 
-    def __init__(self, sim: Simulator, n: int = 1, threads: int | None = None):
-        self._sim = sim
-        self.landers = Landers(sim, n, threads=threads)
-        self.n, self.n_blocks, self.threads = self.landers.n, sim.probe.n_blocks, self.landers.threads
+    def __init__(self, simulators: list[Simulator], threads: int | None = None):
+        self._simulators, self._sim = list(simulators), simulators[0]
+        self.landers = Landers(self._sim.model, len(self._simulators), threads=threads)
+        self.n, self.n_blocks, self.threads = self.landers.n, self._sim.probe.n_blocks, self.landers.threads
         self.dt, self.n_contact_points = self.landers.dt, self.landers.n_contact_points
         self._events: list[list] = [[] for _ in range(self.n)]  # each row's contact events since its reset
 
     @classmethod
     def from_scene(cls, scene_of: SceneOf, material) -> "RigidBackend":
-        return cls(Simulator(scene_of(material)))
+        return cls([Simulator(scene_of(material))])
+
+    @classmethod
+    def stack(cls, backends: list[Backend], threads: int | None = None) -> "RigidBackend":
+        return cls([sim for backend in backends for sim in backend._simulators], threads)
 
     def select(self, row: int, material) -> None:
         pass  # the rigid body is the same whatever the chassis material
 
     def reset(self, row: int, initial: InitialConfig) -> bool:
-        self.landers.reset(row, initial)  # places the simulator's state at ``initial`` first
+        sim = self._simulators[row]
+        sim.reset_state(initial)
+        touching = bool(sim.work.in_contact.any())
+        self.landers.reset(row, initial)
         self._events[row] = []
-        return bool(self._sim.work.in_contact.any())
+        return touching
 
     def set_jets(self, rows: np.ndarray, forces: np.ndarray) -> None:
         self.landers.jet_force[rows] = forces
@@ -183,11 +194,9 @@ class RigidBackend(Backend):
                                simulation.rest_speed, simulation.rest_duration)
 
     def simulator(self, row: int) -> Simulator:
-        self.landers.write_pose(row)
-        return self._sim
-
-    def with_rows(self, n: int, threads: int | None = None) -> "RigidBackend":
-        return RigidBackend(self._sim, n, threads)
+        sim = self._simulators[row]
+        self.landers.write_pose(row, sim)
+        return sim
 
 
 class FlexibleBackend(Backend):
@@ -259,7 +268,8 @@ class FlexibleBackend(Backend):
     def simulator(self, row: int) -> Simulator:
         return self._sim
 
-    def with_rows(self, n: int, threads: int | None = None) -> "Backend":
+    @classmethod
+    def stack(cls, backends: list[Backend], threads: int | None = None) -> "Backend":
         raise ConfigError("scene.probe.model='flexible': the native vector env steps the rigid rung only; use "
                           "gym.make_vec(..., vectorization_mode='sync') for the flexible chassis")
 

@@ -73,8 +73,8 @@ class FlexProbeLandingVector(VectorEnv):
         self.num_envs = int(num_envs)
         self.envs = [FlexProbeLanding(**kwargs) for _ in range(self.num_envs)]
         first = self.envs[0]
-        #: the probes of all sub-environments, row i env i's (ConfigError for a model that steps one probe only)
-        self.backend = first.backend.with_rows(self.num_envs, threads=threads)
+        #: the probes of all sub-environments, row i env i's (ConfigError for a model that steps one probe at a time)
+        self.backend = first.backend.stack([env.backend for env in self.envs], threads=threads)
         self.episodes = Episodes(first.config, first.scene.simulation.rest_speed, first.scene.simulation.rest_duration,
                                  self.num_envs, first.n_blocks)
         for i, env in enumerate(self.envs):

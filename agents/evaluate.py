@@ -13,7 +13,7 @@ Prints a table and (``--json``) writes, for each controller, the outcome rates (
 escape, overturn, time limit, numerical failure), the drift of the settled episodes (first contact
 point to rest point, m; mean, median, 90th percentile), the time to rest [s], the propellant used
 [N s] and the horizontal distance from the site at the end [m], with every episode's record; and
-whether the issue's goal holds (success >= 95% and >= 15 points above the passive probe, mean drift
+whether the learning goal holds (success >= 95% and >= 15 points above the passive probe, mean drift
 <= a third of the passive probe's). ``--figure`` draws the distributions of drift, time to rest and
 final distance from the site for both. ``--rerun`` records every step of both controllers' episodes
 (runs ``/policy_<i>`` and ``/passive_<i>``) to one rerun file (:mod:`flexland_env.recording`).
@@ -137,7 +137,7 @@ def evaluate(policy: Policy, episodes: int, seed: int, rerun: str | None = None,
 
 
 def goal(policy: dict, passive: dict) -> dict:
-    """Issue 6's goal: success >= 95% and >= 15 points above the passive probe, mean drift <= 1/3 of its."""
+    """The learning goal (docs/RESULTS.md): success >= 95% and >= 15 points above the passive probe, mean drift <= 1/3 of its."""
     drift_policy = policy["drift_m"]["mean"] if policy["drift_m"] else None
     drift_passive = passive["drift_m"]["mean"] if passive["drift_m"] else None
     drift_ok = drift_policy is not None and drift_passive is not None and drift_policy <= drift_passive / 3

@@ -10,6 +10,7 @@ BENCHMARKS = {
     "gravity": "gravity",
     "surface": "surface",
     "shell": "shell",
+    "directors": "directors",
     "step": "step",
     "env": "env",
     "landing": "landing",

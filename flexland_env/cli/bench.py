@@ -3,6 +3,7 @@
     flexland bench gravity [--points N] [--repeats K]
     flexland bench surface [--queries N]
     flexland bench shell
+    flexland bench directors [--edge H] [--materials ...]
     flexland bench step [--config SCENE]
     flexland bench env [--episodes N] [--max-steps K] [--num-envs N] [--set FIELD=VALUE]
     flexland bench landing [--rtol R] [--reference CSV] [--skip landing rebound steel]
@@ -21,7 +22,7 @@ import importlib
 
 from . import common
 
-HELP = "benchmarks (gravity, surface, shell, step, env, landing, implicit, render): one JSON object"
+HELP = "benchmarks (gravity, surface, shell, directors, step, env, landing, implicit, render): one JSON object"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

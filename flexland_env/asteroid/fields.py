@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from functools import lru_cache
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -34,35 +35,63 @@ HARMONICS, GRID, MESH, PLANE = 0, 1, 2, 3
 
 
 # --------------------------------------------------------------------------- gravity
-def gravity_bundle(gravity) -> tuple[int, tuple, np.ndarray]:
-    """``(code, polyhedron_args, field)`` for a gravity model of :mod:`flexland_env.asteroid.gravity`.
+class Polyhedron(NamedTuple):
+    """The arguments of :func:`polyhedron_point` after the field point: the body's arrays
+    (:attr:`PolyhedronGravity.kernel_arrays`, in its order) and the kernel's scratch, ``acceleration`` (3,) and
+    ``tensor`` (3,3) receiving the acceleration [m/s^2] and the gradient tensor [1/s^2] of the last call."""
 
-    ``polyhedron_args`` are the arrays of :func:`polyhedron_point` (a one-tetrahedron
-    placeholder when no polyhedron is involved); ``field`` (17,) float64 holds the parameters
-    of the cheap rungs and the anchor state: [0] GM or U0, [1:4] a0, [4:13] T0 (row-major),
-    [13:16] anchor point, [16] anchor radius.
-    """
+    vertices: np.ndarray
+    edges: np.ndarray
+    edge_lengths: np.ndarray
+    edge_dyads: np.ndarray
+    faces: np.ndarray
+    face_normals: np.ndarray
+    face_double_areas: np.ndarray
+    g_rho: float
+    r: np.ndarray
+    rn: np.ndarray
+    acceleration: np.ndarray
+    tensor: np.ndarray
+
+
+class Gravity(NamedTuple):
+    """A gravity rung as the dynamics core sees it: its ``code``, the ``polyhedron`` (:class:`Polyhedron`, a
+    one-tetrahedron placeholder when no polyhedron is involved) and the ``field`` (17,) float64: the parameters
+    of the cheap rungs and the anchor state, [0] GM or U0, [1:4] a0, [4:13] T0 (row-major), [13:16] anchor
+    point, [16] anchor radius."""
+
+    code: int
+    polyhedron: Polyhedron
+    field: np.ndarray
+
+    def copy(self) -> "Gravity":
+        """The same rung with a field of its own (the anchor moves with one probe)."""
+        return Gravity(self.code, self.polyhedron, self.field.copy())
+
+
+def gravity_bundle(gravity) -> Gravity:
+    """The :class:`Gravity` of a gravity model of :mod:`flexland_env.asteroid.gravity`."""
     field = np.zeros(17)
     if isinstance(gravity, PolyhedronGravity):
-        return POLYHEDRON, polyhedron_args(gravity), field
+        return Gravity(POLYHEDRON, polyhedron_args(gravity), field)
     if isinstance(gravity, AnchoredGravity):
         field[16] = gravity.anchor_radius
         field[13:16] = np.nan  # no anchor yet: the integrator anchors before the first step
-        return ANCHORED, polyhedron_args(gravity.base), field
+        return Gravity(ANCHORED, polyhedron_args(gravity.base), field)
     if isinstance(gravity, PointMassGravity):
         field[0] = gravity.gm
-        return POINT_MASS, _placeholder_polyhedron(), field
+        return Gravity(POINT_MASS, _placeholder_polyhedron(), field)
     if isinstance(gravity, UniformGravity):
         field[1:4] = gravity.acceleration_vector
-        return UNIFORM, _placeholder_polyhedron(), field
+        return Gravity(UNIFORM, _placeholder_polyhedron(), field)
     raise TypeError(f"gravity model {type(gravity).__name__} has no dynamics-core kernel")
 
 
-def polyhedron_args(gravity: PolyhedronGravity) -> tuple:
-    """Argument tuple of :func:`polyhedron_point` for ``gravity`` (scratch arrays included)."""
+def polyhedron_args(gravity: PolyhedronGravity) -> Polyhedron:
+    """The :class:`Polyhedron` of ``gravity`` (scratch arrays included)."""
     arrays = gravity.kernel_arrays
     n = len(arrays[0])
-    return (*arrays, np.empty((n, 3)), np.empty(n), np.empty(3), np.empty((3, 3)))
+    return Polyhedron(*arrays, np.empty((n, 3)), np.empty(n), np.empty(3), np.empty((3, 3)))
 
 
 @lru_cache(maxsize=1)
@@ -73,16 +102,16 @@ def _placeholder_shape():
     return Tiny
 
 
-def _placeholder_polyhedron() -> tuple:
+def _placeholder_polyhedron() -> Polyhedron:
     return polyhedron_args(PolyhedronGravity(_placeholder_shape(), 1.0))
 
 
 @njit(cache=True)
 def anchor_gravity(point, poly, field):
     """Move the anchor of ``field`` to ``point`` (3,) [m]: evaluate the polyhedron there."""
-    out_a, out_t = poly[10], poly[11]
-    field[0] = polyhedron_point(point, poly[0], poly[1], poly[2], poly[3], poly[4], poly[5], poly[6], poly[7],
-                                poly[8], poly[9], out_a, out_t)
+    out_a, out_t = poly.acceleration, poly.tensor
+    field[0] = polyhedron_point(point, poly.vertices, poly.edges, poly.edge_lengths, poly.edge_dyads, poly.faces,
+                                poly.face_normals, poly.face_double_areas, poly.g_rho, poly.r, poly.rn, out_a, out_t)
     for i in range(3):
         field[1 + i] = out_a[i]
         field[13 + i] = point[i]
@@ -127,10 +156,11 @@ def cheap_gravity_at(code, x, field, out):
 def gravity_at(code, x, poly, field, out):
     """Gravitational acceleration [m/s^2] into ``out`` (3,) at ``x`` (3,); returns U [J/kg]."""
     if code == POLYHEDRON:
-        u = polyhedron_point(x, poly[0], poly[1], poly[2], poly[3], poly[4], poly[5], poly[6], poly[7],
-                             poly[8], poly[9], poly[10], poly[11])
+        u = polyhedron_point(x, poly.vertices, poly.edges, poly.edge_lengths, poly.edge_dyads, poly.faces,
+                             poly.face_normals, poly.face_double_areas, poly.g_rho, poly.r, poly.rn, poly.acceleration,
+                             poly.tensor)
         for k in range(3):
-            out[k] = poly[10][k]
+            out[k] = poly.acceleration[k]
         return u
     return cheap_gravity_at(code, x, field, out)
 
@@ -166,14 +196,25 @@ def _placeholder_surfaces() -> tuple:
             PlaneSurface([0.0, 0.0, 0.0], [0.0, 0.0, 1.0]).kernel_args)
 
 
-def surface_bundle(surface) -> tuple[int, tuple, tuple, tuple, tuple]:
-    """``(code, harmonics_args, grid_args, mesh_args, plane_args)`` for a surface model."""
+class Surface(NamedTuple):
+    """A surface model as the dynamics core sees it: its ``code`` and every model's kernel arguments (the
+    placeholders of :func:`_placeholder_surfaces` for the models not in use)."""
+
+    code: int
+    harmonics: tuple
+    grid: tuple
+    mesh: tuple
+    plane: tuple
+
+
+def surface_bundle(surface) -> Surface:
+    """The :class:`Surface` of a surface model of :mod:`flexland_env.asteroid.surface`."""
     args = list(_placeholder_surfaces())
     for code, kind in ((GRID, GridSurface), (HARMONICS, SphericalHarmonicSurface), (MESH, MeshSurface),
                        (PLANE, PlaneSurface)):
         if isinstance(surface, kind):
             args[code] = surface.kernel_args
-            return (code, *args)
+            return Surface(code, *args)
     raise TypeError(f"surface model {type(surface).__name__} has no dynamics-core kernel")
 
 

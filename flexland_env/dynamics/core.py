@@ -1,44 +1,91 @@
-"""The argument tuples of the Numba dynamics core that do not change during a run, built once from the scene's
-models (the jets' forces and the anchored gravity's anchor change: they are in the
-:class:`~flexland_env.dynamics.workspace.Workspace`)."""
+"""The kernels' arguments that do not change during a run, built once from the scene's models into named tuples
+(Numba compiles a named tuple as a record: its fields are read by name at no cost). What changes during a run
+(the jets' forces, the anchored gravity's anchor, the right-hand side's outputs) is in the
+:class:`~flexland_env.dynamics.workspace.Workspace`."""
 
 from __future__ import annotations
 
-import dataclasses
+from typing import NamedTuple
 
 import numpy as np
 
 from ..asteroid.body import Asteroid
-from ..asteroid.fields import gravity_bundle, surface_bundle
+from ..asteroid.fields import Surface, surface_bundle
 from ..contact import ContactParameters
 from ..probe.model import ProbeModel
 
 
-@dataclasses.dataclass(frozen=True)
-class Core:
-    """What :func:`flexland_env.dynamics.forces.evaluate` needs besides the state and the workspace.
+class Points(NamedTuple):
+    """Per mass point (np,): ``mass`` [kg], ``block`` (index of the rigid block it is bound to, -1 free),
+    ``offset`` (np,3) [m] its place in its block's frame, ``contact_offset`` [m] its contact radius (negative: not
+    a contact point), ``contact_mass`` [kg] the mass its contact damper acts on, ``e_star`` [Pa] its contact
+    modulus."""
 
-    ``gravity`` is the rung's (code, polyhedron, field) with the field as built (no anchor yet): each workspace
-    takes its own copy.
-    """
+    mass: np.ndarray
+    block: np.ndarray
+    offset: np.ndarray
+    contact_offset: np.ndarray
+    contact_mass: np.ndarray
+    e_star: np.ndarray
+
+
+class Shell(NamedTuple):
+    """The discrete shell's elements (:mod:`flexland_env.probe.shell_kernels`): the ``triangles`` (nt,3) with their
+    rest edge lengths squared ``tri_rest_sq`` (nt,3) [m^2], membrane stiffness and Kelvin-Voigt loss time [s]; the
+    ``hinges`` (nh,4) with their bending stiffness, rest angle [rad] and loss time [s]; the ``curvature`` code of
+    the bending energy."""
+
+    triangles: np.ndarray
+    tri_rest_sq: np.ndarray
+    tri_stiffness: np.ndarray
+    tri_loss_time: np.ndarray
+    hinges: np.ndarray
+    hinge_stiffness: np.ndarray
+    hinge_rest_phi: np.ndarray
+    hinge_loss_time: np.ndarray
+    curvature: int
+
+
+class Blocks(NamedTuple):
+    """The rigid blocks (B,): ``mass`` [kg] and principal moments of ``inertia`` (B,3) [kg m^2]."""
+
+    mass: np.ndarray
+    inertia: np.ndarray
+
+
+class Contact(NamedTuple):
+    """The contact law's constants (:class:`flexland_env.contact.ContactParameters`): damping ratio, tangential
+    stiffness and damping ratios, friction coefficient, ``point_radius`` [m] and ``reference_penetration`` [m]."""
+
+    zeta: float
+    tangential_stiffness_ratio: float
+    tangential_damping_ratio: float
+    friction: float
+    point_radius: float
+    reference_penetration: float
+
+
+class Core(NamedTuple):
+    """What :func:`flexland_env.dynamics.forces.evaluate` needs of the model besides the workspace's gravity and
+    jets: the frame's ``spin`` [rad/s] and the probe's, surface's and contact law's named tuples."""
 
     spin: float
-    points: tuple
-    shell: tuple
-    blocks: tuple
-    gravity: tuple
-    surface: tuple
-    contact: tuple
+    points: Points
+    shell: Shell
+    blocks: Blocks
+    surface: Surface
+    contact: Contact
 
     @classmethod
     def build(cls, probe: ProbeModel, asteroid: Asteroid, contact: ContactParameters) -> "Core":
         s = probe.shell
-        points = (probe.point_mass, probe.point_block, probe.point_offset, probe.contact_offset,
-                  probe.contact_mass, probe.e_star)
-        shell = (s.triangles, s.tri_rest_sq, s.tri_stiffness, s.tri_loss_time, s.hinges, s.hinge_stiffness,
-                 s.hinge_rest_phi, s.hinge_loss_time, np.int64(s.curvature_code))
-        contact_args = (contact.damping_ratio, contact.tangential_stiffness_ratio, contact.tangential_damping_ratio,
-                        contact.friction, contact.point_radius, contact.reference_penetration)
+        points = Points(probe.point_mass, probe.point_block, probe.point_offset, probe.contact_offset,
+                        probe.contact_mass, probe.e_star)
+        shell = Shell(s.triangles, s.tri_rest_sq, s.tri_stiffness, s.tri_loss_time, s.hinges, s.hinge_stiffness,
+                      s.hinge_rest_phi, s.hinge_loss_time, np.int64(s.curvature_code))
+        contact_args = Contact(contact.damping_ratio, contact.tangential_stiffness_ratio,
+                               contact.tangential_damping_ratio, contact.friction, contact.point_radius,
+                               contact.reference_penetration)
         return cls(spin=float(asteroid.spin_rate), points=points, shell=shell,
-                   blocks=(probe.block_mass, probe.block_inertia), gravity=gravity_bundle(asteroid.gravity),
-                   surface=surface_bundle(asteroid.surface), contact=contact_args)
+                   blocks=Blocks(probe.block_mass, probe.block_inertia), surface=surface_bundle(asteroid.surface),
+                   contact=contact_args)

@@ -13,13 +13,11 @@ mass point, in the rotating body frame:
   (:mod:`flexland_env.dynamics.frame`); a block's rotation obeys Euler's equations in its
   principal frame with its absolute angular velocity (no fictitious torques).
 
-Argument groups (tuples built by :class:`flexland_env.dynamics.simulator.Simulator`):
-``points = (mass, block, offset, contact_offset, contact_mass, e_star)``,
-``shell = (triangles, tri_rest_sq, tri_stiffness, tri_loss_time, hinges, hinge_stiffness,
-hinge_rest_phi, hinge_loss_time, curvature)``, ``blocks = (mass, inertia)``,
-``gravity = (code, polyhedron_args, field)``, ``surface = (code, harmonics, grid, mesh, plane)``,
-``contact = (zeta, tangential_stiffness_ratio, tangential_damping_ratio, friction,
-point_radius, reference_penetration)``, ``jets = (forces (B,3), points (B,k), weights (B,k))``.
+Arguments: named tuples, each built in one place and read by name: the state's arrays
+(:class:`~flexland_env.dynamics.state.StateArrays`), the model's (:class:`~flexland_env.dynamics.core.Core`:
+spin, points, shell, blocks, surface, contact), the workspace's gravity
+(:class:`~flexland_env.asteroid.fields.Gravity`), jets and outputs
+(:class:`~flexland_env.dynamics.workspace.Jets`, :class:`~flexland_env.dynamics.workspace.Outputs`).
 
 Energies written to ``energies`` [J]: 0 kinetic (relative to the rotating frame), 1 membrane,
 2 bending, 3 gravitational, 4 centrifugal, 5 contact springs (normal 1/2 K d^2 and tangential
@@ -100,8 +98,8 @@ def query_contacts(origin, pos, clearance, points, surface, depth, normals, radi
     model's kernel directly (not :func:`surface_at`, whose arguments would hand every model's
     arrays over at every call: 0.5 us a point).
     """
-    contact_offset = points[3]
-    code, harmonics, grid, mesh, plane = surface
+    contact_offset = points.contact_offset
+    code, harmonics, grid, mesh, plane = surface.code, surface.harmonics, surface.grid, surface.mesh, surface.plane
     t1, t2, foot, x, normal = np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.empty(3)
     for i in range(pos.shape[0]):
         depth[i] = 0.0
@@ -159,8 +157,10 @@ def contact_forces(vel, springs, points, contact, depth, normals, radii, force, 
     a first-order error of the dashpots' impulse. 0 (every other caller): no correction,
     ``touching`` unread.
     """
-    contact_mass, e_star = points[4], points[5]
-    zeta, kt_ratio, ct_ratio, mu, point_radius, reference = contact
+    contact_mass, e_star = points.contact_mass, points.e_star
+    zeta, kt_ratio, ct_ratio, mu = (contact.zeta, contact.tangential_stiffness_ratio, contact.tangential_damping_ratio,
+                                    contact.friction)
+    point_radius, reference = contact.point_radius, contact.reference_penetration
     normal, spring, v_t, f_t, rate = np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.empty(3)
     power = 0.0
     energy = 0.0
@@ -250,22 +250,19 @@ def kinetic_and_centrifugal(origin, pos, vel, mass, block_of, bc, bv, bw, block_
 
 
 @njit(cache=True)
-def evaluate(origin, pos, vel, bc, bv, bq, bw, springs, clearance, spin, points, shell, blocks, gravity, surface,
-             contact, jets, acc, bacc, balpha, spring_out, spring_rate, in_contact, penetration, energies,
-             powers, nonconservative, force, rotations, contact_velocity, onset_dt, touching):
+def evaluate(state, clearance, core, gravity, jets, out, contact_velocity, onset_dt, touching):
     """Accelerations, spring rates, energies and powers at one state (see the module docstring).
 
-    Positions are kept relative to ``origin`` (3,) [m], a point near the probe, so that the
+    Positions are kept relative to ``state.origin`` (3,) [m], a point near the probe, so that the
     shell sees its deformation at full precision (260 m from the centre, absolute coordinates
-    would quantise a steel chassis' strain). ``pos``, ``vel`` (np,3): positions [m] relative to
-    ``origin`` and velocities [m/s] of the points; those of bound
-    points are overwritten from the block state ``bc`` (B,3) [m], ``bv`` (B,3) [m/s], ``bq``
-    (B,4), ``bw`` (B,3) absolute angular velocity in the block frame [rad/s]. ``springs`` (np,3)
-    [m]; ``clearance`` (np,) [m] broad-phase bounds (zeros: query every point). Outputs:
-    ``acc`` (np,3) [m/s^2] (zero for bound points), ``bacc`` (B,3) [m/s^2], ``balpha`` (B,3)
-    [rad/s^2], the contact outputs of :func:`add_contact_forces`, and ``nonconservative``
-    (3,np,3) [N]: per point the material damping, contact and jet forces (for the integrators'
-    exact work accounting). ``force`` (np,3) and ``rotations`` (B,3,3) are scratch.
+    would quantise a steel chassis' strain). ``state.position``, ``state.velocity`` (np,3): positions [m]
+    relative to the origin and velocities [m/s] of the points; those of bound points are overwritten from the
+    blocks' state (:class:`~flexland_env.dynamics.state.StateArrays`); its ``integrals`` are not read.
+    ``clearance`` (np,) [m] broad-phase bounds (zeros: query every point). ``out``
+    (:class:`~flexland_env.dynamics.workspace.Outputs`): ``acc`` (np,3) [m/s^2] (zero for bound points),
+    ``bacc`` (B,3) [m/s^2], ``balpha`` (B,3) [rad/s^2], the contact outputs of :func:`add_contact_forces`, and
+    ``nonconservative`` (3,np,3) [N]: per point the material damping, contact and jet forces (for the
+    integrators' exact work accounting); its ``force`` (np,3) and ``rotations`` (B,3,3) are scratch.
 
     The contact law (its dashpots and friction) sees the velocities ``contact_velocity`` (np,3)
     [m/s]: ``vel`` itself (the same array) for every caller but kick-drift, which passes its
@@ -273,22 +270,28 @@ def evaluate(origin, pos, vel, bc, bv, bq, bw, springs, clearance, spin, points,
     its step ``onset_dt`` [s] and ``touching`` (np,) int8 for the contact onset correction
     (:func:`contact_forces`; ``onset_dt`` 0: none).
     """
-    mass, block_of, offset = points[0], points[1], points[2]
-    triangles, tri_rest_sq, tri_stiffness, tri_loss_time, hinges, hinge_stiffness, hinge_rest_phi, \
-        hinge_loss_time, curvature = shell
-    block_mass, block_inertia = blocks
-    g_code, poly, field = gravity
-    jet_force, jet_points, jet_weights = jets
+    origin, pos, vel, bc, bv, bq, bw, springs = (state.origin, state.position, state.velocity, state.block_centre,
+                                                 state.block_velocity, state.block_attitude, state.block_rate,
+                                                 state.spring)
+    spin, points, shell, surface, contact = core.spin, core.points, core.shell, core.surface, core.contact
+    mass, block_of, offset = points.mass, points.block, points.offset
+    block_mass, block_inertia = core.blocks.mass, core.blocks.inertia
+    g_code, poly, field = gravity.code, gravity.polyhedron, gravity.field
+    jet_force, jet_points, jet_weights = jets.force, jets.points, jets.weights
+    acc, bacc, balpha, spring_out, spring_rate = out.acc, out.bacc, out.balpha, out.spring_out, out.spring_rate
+    in_contact, penetration, energies, powers = out.in_contact, out.penetration, out.energies, out.powers
+    nonconservative, force, rotations = out.nonconservative, out.force, out.rotations
     n_points, n_blocks = pos.shape[0], bc.shape[0]
 
     place_bound_points(pos, vel, block_of, offset, bc, bv, bq, bw, spin, rotations)
     force[:, :] = 0.0
     nonconservative[:, :, :] = 0.0
     damping, contact_force, jet_force_at = nonconservative[0], nonconservative[1], nonconservative[2]
-    membrane, dissipated = add_membrane_forces_with_damping(pos, vel, triangles, tri_rest_sq, tri_stiffness,
-                                                            tri_loss_time, force, damping)
-    bending, bending_dissipated = add_bending_forces_with_damping(pos, vel, hinges, hinge_stiffness, hinge_rest_phi,
-                                                                  curvature, hinge_loss_time, force, damping)
+    membrane, dissipated = add_membrane_forces_with_damping(pos, vel, shell.triangles, shell.tri_rest_sq,
+                                                            shell.tri_stiffness, shell.tri_loss_time, force, damping)
+    bending, bending_dissipated = add_bending_forces_with_damping(pos, vel, shell.hinges, shell.hinge_stiffness,
+                                                                  shell.hinge_rest_phi, shell.curvature,
+                                                                  shell.hinge_loss_time, force, damping)
     dissipated += bending_dissipated
 
     potential = add_gravity_forces(g_code, origin, pos, mass, poly, field, force)

@@ -17,7 +17,7 @@ from functools import cached_property
 import numpy as np
 
 from ..asteroid.body import Asteroid
-from ..asteroid.fields import anchor_gravity, needs_anchor
+from ..asteroid.fields import anchor_gravity, gravity_bundle, needs_anchor
 from ..asteroid.gravity import PolyhedronGravity
 from ..config import InitialConfig, SceneConfig
 from ..probe.model import ProbeModel, build_probe_model
@@ -36,7 +36,9 @@ class SceneModel:
 
     ``scene`` is the scene it was compiled from (its ``initial`` section only places the local rungs' site: a state
     starts from any ``initial``), ``asteroid`` the body with its gravity and surface rungs, ``probe`` the probe's
-    arrays (:class:`~flexland_env.probe.model.ProbeModel`), ``core`` the kernels' argument tuples.
+    arrays (:class:`~flexland_env.probe.model.ProbeModel`), ``core`` the kernels' named tuples
+    (:class:`~flexland_env.dynamics.core.Core`), ``gravity`` the gravity rung's
+    (:class:`~flexland_env.asteroid.fields.Gravity`) as built, with no anchor yet: each workspace takes its own copy.
     """
 
     def __init__(self, scene: SceneConfig):
@@ -45,6 +47,7 @@ class SceneModel:
         self.asteroid = Asteroid.from_config(scene.asteroid, site_direction=start)
         self.probe: ProbeModel = build_probe_model(scene.probe, scene.contact)
         self.core = Core.build(self.probe, self.asteroid, scene.contact)
+        self.gravity = gravity_bundle(self.asteroid.gravity)
 
     @property
     def spin_rate(self) -> float:
@@ -131,19 +134,17 @@ class SceneModel:
 
     def anchor(self, state: State, work) -> None:
         """Re-anchor the workspace's anchored gravity at the probe's centre of mass when it has moved too far."""
-        code, poly, field = work.gravity
+        gravity = work.gravity
         centre = self.centre_of_mass(state)[0]
-        if needs_anchor(code, centre, field):
-            anchor_gravity(centre, poly, field)
+        if needs_anchor(gravity.code, centre, gravity.field):
+            anchor_gravity(centre, gravity.polyhedron, gravity.field)
 
     def refresh(self, state: State, work) -> None:
         """Evaluate the right-hand side at ``state`` into ``work`` (energies, contacts, bound points: every point
         queried) and what a sample reads there (:func:`sample_reads`), the gravity re-anchored first if due."""
         core, s = self.core, state
         self.anchor(s, work)
-        evaluate(s.origin, s.position, s.velocity, s.block_centre, s.block_velocity, s.block_attitude,
-                 s.block_rate, s.spring, np.zeros(self.probe.n_points), core.spin, core.points, core.shell,
-                 core.blocks, work.gravity, core.surface, core.contact, work.jets, *work.outputs(), s.velocity,
+        evaluate(s.arrays(), np.zeros(self.probe.n_points), core, work.gravity, work.jets, work.outputs, s.velocity,
                  0.0, work.in_contact)
         sample_reads(s.origin, s.position, s.velocity, s.block_centre, s.block_velocity, work.in_contact,
                      self.mass_shares, self.rim_edges, core.surface, work.reads, work.rim_ends)

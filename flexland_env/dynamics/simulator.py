@@ -143,9 +143,9 @@ class Simulator:
         if self.fast_flight is not None:
             self.fast_flight.reset()
         self.integrator.reset()
-        g_code, poly, field = self.work.gravity
-        if g_code == ANCHORED:
-            anchor_gravity(self.centre_of_mass()[0], poly, field)
+        gravity = self.work.gravity
+        if gravity.code == ANCHORED:
+            anchor_gravity(self.centre_of_mass()[0], gravity.polyhedron, gravity.field)
         self.events: list = []
         self._samples: list[dict] = []
         self._refresh()

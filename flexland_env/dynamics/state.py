@@ -13,9 +13,11 @@ numerical dissipation), the ledger's last two terms.
 from __future__ import annotations
 
 import dataclasses
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
+
 
 @njit(cache=True)
 def contact_centroid(origin, pos, in_contact, out):
@@ -64,6 +66,23 @@ def mass_centre(origin, point_share, block_share, position, velocity, block_cent
             np.dot(point_share, velocity) + np.dot(block_share, block_velocity))
 
 
+class StateArrays(NamedTuple):
+    """A state's arrays as the kernels take them (:meth:`State.arrays`; or views of a flat vector of them, or a
+    stage's arrays): ``origin`` (3,) [m], the points' ``position`` (np,3) [m] relative to it and ``velocity`` (np,3)
+    [m/s], the blocks' centres (B,3) [m], velocities (B,3) [m/s], attitudes (B,4) and absolute rates in the block
+    frame (B,3) [rad/s], the tangential springs (np,3) [m] and the ledger's ``integrals`` (3,) [J]."""
+
+    origin: np.ndarray
+    position: np.ndarray
+    velocity: np.ndarray
+    block_centre: np.ndarray
+    block_velocity: np.ndarray
+    block_attitude: np.ndarray
+    block_rate: np.ndarray
+    spring: np.ndarray
+    integrals: np.ndarray
+
+
 @dataclasses.dataclass
 class State:
     """Everything the integrators advance (arrays are owned and updated in place)."""
@@ -85,6 +104,11 @@ class State:
         return dataclasses.replace(self, **{f.name: np.copy(getattr(self, f.name))
                                             for f in dataclasses.fields(self)
                                             if isinstance(getattr(self, f.name), np.ndarray)})
+
+    def arrays(self) -> StateArrays:
+        """The state's arrays (the same arrays, not copies) as the kernels take them."""
+        return StateArrays(self.origin, self.position, self.velocity, self.block_centre, self.block_velocity,
+                           self.block_attitude, self.block_rate, self.spring, self.integrals)
 
     def absolute_positions(self) -> np.ndarray:
         """Point positions in the body frame [m], (np, 3)."""

@@ -51,6 +51,7 @@ from numba.extending import get_cython_function_address
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 
 from ...probe.shell_kernels import hinge_rate_gradients
+from ..core import Shell
 from .implicit import ROUNDOFF_FACTOR, Implicit
 from .implicit_kernels import damping_residual, damping_stage_cg, relative_kinetic, surface_within_reach
 from ..state import State
@@ -79,12 +80,11 @@ DPBTRS = ctypes.CFUNCTYPE(None, *[ctypes.c_void_p] * 9)(
 LAPACK_UPPER = np.array([ord("U")], dtype=np.uint8)
 
 
-def _undamped_shell(shell: tuple) -> tuple:
-    """The core's shell tuple with the loss times zero: :func:`evaluate` then gives its elastic forces only."""
-    triangles, tri_rest_sq, tri_stiffness, tri_loss_time, hinges, hinge_stiffness, hinge_rest_phi, \
-        hinge_loss_time, curvature = shell
-    return (triangles, tri_rest_sq, tri_stiffness, np.zeros_like(tri_loss_time), hinges, hinge_stiffness,
-            hinge_rest_phi, np.zeros_like(hinge_loss_time), curvature)
+def _undamped_shell(shell: Shell) -> Shell:
+    """The core's :class:`~flexland_env.dynamics.core.Shell` with the loss times zero: :func:`evaluate` then gives
+    its elastic forces only."""
+    return shell._replace(tri_loss_time=np.zeros_like(shell.tri_loss_time),
+                          hinge_loss_time=np.zeros_like(shell.hinge_loss_time))
 
 
 class BandedCholesky:
@@ -125,13 +125,12 @@ class DampedKick(Implicit):
         # after a contact, kick-drift's steps until the mesh modes it rang have died (they are overdamped and decay
         # at about 1 / tau): the long elastic kicks put energy into them while they hold it
         self.settle = SETTLE_LOSS_TIMES * float(max(model.probe.shell.tri_loss_time.max(), 0.0))
-        self.external_shell = _undamped_shell(self.core.shell)
+        self.external_core = self.core._replace(shell=_undamped_shell(self.core.shell))  # the kick's: elastic only
         self._speed = 0.0  # the largest start rate of the step being solved, for the round-off floor
         n = model.probe.n_points
         self._depth, self._normals, self._radii = np.zeros(n), np.zeros((n, 3)), np.zeros(n)
         self._lapack = np.zeros(6, dtype=np.int32)  # dpbtrs' integer arguments
         self._cg_scratch = tuple(np.zeros(self.n_gen) for _ in range(6))
-        self._gradients = np.zeros((len(self.core.shell[4]), 4, 3))  # the hinges' dPhi/dx [1/m]
 
     def near_surface(self, state: State) -> bool:
         """:meth:`Implicit.near_surface`, its bounds that stand in the way first replaced by a fresh surface query
@@ -161,7 +160,7 @@ class DampedKick(Implicit):
         that error times h C (the matrix' diagonal beyond the mass)."""
         return ROUNDOFF_FACTOR * np.finfo(float).eps * self._speed * (matrix.diagonal() - self.mass) / self.mass
 
-    def _solve(self, state: State, u, u_start, h, pos0, bc0, bq0, rot0) -> float:
+    def _solve(self, state: State, u, u_start, h) -> float:
         """The damping stage's linear system by compiled conjugate gradients (:func:`damping_stage_cg`),
         preconditioned with the last factorised ``M + h' J^T C J`` co-rotated to the step's start (refactorised
         when it needs more than ``max_iterations``); ``u`` in place;
@@ -170,16 +169,13 @@ class DampedKick(Implicit):
         The system is ``R(u) = 0``, ``R`` :func:`damping_residual` (affine in ``u``: the frame's rotation
         adds a constant to the bound points' velocities); its matrix times ``p`` is ``R`` at ``p`` with no
         start rate and no frame rotation."""
-        core = self.core
-        hinge_rate_gradients(pos0, core.shell[4], core.shell[8], self._gradients)  # the stage's positions are pos0
-        stage = (core.shell, self._pos, self._vel, self._bc, self._bv, self._bq, self._bw, self._rot, self._force,
-                 self._generalised, self._gradients)
-        free, block_of, offset = self.free, core.points[1], core.points[2]
+        core, start, stage = self.core, self._start, self._stage
+        pos0, rot0 = start.position, start.rotations
+        hinge_rate_gradients(pos0, core.shell.hinges, core.shell.curvature, stage.gradients)  # stage positions: pos0
         self._speed = float(np.abs(u_start).max())
         fresh = self.factors is None
         if fresh:
-            damping_residual(u, u_start, h, self.mass, pos0, bc0, bq0, rot0, free, block_of, offset, core.spin,
-                             *stage, self._residual)
+            damping_residual(u, u_start, h, self.unknowns, core.spin, start, stage, self._residual)
             self._factorise(h)
         self.factors.turn_to(pos0, rot0)
         while True:
@@ -188,8 +184,8 @@ class DampedKick(Implicit):
             preconditioner = (band.factor.T, band.order, turns.turn_free, turns.turn_block, turns.turned,
                               self._lapack, LAPACK_UPPER)
             converged, iterations, power, norm = damping_stage_cg(
-                DPBTRS, u, u_start, h, self.mass, pos0, bc0, bq0, rot0, free, block_of, offset, core.spin, stage,
-                preconditioner, self._cg_scratch, tolerance, self.max_iterations)
+                DPBTRS, u, u_start, h, self.unknowns, core.spin, start, stage, preconditioner, self._cg_scratch,
+                tolerance, self.max_iterations)
             self.newton_iterations += iterations
             if converged:
                 nf, spin = len(self.free), core.spin

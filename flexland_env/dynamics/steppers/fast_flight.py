@@ -47,6 +47,7 @@ measured like any other rung (``docs/DYNAMICS.md``).
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import literal_unroll, njit, types
@@ -58,7 +59,7 @@ from ..forces import kinetic_and_centrifugal, place_bound_points
 from ..ledger import mechanical_energy
 from ..sample import sample_reads
 from .base import CLEARANCE_SAFETY, NON_FINITE, TOO_DEEP, Stepper
-from .rigid import RigidContact, RigidProbe, rigid_contact_steps, write_rigid
+from .rigid import RigidBody, RigidContact, RigidMotion, RigidProbe, Surroundings, rigid_contact_steps, write_rigid
 
 #: the rigid step [s] in flight.
 FLIGHT_STEP = 0.02
@@ -234,6 +235,19 @@ def relax(flight: RigidProbe) -> None:
 REACHED, BOUND_LOW, NOT_KEPT = 100, 101, 102
 
 
+class FlightScene(NamedTuple):
+    """What the flight's steps and :func:`frozen_rhs` take of the model and the workspace: the frame's ``spin``
+    [rad/s], the ``blocks`` (:class:`~flexland_env.dynamics.core.Blocks`), the workspace's ``gravity``, the
+    ``surface``, the ``contact`` law and the jets' forces ``jet_force`` (B,3) [N]."""
+
+    spin: float
+    blocks: tuple
+    gravity: tuple
+    surface: tuple
+    contact: tuple
+    jet_force: np.ndarray
+
+
 @njit(cache=True)
 def frozen_rhs(origin, centre, position, velocity, block_centre, block_velocity, block_attitude, block_rate, points,
                scene, sample):
@@ -252,9 +266,10 @@ def frozen_rhs(origin, centre, position, velocity, block_centre, block_velocity,
     ``force``), contact springs (0); no point is in contact. Then what a sample reads there (:func:`sample_reads`).
     The accelerations, spring rates and powers, which no sample reads, are not computed.
     """
-    spin, (block_mass, block_inertia), (g_code, poly, field) = scene[0], scene[1], scene[2]
+    spin, block_mass, block_inertia = scene.spin, scene.blocks.mass, scene.blocks.inertia
+    g_code, poly, field = scene.gravity.code, scene.gravity.polyhedron, scene.gravity.field
     elastic, energies, in_contact, penetration, force, rotations, shares, rim, reads, rim_ends = sample
-    mass, block_of, offset = points[0], points[1], points[2]
+    mass, block_of, offset = points.mass, points.block, points.offset
     x = np.empty(3)  # a point's position [m], body frame
     for k in range(3):
         x[k] = origin[k] + centre[k]
@@ -275,7 +290,7 @@ def frozen_rhs(origin, centre, position, velocity, block_centre, block_velocity,
     energies[3] = potential
     energies[4] = centrifugal
     energies[5] = 0.0
-    sample_reads(origin, position, velocity, block_centre, block_velocity, in_contact, shares, rim, scene[3], reads,
+    sample_reads(origin, position, velocity, block_centre, block_velocity, in_contact, shares, rim, scene.surface, reads,
                  rim_ends)
 
 
@@ -337,7 +352,10 @@ def flight_steps(until, time, arrays, origin, position, point_velocity, block_ce
         inverse_inertia, mass, radius, jet_arms, swing = arrays.body
     points, work, events, clearance = arrays.stepper
     scene, sample, kept = arrays.scene, arrays.sample, arrays.kept
-    spin, gravity, surface, contact, jet_force = scene[0], scene[2], scene[3], scene[4], scene[5]
+    spin, jet_force = scene.spin, scene.jet_force
+    rigid = RigidBody(shape, arm_length, inertia, inverse_inertia, mass, jet_arms, radius)
+    motion = RigidMotion(origin, centre, velocity, attitude, omega, previous, springs, clearance, integrals)
+    around = Surroundings(spin, points, scene.surface, scene.contact, scene.gravity, jet_force)
     if check and not keep_or_match_state(kept, False, origin, position, point_velocity, block_centre, block_velocity,
                                          block_attitude, block_rate, springs, integrals, jet_force):
         return NOT_KEPT, 0, time, 0.0, contacts, -1, FLIGHT_STEP
@@ -349,10 +367,8 @@ def flight_steps(until, time, arrays, origin, position, point_velocity, block_ce
         steps = min(steps, int((until - time) / FLIGHT_STEP))  # whole steps only: never past until
         n, dt = (steps, FLIGHT_STEP) if steps > 0 else (1, until - time)
         while n > 0:
-            status, done, _, contacts, where = rigid_contact_steps(
-                n, dt, time, origin, centre, velocity, attitude, omega, previous, shape, arm_length, inertia,
-                inverse_inertia, mass, jet_force, jet_arms, springs, clearance, integrals, spin, points, surface,
-                contact, gravity, work, events, contacts)
+            status, done, _, contacts, where = rigid_contact_steps(n, dt, time, rigid, motion, around, work, events,
+                                                                   contacts)
             done_total += done
             time += done * dt
             if status == NON_FINITE or status == TOO_DEEP:
@@ -425,7 +441,7 @@ class Flight:
         core = model.core
         self.elastic = work.energies[1:3].copy()  # membrane, bending of the frozen shape [J]
         # the steps' and frozen_rhs' scene, and what frozen_rhs writes of the workspace
-        self.scene = (core.spin, core.blocks, work.gravity, core.surface, core.contact, work.jet_force)
+        self.scene = FlightScene(core.spin, core.blocks, work.gravity, core.surface, core.contact, work.jet_force)
         self.sample = (self.elastic, work.energies, work.in_contact, work.penetration, work.force, work.rotations,
                        model.mass_shares, model.rim_edges, work.reads, work.rim_ends)
         # the outputs no sample reads are not computed on the path: NaN until the full model evaluates again

@@ -55,8 +55,9 @@ import scipy.sparse as sp
 from scipy.sparse.linalg import splu
 
 from ...probe.shell_kernels import bending_hessian_triplets, hinge_curvatures, membrane_hessian_triplets
-from .implicit_kernels import (any_within_reach, end_step, frame_turns, internal_residual, scaled_residual_norm,
-                               start_step, turn_generalised, vertex_frames)
+from ..core import Shell
+from .implicit_kernels import (Stage, Start, Unknowns, any_within_reach, end_step, frame_turns, internal_residual,
+                               scaled_residual_norm, start_step, turn_generalised, vertex_frames)
 from ..state import State
 from .base import FOLD_LIMIT, NON_FINITE, OK, SimulationError, Stepper, events_list, step_error
 from .kernels import first_non_finite
@@ -81,9 +82,10 @@ def theta_amplification(omega_h: float, theta: float) -> complex:
     return (1.0 + (1.0 - theta) * w) / (1.0 - theta * w)
 
 
-def _empty_shell(shell: tuple) -> tuple:
-    """The shell argument tuple with no triangles and no hinges (same dtypes): ``evaluate`` without the shell."""
-    return tuple(np.ascontiguousarray(a[:0]) if isinstance(a, np.ndarray) else a for a in shell)
+def _empty_shell(shell: Shell) -> Shell:
+    """The :class:`~flexland_env.dynamics.core.Shell` with no triangles and no hinges (same dtypes): ``evaluate``
+    without the shell."""
+    return shell._make(np.ascontiguousarray(a[:0]) if isinstance(a, np.ndarray) else a for a in shell)
 
 
 class CorotatedFactors:
@@ -167,7 +169,8 @@ class Implicit(Stepper):
                                     np.concatenate([np.concatenate([np.full(3, m), i])
                                                     for m, i in zip(probe.block_mass, probe.block_inertia)])
                                     if nb else np.zeros(0)])
-        self.external_shell = _empty_shell(self.core.shell)  # what the kick evaluates of the shell: nothing
+        self.external_core = self.core._replace(shell=_empty_shell(self.core.shell))  # the kick's: no shell
+        self.unknowns = Unknowns(self.mass, self.free, self.core.points, self.core.shell)
         self._contact_points = np.flatnonzero(probe.contact_offset >= 0)  # the points that make contact
         s = probe.shell
         n, nt, nh = probe.n_points, len(s.triangles), len(s.hinges)
@@ -185,17 +188,18 @@ class Implicit(Stepper):
         self._bc, self._bv, self._bq, self._bw = np.zeros((nb, 3)), np.zeros((nb, 3)), np.zeros((nb, 4)), np.zeros((nb, 3))
         self._rot, self._force = np.zeros((nb, 3, 3)), np.zeros((n, 3))
         self._generalised, self._residual = np.zeros(self.n_gen), np.zeros(self.n_gen)
-        # the step's start (start_step): positions, block centres, attitudes, rotations, centre of mass, new velocities
-        self._start = (np.zeros((n, 3)), np.zeros((nb, 3)), np.zeros((nb, 4)), np.zeros((nb, 3, 3)), np.zeros(3),
-                       np.zeros((n, 3)))
+        self._gradients = np.zeros((nh, 4, 3))  # the hinges' dPhi/dx [1/m] (the damped kick's)
+        self._stage = Stage(self._pos, self._vel, self._bc, self._bv, self._bq, self._bw, self._rot, self._force,
+                            self._generalised, self._gradients)
+        self._start = Start(np.zeros((n, 3)), np.zeros((nb, 3)), np.zeros((nb, 4)), np.zeros((nb, 3, 3)), np.zeros(3),
+                            np.zeros((n, 3)), np.zeros(3))
         self._u_start, self._u = np.zeros(self.n_gen), np.zeros(self.n_gen)  # after the kick; the stage rate
-        self._point = np.zeros(3)
-        self._neighbour = frame_neighbours(self.core.shell[0], n)  # the co-rotation's vertex frames (CorotatedFactors)
+        self._neighbour = frame_neighbours(self.core.shell.triangles, n)  # the co-rotation's vertex frames (CorotatedFactors)
 
     # ------------------------------------------------------------------ Newton matrix
     def _jacobian(self) -> sp.csr_matrix:
         """J (3 np x n_gen) at the stage arrays: identity on free points, [I, -[r]x R] on bound ones."""
-        probe_block = self.core.points[1]
+        probe_block = self.core.points.block
         nf = len(self.free)
         rows = [(3 * self.free[:, None] + np.arange(3)).ravel()]
         cols = [np.arange(3 * nf)]
@@ -264,7 +268,7 @@ class Implicit(Stepper):
         matrix = (sp.diags(self.mass) + jac.T @ a @ jac).tocsc()
         self._tolerance = np.maximum(self.newton_tol, self._roundoff_floor(matrix, h))
         self.matrix = matrix  # the last factorised Newton matrix and (below) its factors, for diagnostics
-        self.factors = CorotatedFactors(self._factors_of(matrix), self._pos, self._rot, self.core.shell[0],
+        self.factors = CorotatedFactors(self._factors_of(matrix), self._pos, self._rot, self.core.shell.triangles,
                                         self._neighbour, self.free)
         self._factors.pop(h, None)
         if len(self._factors) >= KEPT_FACTORISATIONS:
@@ -312,36 +316,30 @@ class Implicit(Stepper):
         """One step of ``h`` [s] (module docstring): the compiled start (checks, kick, first guess:
         :func:`start_step`), the stage (:meth:`_solve`) and the compiled end (:func:`end_step`)."""
         core, work = self.core, self.work
-        outputs = work.outputs()
+        outputs, arrays = work.outputs, state.arrays()
         u_start, u = self._u_start, self._u
-        status, where = start_step(h, self.theta, state.origin, state.position, state.velocity, state.block_centre,
-                                   state.block_velocity, state.block_attitude, state.block_rate, state.spring,
-                                   work.clearance, state.integrals, core.spin, core.points, self.external_shell,
-                                   core.blocks, work.gravity, core.surface, core.contact, work.jets, outputs,
-                                   math.cos(FOLD_LIMIT), self.free, self._stage_rate, self._start, u_start, u)
+        status, where = start_step(h, self.theta, arrays, self.external_core, work.gravity, work.jets, outputs,
+                                   work.clearance, math.cos(FOLD_LIMIT), self.free, self._stage_rate, self._start,
+                                   u_start, u)
         if status != OK:
             if status == NON_FINITE:
                 where = first_non_finite(state.position, state.velocity)
-            raise step_error(state.time, status, where, h, core.shell[4], work.penetration, "the step diverged")
-        pos0, bc0, bq0, rot0 = self._start[:4]
-        power = self._solve(state, u, u_start, h, pos0, bc0, bq0, rot0)
+            raise step_error(state.time, status, where, h, core.shell.hinges, work.penetration, "the step diverged")
+        power = self._solve(state, u, u_start, h)
         state.time += h
         self.steps += 1
-        n_events, self.contacts = end_step(h, self.theta, u, u_start, power, state.time, state.origin, state.position,
-                                           state.velocity, state.block_centre, state.block_velocity,
-                                           state.block_attitude, state.block_rate, state.spring, work.clearance,
-                                           state.integrals, core.spin, core.points, self.free, outputs, self._start,
-                                           self._stage_rate, work.events, self.contacts, self._point)
+        n_events, self.contacts = end_step(h, self.theta, u, u_start, power, state.time, arrays, self.unknowns,
+                                           core.spin, outputs, work.clearance, self._start, self._stage_rate,
+                                           work.events, self.contacts)
         return events_list(work.events, n_events)
 
-    def _solve(self, state: State, u, u_start, h, pos0, bc0, bq0, rot0) -> float:
-        """Modified Newton on the stage rate ``u`` (in place); returns the dissipated power [W] at the stage.
+    def _solve(self, state: State, u, u_start, h) -> float:
+        """Modified Newton on the stage rate ``u`` (in place) from the step's start (``_start``); returns the
+        dissipated power [W] at the stage.
 
         A stale matrix whose iteration grows or stalls is refreshed at the first guess and the
         iteration restarted; with a fresh matrix that fails too, the run stops."""
-        core = self.core
-        args = (self.free, core.points[1], core.points[2], core.spin, core.shell, self._pos, self._vel, self._bc,
-                self._bv, self._bq, self._bw, self._rot, self._force, self._generalised, self._residual)
+        args = (self.unknowns, self.core.spin, self._start, self._stage, self._residual)
         theta_h = self.theta * h
         guess = u.copy()
         fresh = False
@@ -349,12 +347,12 @@ class Implicit(Stepper):
         if self.factors is not None:
             self._factors[h] = (self.factors, self._tolerance)  # the most recently used last
         else:
-            internal_residual(u, u_start, theta_h, self.mass, pos0, bc0, bq0, rot0, *args)
+            internal_residual(u, u_start, theta_h, *args)
             self._factorise(h)
             fresh = True
         iterations, previous = 0, math.inf
         while True:
-            _, power = internal_residual(u, u_start, theta_h, self.mass, pos0, bc0, bq0, rot0, *args)
+            _, power = internal_residual(u, u_start, theta_h, *args)
             if iterations == 0:  # co-rotated to the first guess' stage (a fresh matrix was made there: no turn)
                 self.factors.turn_to(self._pos, self._rot)
             norm = scaled_residual_norm(self._residual, self.mass, self._tolerance)
@@ -368,7 +366,7 @@ class Implicit(Stepper):
                                           f"newton_tol = {self.newton_tol:.3g} m/s or the round-off floor; "
                                           f"dt = {h:.3g} s): the step is too large for this deformation")
                 u[:] = guess  # a stale matrix: refresh it at the first guess and start again
-                internal_residual(u, u_start, theta_h, self.mass, pos0, bc0, bq0, rot0, *args)
+                internal_residual(u, u_start, theta_h, *args)
                 self._factorise(h)
                 fresh, iterations, previous = True, 0, math.inf
                 continue

@@ -12,6 +12,7 @@ the relative rate ``u_w - R0^T Omega`` over ``theta h``); bound points follow th
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -26,15 +27,59 @@ from .base import CLEARANCE_SAFETY, FOLDED, NON_FINITE, OK, PENETRATION_LIMIT, T
 from .kernels import advance_springs_and_clearance, first_folded_hinge, kick, record_contact_change, recentre
 
 
-@njit(cache=True)
-def stage_state(u, step, pos0, bc0, bq0, rotations0, free, block_of, offset, spin, pos, vel, bc, bv, bq, bw,
-                rotations):
-    """Positions [m] and velocities [m/s] of every point ``step`` [s] after the start at rate ``u``.
+class Unknowns(NamedTuple):
+    """The generalised unknowns (module docstring's layout): their masses ``mass`` (ngen,) [kg, kg m^2], the
+    ``free`` points (nf,) (indices), the probe's points (:class:`~flexland_env.dynamics.core.Points`: each bound
+    point's block and offset) and its shell (:class:`~flexland_env.dynamics.core.Shell`)."""
 
-    ``pos0``, ``bc0``, ``bq0``, ``rotations0`` are the start of the step (points relative to the
-    origin, block centres, attitudes, rotation matrices); the results go into ``pos``, ``vel``,
-    ``bc``, ``bv`` (= u_c), ``bq``, ``bw`` (= u_w) and ``rotations``.
+    mass: np.ndarray
+    free: np.ndarray
+    points: tuple
+    shell: tuple
+
+
+class Start(NamedTuple):
+    """A step's start as :func:`start_step` writes it: the points' ``position`` (np,3) [m], the blocks' centres
+    (B,3) [m], attitudes (B,4) and ``rotations`` (B,3,3); the centre of mass ``centre`` (3,) [m]; scratch: the
+    kicked velocities ``new_velocity`` (np,3) [m/s] and an event's ``point`` (3,) [m]."""
+
+    position: np.ndarray
+    block_centre: np.ndarray
+    block_attitude: np.ndarray
+    rotations: np.ndarray
+    centre: np.ndarray
+    new_velocity: np.ndarray
+    point: np.ndarray
+
+
+class Stage(NamedTuple):
+    """The implicit stage's arrays: the points' ``position`` and ``velocity`` (np,3), the blocks' centres,
+    velocities (B,3), attitudes (B,4), rates (B,3) and ``rotations`` (B,3,3) at the stage (:func:`stage_state`),
+    the point forces ``force`` (np,3) [N], their ``generalised`` forces (ngen,) and the hinges' rate
+    ``gradients`` (nh,4,3) [1/m] (:func:`hinge_rate_gradients`, the damped kick's) at the step's start."""
+
+    position: np.ndarray
+    velocity: np.ndarray
+    block_centre: np.ndarray
+    block_velocity: np.ndarray
+    block_attitude: np.ndarray
+    block_rate: np.ndarray
+    rotations: np.ndarray
+    force: np.ndarray
+    generalised: np.ndarray
+    gradients: np.ndarray
+
+
+@njit(cache=True)
+def stage_state(u, step, start, unknowns, spin, target, rotations):
+    """Positions [m] and velocities [m/s] of every point ``step`` [s] after the ``start`` (:class:`Start`) at rate
+    ``u``, into ``target``'s ``position``, ``velocity``, ``block_centre``, ``block_velocity`` (= u_c),
+    ``block_attitude`` and ``block_rate`` (= u_w) (a :class:`Stage` or a state's arrays) and ``rotations``.
     """
+    pos0, bc0, bq0, rotations0 = start.position, start.block_centre, start.block_attitude, start.rotations
+    pos, vel, bc, bv, bq, bw = (target.position, target.velocity, target.block_centre, target.block_velocity,
+                                target.block_attitude, target.block_rate)
+    free, block_of, offset = unknowns.free, unknowns.points.block, unknowns.points.offset
     nf = free.shape[0]
     rel = np.empty(3)
     for k in range(nf):
@@ -81,52 +126,51 @@ def generalised_force(force, pos, bc, rotations, free, block_of, out):
 
 
 @njit(cache=True)
-def internal_residual(u, u_start, theta_h, mass, pos0, bc0, bq0, rotations0, free, block_of, offset, spin, shell,
-                      pos, vel, bc, bv, bq, bw, rotations, force, generalised, residual):
+def internal_residual(u, u_start, theta_h, unknowns, spin, start, stage, residual):
     """Residual ``M (u - u_start) - theta h J^T F_int(x_theta, v_theta)`` of the implicit stage.
 
-    ``F_int`` is the shell's membrane and bending force plus its Kelvin-Voigt damping force;
-    ``mass`` (ngen,) the generalised masses [kg, kg m^2]. Fills the stage arrays of
-    :func:`stage_state` and ``force`` (np, 3) [N]; returns ``(elastic energy [J], dissipated
-    power [W] >= 0)`` at the stage.
+    ``F_int`` is the shell's membrane and bending force plus its Kelvin-Voigt damping force; ``M`` the
+    ``unknowns``' masses (:class:`Unknowns`). Fills the ``stage`` arrays (:class:`Stage`: :func:`stage_state` from
+    the ``start``, ``force`` [N], ``generalised``); returns ``(elastic energy [J], dissipated power [W] >= 0)``
+    at the stage.
     """
-    triangles, tri_rest_sq, tri_stiffness, tri_loss_time, hinges, hinge_stiffness, hinge_rest_phi, \
-        hinge_loss_time, curvature = shell
-    stage_state(u, theta_h, pos0, bc0, bq0, rotations0, free, block_of, offset, spin, pos, vel, bc, bv, bq, bw,
-                rotations)
+    shell = unknowns.shell
+    pos, vel, force = stage.position, stage.velocity, stage.force
+    stage_state(u, theta_h, start, unknowns, spin, stage, stage.rotations)
     force[:, :] = 0.0
-    w_m, p_m = add_membrane_forces_with_damping(pos, vel, triangles, tri_rest_sq, tri_stiffness, tri_loss_time, force,
-                                                force)
-    w_b, p_b = add_bending_forces_with_damping(pos, vel, hinges, hinge_stiffness, hinge_rest_phi, curvature,
-                                               hinge_loss_time, force, force)
-    stage_residual(u, u_start, theta_h, mass, force, pos, bc, rotations, free, block_of, generalised, residual)
+    w_m, p_m = add_membrane_forces_with_damping(pos, vel, shell.triangles, shell.tri_rest_sq, shell.tri_stiffness,
+                                                shell.tri_loss_time, force, force)
+    w_b, p_b = add_bending_forces_with_damping(pos, vel, shell.hinges, shell.hinge_stiffness, shell.hinge_rest_phi,
+                                               shell.curvature, shell.hinge_loss_time, force, force)
+    stage_residual(u, u_start, theta_h, unknowns, stage, residual)
     return w_m + w_b, p_m + p_b
 
 
 @njit(cache=True)
-def damping_residual(u, u_start, h, mass, pos0, bc0, bq0, rotations0, free, block_of, offset, spin, shell,
-                     pos, vel, bc, bv, bq, bw, rotations, force, generalised, gradients, residual):
+def damping_residual(u, u_start, h, unknowns, spin, start, stage, residual):
     """Residual ``M (u - u_start) - h J^T F_damp(x0, u)`` of the backward-Euler damping stage
     (:class:`flexland_env.dynamics.steppers.damped_kick.DampedKick`): the Kelvin-Voigt damping force of the shell at
     the start positions moving at the end rate ``u``. Same arguments and stage arrays as
-    :func:`internal_residual` (the positions stay those of the start), ``gradients`` the hinges'
+    :func:`internal_residual` (the positions stay those of the start), ``stage.gradients`` the hinges'
     :func:`hinge_rate_gradients` at the start positions; returns ``(0, dissipated power [W] >= 0)`` at ``u``.
     """
-    triangles, tri_rest_sq, tri_stiffness, tri_loss_time, hinges, hinge_stiffness, hinge_rest_phi, \
-        hinge_loss_time, curvature = shell
-    stage_state(u, 0.0, pos0, bc0, bq0, rotations0, free, block_of, offset, spin, pos, vel, bc, bv, bq, bw,
-                rotations)
+    shell = unknowns.shell
+    pos, vel, force = stage.position, stage.velocity, stage.force
+    stage_state(u, 0.0, start, unknowns, spin, stage, stage.rotations)
     force[:, :] = 0.0
-    p_m = add_membrane_damping_forces(pos, vel, triangles, tri_stiffness, tri_loss_time, force)
-    p_b = add_bending_damping_forces_at(gradients, vel, hinges, hinge_stiffness, hinge_loss_time, force)
-    stage_residual(u, u_start, h, mass, force, pos, bc, rotations, free, block_of, generalised, residual)
+    p_m = add_membrane_damping_forces(pos, vel, shell.triangles, shell.tri_stiffness, shell.tri_loss_time, force)
+    p_b = add_bending_damping_forces_at(stage.gradients, vel, shell.hinges, shell.hinge_stiffness,
+                                        shell.hinge_loss_time, force)
+    stage_residual(u, u_start, h, unknowns, stage, residual)
     return 0.0, p_m + p_b
 
 
 @njit(cache=True)
-def stage_residual(u, u_start, step, mass, force, pos, bc, rotations, free, block_of, generalised, residual):
-    """``residual = M (u - u_start) - step J^T force``, ``generalised`` = J^T force."""
-    generalised_force(force, pos, bc, rotations, free, block_of, generalised)
+def stage_residual(u, u_start, step, unknowns, stage, residual):
+    """``residual = M (u - u_start) - step J^T force``, ``stage.generalised`` = J^T ``stage.force``."""
+    mass, generalised = unknowns.mass, stage.generalised
+    generalised_force(stage.force, stage.position, stage.block_centre, stage.rotations, unknowns.free,
+                      unknowns.points.block, generalised)
     for j in range(u.shape[0]):
         residual[j] = mass[j] * (u[j] - u_start[j]) - step * generalised[j]
 
@@ -146,15 +190,19 @@ def scaled_residual_norm(residual, mass, tolerance):
 
 
 @njit(cache=True)
-def finish_step(u, u_start, theta, h, pos0, bc0, bq0, rotations0, free, block_of, offset, spin, pos, vel, bc, bv,
-                bq, bw, rotations):
-    """End of the step from the converged stage rate ``u``: positions moved by ``h u``, velocities
-    ``u_start + (u - u_start) / theta`` (blocks likewise), bound points placed on their blocks."""
+def finish_step(u, u_start, theta, h, start, unknowns, spin, target, rotations):
+    """End of the step from the converged stage rate ``u``: positions moved by ``h u`` from the ``start``,
+    velocities ``u_start + (u - u_start) / theta`` (blocks likewise), bound points placed on their blocks, into
+    ``target`` (a state's arrays) and ``rotations``."""
     end = np.empty_like(u)
     for j in range(u.shape[0]):
         end[j] = u_start[j] + (u[j] - u_start[j]) / theta
+    free, block_of, offset = unknowns.free, unknowns.points.block, unknowns.points.offset
+    pos, vel, bc, bv, bq, bw = (target.position, target.velocity, target.block_centre, target.block_velocity,
+                                target.block_attitude, target.block_rate)
+    bc0 = start.block_centre
     nf = free.shape[0]
-    stage_state(u, h, pos0, bc0, bq0, rotations0, free, block_of, offset, spin, pos, vel, bc, bv, bq, bw, rotations)
+    stage_state(u, h, start, unknowns, spin, target, rotations)
     for k in range(nf):
         for a in range(3):
             vel[free[k], a] = end[3 * k + a]
@@ -252,24 +300,22 @@ def precondition(band_solve, preconditioner, r, out):
 
 
 @njit(cache=True)
-def damping_stage_cg(band_solve, u, u_start, h, mass, pos0, bc0, bq0, rotations0, free, block_of, offset, spin,
-                     stage, preconditioner, scratch, tolerance, max_iterations):
+def damping_stage_cg(band_solve, u, u_start, h, unknowns, spin, start, stage, preconditioner, scratch, tolerance,
+                     max_iterations):
     """The damped kick's damping stage ``R(u) = 0`` (:func:`damping_residual`) by preconditioned conjugate gradients
     from ``u`` (in place), at most ``max_iterations + 1`` of them.
 
     ``R`` is affine in ``u`` (the frame's rotation adds a constant to the bound points' velocities): its matrix
-    times ``p`` is ``R`` at ``p`` with no start rate and no frame rotation. ``stage`` = (shell, then the stage arrays
-    of :func:`damping_residual`: pos, vel, bc, bv, bq, bw, rotations, force, generalised, gradients: the hinges'
-    :func:`hinge_rate_gradients` at the start positions, which the caller computes); ``preconditioner`` and
+    times ``p`` is ``R`` at ``p`` with no start rate and no frame rotation. ``unknowns``, ``start`` and ``stage`` as
+    :func:`damping_residual` takes them (``stage.gradients`` computed by the caller); ``preconditioner`` and
     ``band_solve`` as :func:`precondition`; ``scratch`` six (n,) arrays; converged when the residual as a velocity
     is below ``tolerance`` (n,) [m/s, rad/s] (:func:`scaled_residual_norm`). Returns ``(converged, iterations,
     dissipated power [W] at u, the last residual's scaled norm)``.
     """
-    shell, pos, vel, bc, bv, bq, bw, rotations, force, generalised, gradients = stage
+    mass = unknowns.mass
     residual, r, z, p, q, no_rate = scratch
     no_rate[:] = 0.0
-    _, power = damping_residual(u, u_start, h, mass, pos0, bc0, bq0, rotations0, free, block_of, offset, spin,
-                                shell, pos, vel, bc, bv, bq, bw, rotations, force, generalised, gradients, residual)
+    _, power = damping_residual(u, u_start, h, unknowns, spin, start, stage, residual)
     r[:] = -residual
     precondition(band_solve, preconditioner, r, z)
     p[:] = z
@@ -277,12 +323,9 @@ def damping_stage_cg(band_solve, u, u_start, h, mass, pos0, bc0, bq0, rotations0
     for iterations in range(max_iterations + 1):
         if scaled_residual_norm(r, mass, tolerance) <= 1.0:
             if iterations > 0:
-                _, power = damping_residual(u, u_start, h, mass, pos0, bc0, bq0, rotations0, free, block_of, offset,
-                                            spin, shell, pos, vel, bc, bv, bq, bw, rotations, force, generalised,
-                                            gradients, residual)
+                _, power = damping_residual(u, u_start, h, unknowns, spin, start, stage, residual)
             return True, iterations, power, scaled_residual_norm(r, mass, tolerance)
-        damping_residual(p, no_rate, h, mass, pos0, bc0, bq0, rotations0, free, block_of, offset, 0.0, shell, pos,
-                         vel, bc, bv, bq, bw, rotations, force, generalised, gradients, q)
+        damping_residual(p, no_rate, h, unknowns, 0.0, start, stage, q)
         alpha = rz / np.dot(p, q)
         for j in range(u.shape[0]):
             u[j] += alpha * p[j]
@@ -296,39 +339,38 @@ def damping_stage_cg(band_solve, u, u_start, h, mass, pos0, bc0, bq0, rotations0
 
 
 @njit(cache=True)
-def start_step(h, theta, origin, pos, vel, bc, bv, bq, bw, spring, clearance, integrals, spin, points, shell, blocks,
-               gravity, surface, contact, jets, outputs, cos_fold, free, stage_rate, start, u_start, u):
+def start_step(h, theta, state, core, gravity, jets, outputs, clearance, cos_fold, free, stage_rate, start, u_start,
+               u):
     """The implicit schemes' step of ``h`` [s] up to their implicit stage, in place (``Implicit._step``).
 
     Checks the shell (``FOLDED``: a hinge bent beyond ``acos(cos_fold)``), re-anchors the gravity at the centre of
-    mass when it must be, evaluates the right-hand side with ``shell`` (the outside forces' shell: none, or the
-    elastic forces alone; :func:`evaluate`'s arguments, ``outputs`` the workspace's outputs), checks it
-    (``NON_FINITE``, ``TOO_DEEP``), kicks the velocities by it (:func:`kick`) and writes ``start`` = (pos0, bc0,
-    bq0, rotations0, centre, new_velocity): the step's start positions, block centres, attitudes and rotations,
-    the centre of mass, and scratch; ``u_start`` the generalised velocities after the kick and ``u`` the first
-    guess of the stage rate, ``u_start + theta h stage_rate``. Returns ``(status, where)``: ``OK`` or the failure,
-    ``where`` its hinge or point.
+    mass when it must be, evaluates the right-hand side with ``core.shell`` (the outside forces' shell: none, or
+    the elastic forces alone; :func:`evaluate`'s arguments, ``outputs`` the workspace's outputs), checks it
+    (``NON_FINITE``, ``TOO_DEEP``), kicks the velocities by it (:func:`kick`) and writes ``start``
+    (:class:`Start`): the step's start positions, block centres, attitudes and rotations, the centre of mass;
+    ``u_start`` the generalised velocities after the kick and ``u`` the first guess of the stage rate,
+    ``u_start + theta h stage_rate``. Returns ``(status, where)``: ``OK`` or the failure, ``where`` its hinge or
+    point.
     """
-    acc, bacc, balpha, spring_out, spring_rate, in_contact, penetration, energies, powers, nonconservative, force, \
-        rotations = outputs
-    pos0, bc0, bq0, rotations0, centre, new_velocity = start
-    mass, block_of = points[0], points[1]
-    folded = first_folded_hinge(pos, shell[4], cos_fold)
+    origin, pos, vel, bc, bv, bq, bw = (state.origin, state.position, state.velocity, state.block_centre,
+                                        state.block_velocity, state.block_attitude, state.block_rate)
+    acc, bacc, balpha, penetration = outputs.acc, outputs.bacc, outputs.balpha, outputs.penetration
+    energies, nonconservative, rotations = outputs.energies, outputs.nonconservative, outputs.rotations
+    centre, new_velocity = start.centre, start.new_velocity
+    spin, block_of = core.spin, core.points.block
+    folded = first_folded_hinge(pos, core.shell.hinges, cos_fold)
     if folded >= 0:
         return FOLDED, folded
-    g_code, poly, field = gravity
-    centre_of_mass(origin, pos, mass, block_of, bc, blocks[0], centre)
-    if needs_anchor(g_code, centre, field):
-        anchor_gravity(centre, poly, field)
-    evaluate(origin, pos, vel, bc, bv, bq, bw, spring, clearance, spin, points, shell, blocks, gravity, surface,
-             contact, jets, acc, bacc, balpha, spring_out, spring_rate, in_contact, penetration, energies, powers,
-             nonconservative, force, rotations, vel, 0.0, in_contact)
+    centre_of_mass(origin, pos, core.points.mass, block_of, bc, core.blocks.mass, centre)
+    if needs_anchor(gravity.code, centre, gravity.field):
+        anchor_gravity(centre, gravity.polyhedron, gravity.field)
+    evaluate(state, clearance, core, gravity, jets, outputs, vel, 0.0, outputs.in_contact)
     if not (math.isfinite(energies[0]) and math.isfinite(energies[3])):
         return NON_FINITE, -1
     deepest = np.argmax(penetration)
     if penetration[deepest] > PENETRATION_LIMIT:
         return TOO_DEEP, deepest
-    kick(h, pos, vel, new_velocity, acc, block_of, bc, bv, bw, bacc, balpha, rotations, spin, integrals,
+    kick(h, pos, vel, new_velocity, acc, block_of, bc, bv, bw, bacc, balpha, rotations, spin, state.integrals,
          nonconservative)
     vel[:, :] = new_velocity
     nf = free.shape[0]
@@ -341,32 +383,29 @@ def start_step(h, theta, origin, pos, vel, bc, bv, bq, bw, spring, clearance, in
             u_start[3 * nf + 6 * b + 3 + a] = bw[b, a]
     for j in range(u.shape[0]):
         u[j] = u_start[j] + theta * h * stage_rate[j]
-    pos0[:, :] = pos
-    bc0[:, :] = bc
-    bq0[:, :] = bq
-    rotations0[:, :, :] = rotations
+    start.position[:, :] = pos
+    start.block_centre[:, :] = bc
+    start.block_attitude[:, :] = bq
+    start.rotations[:, :, :] = rotations
     return OK, -1
 
 
 @njit(cache=True)
-def end_step(h, theta, u, u_start, power, time, origin, pos, vel, bc, bv, bq, bw, spring, clearance, integrals, spin,
-             points, free, outputs, start, stage_rate, events, contacts, point):
+def end_step(h, theta, u, u_start, power, time, state, unknowns, spin, outputs, clearance, start, stage_rate, events,
+             contacts):
     """The implicit schemes' step after the stage rate ``u`` has converged, in place (``Implicit._step``): the
-    damping work ``h power`` [J] counted, the next first guess's ``stage_rate`` kept, the positions and velocities
-    finished (:func:`finish_step`), the tangential springs and broad phase advanced, a contact change at the step's
-    end ``time`` [s] recorded in ``events`` (into ``point`` (3,) scratch) and the origin recentred. ``start`` as
-    :func:`start_step` left it. Returns ``(events recorded, contacts now)``."""
-    spring_out, spring_rate, in_contact, energies, rotations = outputs[3], outputs[4], outputs[5], outputs[7], \
-        outputs[11]
-    pos0, bc0, bq0, rotations0, centre = start[0], start[1], start[2], start[3], start[4]
-    integrals[DAMPING_WORK] -= h * power
+    damping work ``h power`` [J] counted, the next first guess's ``stage_rate`` kept, the ``state``'s positions and
+    velocities finished (:func:`finish_step`), the tangential springs and broad phase advanced, a contact change at
+    the step's end ``time`` [s] recorded in ``events`` (into ``start.point`` scratch) and the origin recentred.
+    ``start`` as :func:`start_step` left it. Returns ``(events recorded, contacts now)``."""
+    origin, pos, vel, bc = state.origin, state.position, state.velocity, state.block_centre
+    state.integrals[DAMPING_WORK] -= h * power
     for j in range(u.shape[0]):
         stage_rate[j] = (u[j] - u_start[j]) / (theta * h)
-    finish_step(u, u_start, theta, h, pos0, bc0, bq0, rotations0, free, points[1], points[2], spin, pos, vel, bc, bv,
-                bq, bw, rotations)
-    advance_springs_and_clearance(h, vel, spring, spring_out, spring_rate, clearance)
-    n_events, contacts = record_contact_change(events, 0, contacts, time, origin, pos, in_contact, centre,
-                                               energies[0], point)
+    finish_step(u, u_start, theta, h, start, unknowns, spin, state, outputs.rotations)
+    advance_springs_and_clearance(h, vel, state.spring, outputs.spring_out, outputs.spring_rate, clearance)
+    n_events, contacts = record_contact_change(events, 0, contacts, time, origin, pos, outputs.in_contact,
+                                               start.centre, outputs.energies[0], start.point)
     recentre(origin, pos, bc)
     return n_events, contacts
 

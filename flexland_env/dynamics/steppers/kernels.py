@@ -139,7 +139,7 @@ def lead_velocities(pos, vel, bc, bv, bq, bw, history, block_of, offset, spin, r
     Kick-drift's velocity lags its positions by half of the last step h; the last kick changed it by h times the
     acceleration, so adding half that change brings it to the positions' time to second order, whatever h was.
     """
-    previous, previous_bv, previous_bw = history[1], history[2], history[3]
+    previous, previous_bv, previous_bw = history.velocity, history.block_velocity, history.block_rate
     for i in range(pos.shape[0]):
         for k in range(3):
             out[i, k] = lead(vel[i, k], previous[i, k])

@@ -10,6 +10,7 @@ damped-kick step configured, its longer steps are taken instead clear of the sur
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -29,13 +30,13 @@ FREE_CHECK_STEPS = 16
 
 
 @njit(cache=True)
-def symplectic_euler_steps(n_steps, dt, time, origin, pos, vel, bc, bv, bq, bw, springs, integrals, spin,
-                           points, shell, blocks, gravity, surface, contact, jets, work, clearance, history, events,
+def symplectic_euler_steps(n_steps, dt, time, state, core, gravity, jets, out, clearance, history, events,
                            contacts_before):
     """Advance ``n_steps`` kick-drift steps of ``dt`` [s] in place.
 
-    ``work`` is :meth:`Workspace.outputs`; ``clearance`` the broad-phase bounds (kept across
-    calls); ``events`` the event buffer; ``contacts_before`` the number of points in contact
+    ``state`` (:class:`~flexland_env.dynamics.state.StateArrays`) is moved in place; ``core``, ``gravity``,
+    ``jets`` and ``out`` (:attr:`Workspace.outputs`) as :func:`evaluate` takes them; ``clearance`` the broad-phase
+    bounds (kept across calls); ``events`` the event buffer; ``contacts_before`` the number of points in contact
     before the first step. Returns ``(status, steps_done, n_events, contacts_after, where)``,
     ``where`` the index of the offending point when the status is not OK (else -1).
 
@@ -45,34 +46,37 @@ def symplectic_euler_steps(n_steps, dt, time, origin, pos, vel, bc, bv, bq, bw, 
       dashpots would otherwise lag half a step;
     * a point that entered contact within the last drift gets the onset correction of
       :func:`flexland_env.dynamics.forces.contact_forces`.
-    ``history`` (:meth:`KickDriftHistory.arrays`, kept across calls) holds what both need of the
+    ``history`` (:class:`KickDriftRecord`, kept across calls) holds what both need of the
     last step: which points were in contact at its evaluation and the velocities before its kick.
     The shell's own Kelvin-Voigt damping keeps the lagging velocities, and with them the
     stability limit of :mod:`flexland_env.dynamics.stability`.
     """
-    acc, bacc, balpha, spring_out, spring_rate, in_contact, penetration, energies, powers, nonconservative, force, \
-        rotations = work
+    origin, pos, vel, bc, bv, bq, bw = (state.origin, state.position, state.velocity, state.block_centre,
+                                        state.block_velocity, state.block_attitude, state.block_rate)
+    springs, integrals, spin = state.spring, state.integrals, core.spin
+    acc, bacc, balpha, spring_out, spring_rate = out.acc, out.bacc, out.balpha, out.spring_out, out.spring_rate
+    in_contact, penetration, energies = out.in_contact, out.penetration, out.energies
+    nonconservative, rotations = out.nonconservative, out.rotations
     new_velocity, led = np.empty_like(vel), np.empty_like(vel)
     led_bv, led_bw = np.empty_like(bv), np.empty_like(bw)
-    touching, previous, previous_bv, previous_bw = history
-    mass, block_of = points[0], points[1]
-    block_mass = blocks[0]
-    g_code, poly, field = gravity
+    touching, previous, previous_bv, previous_bw = (history.touching, history.velocity, history.block_velocity,
+                                                    history.block_rate)
+    mass, block_of, offset = core.points.mass, core.points.block, core.points.offset
+    block_mass = core.blocks.mass
+    g_code, poly, field = gravity.code, gravity.polyhedron, gravity.field
     centre, point, rel = np.empty(3), np.empty(3), np.empty(3)
     n_events = 0
     contacts = contacts_before
     for step in range(n_steps):
         if step % FOLD_CHECK_INTERVAL == 0:
-            folded = first_folded_hinge(pos, shell[4], math.cos(FOLD_LIMIT))
+            folded = first_folded_hinge(pos, core.shell.hinges, math.cos(FOLD_LIMIT))
             if folded >= 0:
                 return FOLDED, step, n_events, contacts, folded
         centre_of_mass(origin, pos, mass, block_of, bc, block_mass, centre)
         if needs_anchor(g_code, centre, field):
             anchor_gravity(centre, poly, field)
-        lead_velocities(pos, vel, bc, bv, bq, bw, history, block_of, points[2], spin, rotations, led, led_bv, led_bw)
-        evaluate(origin, pos, vel, bc, bv, bq, bw, springs, clearance, spin, points, shell, blocks, gravity,
-                 surface, contact, jets, acc, bacc, balpha, spring_out, spring_rate, in_contact, penetration,
-                 energies, powers, nonconservative, force, rotations, led, dt, touching)
+        lead_velocities(pos, vel, bc, bv, bq, bw, history, block_of, offset, spin, rotations, led, led_bv, led_bw)
+        evaluate(state, clearance, core, gravity, jets, out, led, dt, touching)
         touching[:] = in_contact
         previous[:, :] = vel
         previous_bv[:, :] = bv
@@ -106,24 +110,34 @@ def symplectic_euler_steps(n_steps, dt, time, origin, pos, vel, bc, bv, bq, bw, 
     return OK, n_steps, n_events, contacts, -1
 
 
+class KickDriftRecord(NamedTuple):
+    """What kick-drift's contact law keeps of its last step: ``touching`` (np,) int8, in contact at its
+    evaluation; the ``velocity`` (np,3) [m/s], ``block_velocity`` (B,3) [m/s] and ``block_rate`` (B,3) [rad/s]
+    before its kick."""
+
+    touching: np.ndarray
+    velocity: np.ndarray
+    block_velocity: np.ndarray
+    block_rate: np.ndarray
+
+
 class KickDriftHistory(StepHistory):
-    """What kick-drift's contact law needs of its last step (:func:`symplectic_euler_steps`): ``arrays`` =
-    (touching (np,) int8: in contact at its evaluation; the velocities (np,3) [m/s], block velocities (B,3) [m/s] and
-    block rates (B,3) [rad/s] before its kick), valid for the state it left at the time it left it."""
+    """What kick-drift's contact law needs of its last step (:func:`symplectic_euler_steps`): ``arrays``
+    (:class:`KickDriftRecord`), valid for the state it left at the time it left it."""
 
     def __init__(self, n_points: int, n_blocks: int):
         super().__init__()
-        self.arrays = (np.zeros(n_points, dtype=np.int8), np.zeros((n_points, 3)), np.zeros((n_blocks, 3)),
-                       np.zeros((n_blocks, 3)))
+        self.arrays = KickDriftRecord(np.zeros(n_points, dtype=np.int8), np.zeros((n_points, 3)),
+                                      np.zeros((n_blocks, 3)), np.zeros((n_blocks, 3)))
 
     def start(self, state: State, in_contact: np.ndarray) -> None:
         """No last step: the contacts ``in_contact`` the state starts with are no onsets and its velocities lead
         themselves."""
-        touching, previous, previous_bv, previous_bw = self.arrays
-        touching[:] = in_contact
-        previous[:] = state.velocity
-        previous_bv[:] = state.block_velocity
-        previous_bw[:] = state.block_rate
+        record = self.arrays
+        record.touching[:] = in_contact
+        record.velocity[:] = state.velocity
+        record.block_velocity[:] = state.block_velocity
+        record.block_rate[:] = state.block_rate
 
 
 class SymplecticEuler(Stepper):
@@ -194,15 +208,13 @@ class SymplecticEuler(Stepper):
         events = []
         while n_steps > 0:
             status, done, n_events, self.contacts, where = symplectic_euler_steps(
-                n_steps, dt, state.time, state.origin, state.position, state.velocity, state.block_centre,
-                state.block_velocity, state.block_attitude, state.block_rate, state.spring, state.integrals,
-                core.spin, core.points, core.shell, core.blocks, work.gravity, core.surface, core.contact,
-                work.jets, work.outputs(), work.clearance, self.history.arrays, work.events, self.contacts)
+                n_steps, dt, state.time, state.arrays(), core, work.gravity, work.jets, work.outputs, work.clearance,
+                self.history.arrays, work.events, self.contacts)
             self.steps += done
             state.time += done * dt
             events += events_list(work.events, n_events)
             if status in (NON_FINITE, FOLDED, TOO_DEEP):
-                raise step_error(state.time, status, where, dt, core.shell[4], work.penetration,
+                raise step_error(state.time, status, where, dt, core.shell.hinges, work.penetration,
                                  "the explicit step is above the stability limit, or a force blew up")
             n_steps -= done
         self.history.stepped(state)

@@ -24,17 +24,21 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from functools import cached_property
 import os
 from concurrent.futures import ThreadPoolExecutor
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
-from ...asteroid.fields import surface_at
+from ...asteroid.fields import Gravity, surface_at
+from ..core import Points
 from ...rotations import quaternion_to_matrix
 from ..stability import rigid_time_step
 from .base import CLEARANCE_SAFETY, EVENTS_FULL, NON_FINITE, OK, PENETRATION_LIMIT, TOO_DEEP, SimulationError
-from .rigid import RigidProbe, arm_lengths, record_contact_change, rigid_kinetic_energy, rigid_scratch, rigid_step
+from .rigid import (RigidBody, RigidMotion, RigidProbe, RigidScratch, Surroundings, arm_lengths,
+                    record_contact_change, rigid_kinetic_energy, rigid_scratch, rigid_step)
 
 #: a point is a contact point when it lies within this distance [m] of the probe's lowest point
 #: in some direction (see the module docstring).
@@ -78,14 +82,49 @@ def flight_reach(clearance, velocity, omega_rel_norm, radius):
     return least / (CLEARANCE_SAFETY * speed + 1e-300)
 
 
+class LanderRows(NamedTuple):
+    """Each probe's own arrays, a leading axis N: ``time`` [s], ``origin``, ``centre`` (relative to it) [m],
+    ``velocity`` [m/s], ``attitude`` (N,4), ``omega`` [rad/s], ``previous`` (N,2,3) its velocity and omega before its
+    last kick (as :attr:`flexland_env.dynamics.steppers.rigid.RigidProbe.previous`), the contact points'
+    ``springs`` (N,nc,3) [m] and ``clearance`` (N,nc) [m], the ledger's ``integrals`` (N,3) [J], its share of the
+    mass over its contact points ``contact_mass`` (N,nc) [kg], its gravity ``fields`` (N,17)
+    (:class:`flexland_env.asteroid.fields.Gravity`) and its jets' forces ``jet_force`` (N,B,3) [N]."""
+
+    time: np.ndarray
+    origin: np.ndarray
+    centre: np.ndarray
+    velocity: np.ndarray
+    attitude: np.ndarray
+    omega: np.ndarray
+    previous: np.ndarray
+    springs: np.ndarray
+    clearance: np.ndarray
+    integrals: np.ndarray
+    contact_mass: np.ndarray
+    fields: np.ndarray
+    jet_force: np.ndarray
+
+
+class LanderLog(NamedTuple):
+    """What each probe's advance reports, a leading axis N: its ``events`` (N, capacity, 6) and their count
+    ``n_events``, the points in ``contacts`` now, its ``status``, the point ``where`` it failed and the ``steps``
+    it took."""
+
+    events: np.ndarray
+    n_events: np.ndarray
+    contacts: np.ndarray
+    status: np.ndarray
+    where: np.ndarray
+    steps: np.ndarray
+
+
 @njit(cache=True)
-def advance_lander(until, dt, dt_flight, time, origin, centre, velocity, attitude, omega, previous, shape, inertia,
-                   inverse_inertia, mass, radius, jet_force, jet_arms, springs, clearance, integrals, spin, points,
-                   surface, contact, gravity, work, events, contacts, rotation, scratch, point):
+def advance_lander(until, dt, dt_flight, time, body, motion, around, work, events, contacts, rotation, scratch,
+                   point):
     """Advance one rigid probe from ``time`` to ``until`` [s] (arguments of :func:`rigid_step`).
 
     Steps ``dt`` in contact or near it, up to ``dt_flight`` in flight (see the module
-    docstring; ``dt_flight <= dt``: every step ``dt``); ``radius`` [m] bounds the points' distance from the
+    docstring; ``dt_flight <= dt``: every step ``dt``); ``body.radius`` [m] bounds the points' distance from the
     centre of mass. Returns
     ``(status, time, n_events, contacts, where, steps)``; the status is not OK on a failure or when
     ``events`` is full (call again to go on).
@@ -93,28 +132,28 @@ def advance_lander(until, dt, dt_flight, time, origin, centre, velocity, attitud
     n_events = 0
     steps = 0
     rel = scratch[7]
-    arm_length = arm_lengths(shape)
+    attitude, omega, velocity, clearance = motion.attitude, motion.omega, motion.velocity, motion.clearance
+    spin = around.spin
     while time < until - 1e-12:
         h = dt
         if contacts == 0 and dt_flight > dt:
             quaternion_to_matrix(attitude, rotation)
             for k in range(3):
                 rel[k] = omega[k] - rotation[2, k] * spin
-            reach = flight_reach(clearance, velocity, math.sqrt(rel[0] ** 2 + rel[1] ** 2 + rel[2] ** 2), radius)
+            reach = flight_reach(clearance, velocity, math.sqrt(rel[0] ** 2 + rel[1] ** 2 + rel[2] ** 2),
+                                 body.radius)
             if reach > dt:
                 h = min(dt_flight, reach)
         h = min(h, until - time)
-        status, now, where = rigid_step(h, origin, centre, velocity, attitude, omega, previous, shape, arm_length,
-                                        inertia, inverse_inertia, mass, jet_force, jet_arms, springs, clearance,
-                                        integrals, spin, points, surface, contact, gravity, work, rotation, scratch)
+        status, now, where = rigid_step(h, body, motion, around, work, rotation, scratch)
         time += h
         steps += 1
         if status != OK:
             return status, time, n_events, contacts, where, steps
         if (now > 0) != (contacts > 0):
-            kinetic = rigid_kinetic_energy(mass, velocity, inertia, rel)
-            n_events = record_contact_change(events, n_events, now, time, origin, centre, work[0], work[5],
-                                             kinetic, point)
+            kinetic = rigid_kinetic_energy(body.mass, velocity, body.inertia, rel)
+            n_events = record_contact_change(events, n_events, now, time, motion.origin, motion.centre, work.pos,
+                                             work.in_contact, kinetic, point)
         contacts = now
         if n_events >= events.shape[0] - 1:
             return EVENTS_FULL, time, n_events, contacts, -1, steps
@@ -122,21 +161,26 @@ def advance_lander(until, dt, dt_flight, time, origin, centre, velocity, attitud
 
 
 @njit(cache=True, nogil=True)
-def advance_landers(order, until, active, dt, dt_flight, time, origin, centre, velocity, attitude, omega, previous,
-                    shape, inertia, inverse_inertia, mass, radius, jet_force, jet_arms, springs, clearance, integrals,
-                    spin, mass_c, block_c, offset_c, contact_offset_c, contact_mass, e_star_c, surface, contact,
-                    g_code, poly, fields, pos, vel, force, spring_out, spring_rate, in_contact, penetration, depth,
-                    normals, radii, placed, touching, led, events, n_events, contacts, status, where, steps):
+def advance_landers(order, until, active, dt, dt_flight, body, shared, rows, work, log):
     """Advance every ``active`` probe i of ``order`` (indices) to ``until[i]`` [s] (:func:`advance_lander`).
 
-    Releases the GIL, so threads can advance disjoint sets of probes at once. Per-probe arrays have a
-    leading axis N (``previous`` (N, 2, 3) each probe's velocity and omega before its last kick, as
-    :attr:`flexland_env.dynamics.steppers.rigid.RigidProbe.previous`; ``contact_mass`` (N, nc) is each probe's share of
-    the mass, ``fields`` (N, 17) each probe's gravity field and anchor,
-    :func:`flexland_env.asteroid.fields.gravity_bundle`); the model
-    (``shape``, ``inertia``, contact arrays ``*_c``, the polyhedron ``poly``) is shared. Writes
-    ``time``, ``n_events``, ``contacts``, ``status`` and ``where`` of each probe and adds its steps to ``steps``.
+    Releases the GIL, so threads can advance disjoint sets of probes at once. ``rows`` (:class:`LanderRows`) and
+    ``work`` (:class:`~flexland_env.dynamics.steppers.rigid.RigidScratch`) hold each probe's arrays (a leading
+    axis N); the frozen probe ``body`` (:class:`~flexland_env.dynamics.steppers.rigid.RigidBody`) and the
+    :class:`~flexland_env.dynamics.steppers.rigid.Surroundings` ``shared`` (spin, the contact points' arrays,
+    surface, contact law, gravity rung) are the same for all (a probe's own contact mass, gravity field and jets
+    are in its rows). Writes each probe's ``rows.time`` and its ``log`` (:class:`LanderLog`), whose ``steps`` it
+    adds to.
     """
+    time, origin, centre, velocity, attitude, omega = (rows.time, rows.origin, rows.centre, rows.velocity,
+                                                       rows.attitude, rows.omega)
+    previous, springs, clearance, integrals, contact_mass = (rows.previous, rows.springs, rows.clearance,
+                                                             rows.integrals, rows.contact_mass)
+    pos, vel, force, spring_out, spring_rate = work.pos, work.vel, work.force, work.spring_out, work.spring_rate
+    in_contact, penetration, depth, normals, radii = (work.in_contact, work.penetration, work.depth, work.normals,
+                                                      work.radii)
+    placed, touching, led = work.placed, work.touching, work.led
+    p, g = shared.points, shared.gravity
     for j in range(order.shape[0]):
         i = order[j]
         if not active[i]:
@@ -146,27 +190,26 @@ def advance_landers(order, until, active, dt, dt_flight, time, origin, centre, v
         point = np.empty(3)
         # the probe steps on copies of its rows, written back at the end: rows of the (N, ...) arrays
         # share cache lines, and threads writing them at every step would slow each other down
-        state = (centre[i].copy(), velocity[i].copy(), attitude[i].copy(), omega[i].copy(), springs[i].copy(),
-                 clearance[i].copy(), integrals[i].copy(), contact_mass[i].copy(), previous[i].copy())
-        work = (pos[i].copy(), vel[i].copy(), force[i].copy(), spring_out[i].copy(), spring_rate[i].copy(),
-                in_contact[i].copy(), penetration[i].copy(), depth[i].copy(), normals[i].copy(), radii[i].copy(),
-                placed[i].copy(), touching[i].copy(), led[i].copy())
-        points = (mass_c, block_c, offset_c, contact_offset_c, state[7], e_star_c)
-        gravity = (g_code, poly, fields[i])
-        s, t, n, c, w, k = advance_lander(until[i], dt, dt_flight, time[i], origin[i], state[0], state[1],
-                                          state[2], state[3], state[8], shape, inertia, inverse_inertia, mass, radius,
-                                          jet_force[i], jet_arms, state[4], state[5], state[6], spin, points,
-                                          surface, contact, gravity, work, events[i], contacts[i], rotation,
-                                          scratch, point)
-        centre[i], velocity[i], attitude[i], omega[i] = state[0], state[1], state[2], state[3]
-        springs[i], clearance[i], integrals[i], contact_mass[i] = state[4], state[5], state[6], state[7]
-        previous[i] = state[8]
-        pos[i], vel[i], force[i], spring_out[i], spring_rate[i] = work[0], work[1], work[2], work[3], work[4]
-        in_contact[i], penetration[i], depth[i], normals[i], radii[i], placed[i] = (work[5], work[6], work[7],
-                                                                                    work[8], work[9], work[10])
-        touching[i], led[i] = work[11], work[12]
-        time[i], n_events[i], contacts[i], status[i], where[i] = t, n, c, s, w
-        steps[i] += k
+        motion = RigidMotion(origin[i], centre[i].copy(), velocity[i].copy(), attitude[i].copy(), omega[i].copy(),
+                             previous[i].copy(), springs[i].copy(), clearance[i].copy(), integrals[i].copy())
+        mine = RigidScratch(pos[i].copy(), vel[i].copy(), force[i].copy(), spring_out[i].copy(),
+                            spring_rate[i].copy(), in_contact[i].copy(), penetration[i].copy(), depth[i].copy(),
+                            normals[i].copy(), radii[i].copy(), placed[i].copy(), touching[i].copy(), led[i].copy())
+        points = Points(p.mass, p.block, p.offset, p.contact_offset, contact_mass[i].copy(), p.e_star)
+        around = Surroundings(shared.spin, points, shared.surface, shared.contact,
+                              Gravity(g.code, g.polyhedron, rows.fields[i]), rows.jet_force[i])
+        s, t, n, c, w, k = advance_lander(until[i], dt, dt_flight, time[i], body, motion, around, mine,
+                                          log.events[i], log.contacts[i], rotation, scratch, point)
+        centre[i], velocity[i], attitude[i], omega[i] = motion.centre, motion.velocity, motion.attitude, motion.omega
+        springs[i], clearance[i], integrals[i] = motion.springs, motion.clearance, motion.integrals
+        contact_mass[i], previous[i] = points.contact_mass, motion.previous
+        pos[i], vel[i], force[i], spring_out[i], spring_rate[i] = (mine.pos, mine.vel, mine.force, mine.spring_out,
+                                                                   mine.spring_rate)
+        in_contact[i], penetration[i], depth[i], normals[i], radii[i] = (mine.in_contact, mine.penetration,
+                                                                         mine.depth, mine.normals, mine.radii)
+        placed[i], touching[i], led[i] = mine.placed, mine.touching, mine.led
+        time[i], log.n_events[i], log.contacts[i], log.status[i], log.where[i] = t, n, c, s, w
+        log.steps[i] += k
 
 
 #: the columns of :attr:`Landers.readings` (each probe's row, written by :meth:`Landers.read`).
@@ -177,8 +220,7 @@ N_READINGS = 25
 
 
 @njit(cache=True)
-def read_landers(order, origin, centre, velocity, attitude, omega, up_shape, inertia, mass, spin, in_contact, pos,
-                 frames, sites, surface, readings):
+def read_landers(order, rows, body, up_shape, spin, work, frames, sites, surface, readings):
     """What an observer reads off each probe i of ``order`` into ``readings[i]`` (columns :data:`READINGS`).
 
     In probe i's local frame ``frames[i]`` (rows: its axes in the body frame) about ``sites[i]`` [m]:
@@ -188,8 +230,13 @@ def read_landers(order, origin, centre, velocity, attitude, omega, up_shape, ine
     kinetic energy relative to the asteroid [J], the speed [m/s], the drift (horizontal distance from
     the site in the local frame) [m], the up direction's cosine with the surface normal below, the
     centre of mass and the mean of the touching points (the centre of mass when none) in the body
-    frame [m], and the number of points touching.
+    frame [m], and the number of points touching. ``rows`` (:class:`LanderRows`), ``body``
+    (:class:`~flexland_env.dynamics.steppers.rigid.RigidBody`: its mass and inertia) and ``work``
+    (:class:`~flexland_env.dynamics.steppers.rigid.RigidScratch`: the contacts and placed points) as
+    :func:`advance_landers` leaves them.
     """
+    origin, centre, velocity, attitude, omega = rows.origin, rows.centre, rows.velocity, rows.attitude, rows.omega
+    inertia, mass, in_contact, pos = body.inertia, body.mass, work.in_contact, work.pos
     rotation = np.empty((3, 3))
     rate, rate_probe, x, d, up = np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.empty(3)
     normal, t1, t2, foot = np.empty(3), np.empty(3), np.empty(3), np.empty(3)
@@ -213,7 +260,8 @@ def read_landers(order, origin, centre, velocity, attitude, omega, up_shape, ine
             row[3 + r] = frame[r, 0] * velocity[i, 0] + frame[r, 1] * velocity[i, 1] + frame[r, 2] * velocity[i, 2]
             row[6 + r] = frame[r, 0] * up[0] + frame[r, 1] * up[1] + frame[r, 2] * up[2]
             row[9 + r] = frame[r, 0] * rate[0] + frame[r, 1] * rate[1] + frame[r, 2] * rate[2]
-        depth, _ = surface_at(surface[0], x, surface[1], surface[2], surface[3], surface[4], normal, t1, t2, foot)
+        depth, _ = surface_at(surface.code, x, surface.harmonics, surface.grid, surface.mesh, surface.plane, normal, t1,
+                              t2, foot)
         row[12] = -depth
         row[14] = rigid_kinetic_energy(mass, velocity[i], inertia, rate_probe)
         row[15] = math.sqrt(velocity[i, 0] ** 2 + velocity[i, 1] ** 2 + velocity[i, 2] ** 2)
@@ -363,16 +411,9 @@ class Landers:
         self.status[:] = OK
         self._costs = self.steps.copy()  # the last advance's steps: what each probe will cost now
         self.steps[:] = 0
-        mass_c, block_c, offset_c, contact_offset_c, e_star_c = self.contact_arrays
-        core = self.sim.core
+        body, shared, rows, log = self._kernel_body, self._shared(), self._rows(), self._log()
         while active.any():
-            arguments = (until, active, self.dt, self.dt_flight, self.time, self.origin, self.centre,
-                         self.velocity, self.attitude, self.omega, self.previous, self.shape, self.inertia,
-                         self.inverse_inertia, self.mass, self.radius, self.jet_force, self.jet_arms, self.springs,
-                         self.clearance, self.integrals, self.spin, mass_c, block_c, offset_c, contact_offset_c,
-                         self.contact_mass, e_star_c, core.surface, core.contact, core.gravity[0], core.gravity[1],
-                         self.fields, *self.work, self.events, self.n_events, self.contacts, self.status, self.where,
-                         self.steps)
+            arguments = (until, active, self.dt, self.dt_flight, body, shared, rows, self.work, log)
             if self._pool is None:
                 advance_landers(np.flatnonzero(active), *arguments)
             else:
@@ -382,6 +423,31 @@ class Landers:
                     new_events[i].append((float(e[0]), float(e[1]), e[2:5].copy(), float(e[5])))
             active &= self.status == EVENTS_FULL
         return new_events
+
+    @cached_property
+    def _kernel_body(self) -> RigidBody:
+        """The frozen probe on its contact points, as the kernels take it (its shape does not change)."""
+        return RigidBody(self.shape, arm_lengths(self.shape), self.inertia, self.inverse_inertia, self.mass,
+                         self.jet_arms, self.radius)
+
+    def _shared(self) -> Surroundings:
+        """What acts on every probe alike: the spin, the contact points' arrays (each probe's own contact mass is
+        in its rows), the surface, the contact law and the gravity rung (each probe's own field in its rows)."""
+        core = self.sim.core
+        mass_c, block_c, offset_c, contact_offset_c, e_star_c = self.contact_arrays
+        gravity = self.sim.work.gravity
+        return Surroundings(self.spin, Points(mass_c, block_c, offset_c, contact_offset_c, self.contact_mass[0],
+                                              e_star_c), core.surface, core.contact,
+                            Gravity(gravity.code, gravity.polyhedron, self.fields[0]), self.jet_force[0])
+
+    def _rows(self) -> LanderRows:
+        """Each probe's own arrays (the same arrays) as the kernels take them."""
+        return LanderRows(self.time, self.origin, self.centre, self.velocity, self.attitude, self.omega, self.previous,
+                          self.springs, self.clearance, self.integrals, self.contact_mass, self.fields, self.jet_force)
+
+    def _log(self) -> LanderLog:
+        """Each probe's report arrays (the same arrays) as the kernels write them."""
+        return LanderLog(self.events, self.n_events, self.contacts, self.status, self.where, self.steps)
 
     def failed(self, rows: np.ndarray) -> np.ndarray:
         """Which of the probes ``rows`` (indices) failed in the last advance (``failure(i)`` says why)."""
@@ -393,7 +459,7 @@ class Landers:
         if code == NON_FINITE:
             return SimulationError(float(self.time[i]), "non-finite rigid-probe state (a force blew up)")
         if code == TOO_DEEP:
-            depth = float(self.work[6][i, self.where[i]])
+            depth = float(self.work.penetration[i, self.where[i]])
             return SimulationError(float(self.time[i]), f"contact point {int(self.where[i])} is {depth:.3g} m inside "
                                    f"the surface (limit {PENETRATION_LIMIT} m): the contact model has failed")
         return None
@@ -402,10 +468,8 @@ class Landers:
     def read(self, order: np.ndarray, frames: np.ndarray, sites: np.ndarray) -> np.ndarray:
         """Fill the ``readings`` rows of the probes in ``order`` (indices; :func:`read_landers`, each in its local
         frame ``frames[i]`` (rows: axes in the body frame) about ``sites[i]`` [m]) and return ``readings``."""
-        core = self.sim.core
-        read_landers(np.asarray(order, dtype=np.int64), self.origin, self.centre, self.velocity, self.attitude,
-                     self.omega, self.up_shape, self.inertia, self.mass, self.spin, self.work[5], self.work[0],
-                     frames, sites, core.surface, self.readings)
+        read_landers(np.asarray(order, dtype=np.int64), self._rows(), self._kernel_body, self.up_shape, self.spin,
+                     self.work, frames, sites, self.sim.core.surface, self.readings)
         return self.readings
 
     def centre_of_mass(self, i: int) -> np.ndarray:

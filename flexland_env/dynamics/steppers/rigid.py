@@ -10,6 +10,7 @@ velocity. Units SI.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -25,6 +26,75 @@ from ...rotations import cross_matrix, quaternion_multiply, quaternion_to_matrix
 #: the model's cross-product matrix and quaternion product, compiled for :func:`write_rigid` (the same arithmetic).
 compiled_cross_matrix = njit(cache=True)(cross_matrix)
 compiled_quaternion_multiply = njit(cache=True)(quaternion_multiply)
+
+
+class RigidBody(NamedTuple):
+    """The frozen probe as :func:`rigid_step` takes it: the ``shape`` (np,3) [m], its points' offsets from the centre
+    of mass in the shape frame, and their :func:`arm_lengths` [m]; the ``inertia`` (3,3) [kg m^2] about the centre
+    of mass in the shape frame and its inverse; the ``mass`` [kg]; where each block's jet acts, ``jet_arms`` (B,3)
+    [m, shape frame]; ``radius`` [m] a bound of the points' reach from the centre of mass (contact radii
+    included)."""
+
+    shape: np.ndarray
+    arm_length: np.ndarray
+    inertia: np.ndarray
+    inverse_inertia: np.ndarray
+    mass: float
+    jet_arms: np.ndarray
+    radius: float
+
+
+class RigidMotion(NamedTuple):
+    """What :func:`rigid_step` moves of the rigid probe, in place: the ``origin`` (3,) [m]; the ``centre`` of mass
+    (3,) [m, relative to the origin], its ``velocity`` (3,) [m/s]; the ``attitude`` (4,) frozen shape -> body frame,
+    ``omega`` (3,) the absolute angular velocity in the shape frame [rad/s]; ``previous`` (2,3) the velocity and
+    omega before the last step's kick; the contact points' tangential ``springs`` (np,3) [m] and broad-phase
+    ``clearance`` (np,) [m]; the ledger's ``integrals`` (3,) [J]."""
+
+    origin: np.ndarray
+    centre: np.ndarray
+    velocity: np.ndarray
+    attitude: np.ndarray
+    omega: np.ndarray
+    previous: np.ndarray
+    springs: np.ndarray
+    clearance: np.ndarray
+    integrals: np.ndarray
+
+
+class Surroundings(NamedTuple):
+    """What acts on the rigid probe: the frame's ``spin`` [rad/s], its contact ``points``
+    (:class:`~flexland_env.dynamics.core.Points`, whose ``contact_mass`` :func:`share_mass` rewrites), the
+    ``surface``, the ``contact`` law, the ``gravity`` rung and the jets' forces ``jet_force`` (B,3) [N, body
+    frame]."""
+
+    spin: float
+    points: tuple
+    surface: tuple
+    contact: tuple
+    gravity: tuple
+    jet_force: np.ndarray
+
+
+class RigidScratch(NamedTuple):
+    """Per contact point work arrays of :func:`rigid_step` (:func:`rigid_scratch`): placed positions ``pos`` [m],
+    velocities ``vel`` [m/s], contact ``force`` [N], turned springs ``spring_out`` and their ``spring_rate``,
+    ``in_contact`` (int8; the last step's contacts on entry), ``penetration`` [m], the surface queries' ``depth``,
+    ``normals`` and curvature ``radii``, ``placed`` (bool), ``touching`` (int8) and the ``led`` velocities."""
+
+    pos: np.ndarray
+    vel: np.ndarray
+    force: np.ndarray
+    spring_out: np.ndarray
+    spring_rate: np.ndarray
+    in_contact: np.ndarray
+    penetration: np.ndarray
+    depth: np.ndarray
+    normals: np.ndarray
+    radii: np.ndarray
+    placed: np.ndarray
+    touching: np.ndarray
+    led: np.ndarray
 
 
 class RigidProbe:
@@ -78,6 +148,18 @@ class RigidProbe:
         self.radius = float(np.max(np.linalg.norm(self.points, axis=1)) + probe.contact_offset.max())
         self.arm_length = arm_lengths(self.points)  # each point's distance from the centre of mass [m]
         self._jet_arms = None  # jet_arms(), on first use
+
+    def kernel_body(self) -> RigidBody:
+        """The frozen probe as the kernels take it (:class:`RigidBody`)."""
+        return RigidBody(self.points, self.arm_length, self.inertia, self.inverse_inertia, self.mass, self.jet_arms(),
+                         self.radius)
+
+    def motion(self) -> RigidMotion:
+        """Its pose and rates with the state's origin, springs, work integrals and the workspace's clearances (the
+        same arrays) as the kernels move them (:class:`RigidMotion`)."""
+        s = self.state
+        return RigidMotion(s.origin, self.centre, self.velocity, self.attitude, self.omega, self.previous, s.spring,
+                           self.work.clearance, s.integrals)
 
     def jet_arms(self) -> np.ndarray:
         """Where each block's jet acts, relative to the centre of mass, frozen-shape frame (B,3) [m] (computed
@@ -144,10 +226,10 @@ def write_rigid(centre, velocity, attitude, omega, points, blocks, block_attitud
         block_rate[b] = turn.T @ absolute
 
 
-def rigid_scratch(n: int, batch: tuple = ()) -> tuple:
+def rigid_scratch(n: int, batch: tuple = ()) -> RigidScratch:
     """Zeroed work arrays of :func:`rigid_step` for ``n`` points (with leading axes ``batch``)."""
     vectors = [np.zeros((*batch, n, 3)) for _ in range(5)]
-    return (*vectors, np.zeros((*batch, n), dtype=np.int8), np.zeros((*batch, n)), np.zeros((*batch, n)),
+    return RigidScratch(*vectors, np.zeros((*batch, n), dtype=np.int8), np.zeros((*batch, n)), np.zeros((*batch, n)),
             np.zeros((*batch, n, 3)), np.zeros((*batch, n)), np.zeros((*batch, n), dtype=np.bool_),
             np.zeros((*batch, n), dtype=np.int8), np.zeros((*batch, n, 3)))
 
@@ -179,13 +261,10 @@ def arm_lengths(shape):
 
 
 @njit(cache=True)
-def rigid_step(dt, origin, centre, velocity, attitude, omega, previous, shape, arm_length, inertia, inverse_inertia,
-               mass, jet_force, jet_arms, springs, clearance, integrals, spin, points, surface, contact, gravity, work,
-               rotation, scratch):
+def rigid_step(dt, body, motion, around, work, rotation, scratch):
     """One kick-drift step of ``dt`` [s] of the rigid probe with contact, in place.
 
-    Arguments as :func:`rigid_contact_steps`, ``arm_length`` the shape's :func:`arm_lengths` [m], computed once
-    for the steps of one shape; ``rotation`` (3,3) and ``scratch`` (13,3) are
+    Arguments as :func:`rigid_contact_steps`; ``rotation`` (3,3) and ``scratch`` (13,3) are
     scratch; on return ``rotation`` is the attitude's matrix at the start of the step and
     ``scratch[7]`` the relative rate omega - R^T Omega [rad/s, shape frame] used to turn the
     attitude. Returns ``(status, contacts_now, where)``.
@@ -196,14 +275,23 @@ def rigid_step(dt, origin, centre, velocity, attitude, omega, previous, shape, a
     the next step), and a point not in contact at the last step's evaluation (``in_contact`` on entry) gets the
     onset correction of :func:`flexland_env.dynamics.forces.contact_forces` for this step of ``dt``.
     """
-    pos, vel, force, spring_out, spring_rate, in_contact, penetration, depth, normals, radii, placed, touching, \
-        led = work
-    g_code, poly, field = gravity
+    pos, vel, force, spring_out, spring_rate = work.pos, work.vel, work.force, work.spring_out, work.spring_rate
+    in_contact, penetration, depth, normals, radii = (work.in_contact, work.penetration, work.depth, work.normals,
+                                                      work.radii)
+    placed, touching, led = work.placed, work.touching, work.led
+    shape, arm_length, inertia, inverse_inertia = body.shape, body.arm_length, body.inertia, body.inverse_inertia
+    mass, jet_arms = body.mass, body.jet_arms
+    origin, centre, velocity, attitude, omega, previous = (motion.origin, motion.centre, motion.velocity,
+                                                           motion.attitude, motion.omega, motion.previous)
+    springs, clearance, integrals = motion.springs, motion.clearance, motion.integrals
+    spin, points, surface, contact, jet_force = around.spin, around.points, around.surface, around.contact, \
+        around.jet_force
+    g_code, poly, field = around.gravity.code, around.gravity.polyhedron, around.gravity.field
     arm, f_total, torque, g, frame, x, rel = (scratch[0], scratch[1], scratch[2], scratch[3], scratch[4],
                                               scratch[5], scratch[7])
     w_old, w_new, new_velocity, led_centre, w_led = scratch[8], scratch[9], scratch[10], scratch[11], scratch[12]
     n_points = shape.shape[0]
-    contact_offset, contact_mass, e_star = points[3], points[4], points[5]
+    contact_offset, contact_mass, e_star = points.contact_offset, points.contact_mass, points.e_star
     quaternion_to_matrix(attitude, rotation)
     for k in range(3):
         x[k] = origin[k] + centre[k]
@@ -368,25 +456,16 @@ def record_contact_change(events, n_events, now, time, origin, centre, pos, in_c
 
 
 @njit(cache=True)
-def rigid_contact_steps(n_steps, dt, time, origin, centre, velocity, attitude, omega, previous, shape, arm_length,
-                        inertia, inverse_inertia, mass, jet_force, jet_arms, springs, clearance, integrals, spin,
-                        points, surface, contact, gravity, work, events, contacts_before):
+def rigid_contact_steps(n_steps, dt, time, body, motion, around, work, events, contacts_before):
     """Advance the rigid probe ``n_steps`` kick-drift steps of ``dt`` [s] with contact, in place.
 
-    ``centre`` (3,) [m, relative to ``origin``], ``velocity`` (3,), ``attitude`` (4,) frozen
-    shape -> body frame, ``omega`` (3,) absolute angular velocity in the shape frame; ``previous`` (2,3) the
-    velocity and omega before the last step's kick (:attr:`RigidProbe.previous`); ``shape``
-    (np,3) point offsets from the centre of mass in the shape frame, ``arm_length`` their :func:`arm_lengths` [m]
-    (the frozen shape's, computed once: :class:`RigidProbe`); ``inertia`` and its inverse
-    (3,3) about the centre of mass in the shape frame; ``jet_force`` (B,3) [N, body frame] at
-    ``jet_arms`` (B,3) [shape frame]. The contact forces of every contact point come from
-    :func:`add_contact_forces` with the flexible model's contact arrays (``points``, whose
-    ``contact_mass`` :func:`share_mass` rewrites every step); their work
-    is added to ``integrals[1]`` with the mean point velocities of each step, the jets' to
-    ``integrals[2]``. ``work`` = (pos, vel, force, spring_out, spring_rate, in_contact,
-    penetration, depth, normals, radii, placed, touching, led) scratch of shape (np,...) (:func:`rigid_scratch`),
-    whose ``in_contact`` (the last step's contacts, which the contact law's onset correction reads) is kept
-    across calls. Returns
+    ``body`` the frozen probe (:class:`RigidBody`: shape, arm lengths, inertia, mass, jet arms), ``motion`` what the
+    steps move (:class:`RigidMotion`), ``around`` what acts on it (:class:`Surroundings`: the jets' forces at the
+    body's jet arms, the contact forces of every contact point with the flexible model's contact arrays, whose
+    ``contact_mass`` :func:`share_mass` rewrites every step, gravity at the centre of mass); the contact forces'
+    work is added to ``motion.integrals[1]`` with the mean point velocities of each step, the jets' to
+    ``motion.integrals[2]``. ``work`` (:class:`RigidScratch`) has the contact points' scratch, whose ``in_contact``
+    (the last step's contacts, which the contact law's onset correction reads) is kept across calls. Returns
     ``(status, steps_done, n_events, contacts_after, where)`` with the codes of
     :mod:`flexland_env.dynamics.steppers.kick_drift`. ``placed`` flags the points placed and queried in a step:
     those whose ``clearance`` is not positive.
@@ -397,16 +476,14 @@ def rigid_contact_steps(n_steps, dt, time, origin, centre, velocity, attitude, o
     n_events = 0
     contacts = contacts_before
     for step in range(n_steps):
-        status, now, where = rigid_step(dt, origin, centre, velocity, attitude, omega, previous, shape, arm_length,
-                                        inertia, inverse_inertia, mass, jet_force, jet_arms, springs, clearance,
-                                        integrals, spin, points, surface, contact, gravity, work, rotation, scratch)
+        status, now, where = rigid_step(dt, body, motion, around, work, rotation, scratch)
         time += dt
         if status != OK:
             return status, step + 1, n_events, contacts, where
         if (now > 0) != (contacts > 0):
-            kinetic = rigid_kinetic_energy(mass, velocity, inertia, scratch[7])
-            n_events = record_contact_change(events, n_events, now, time, origin, centre, work[0], work[5],
-                                             kinetic, point)
+            kinetic = rigid_kinetic_energy(body.mass, motion.velocity, body.inertia, scratch[7])
+            n_events = record_contact_change(events, n_events, now, time, motion.origin, motion.centre, work.pos,
+                                             work.in_contact, kinetic, point)
         contacts = now
         if n_events >= events.shape[0] - 1:
             return EVENTS_FULL, step + 1, n_events, contacts, -1
@@ -452,10 +529,11 @@ class RigidContact(Stepper):
         self.history = RigidHistory()
 
     @staticmethod
-    def contact_points(model) -> tuple:
-        """The contact arrays with a writable ``contact_mass`` (the loop shares the body's mass)."""
-        mass, block, offset, contact_offset, contact_mass, e_star = model.core.points
-        return (mass, block, offset, contact_offset, contact_mass.copy(), e_star)
+    def contact_points(model):
+        """The contact arrays (:class:`~flexland_env.dynamics.core.Points`) with a writable ``contact_mass`` (the
+        loop shares the body's mass)."""
+        points = model.core.points
+        return points._replace(contact_mass=points.contact_mass.copy())
 
     def reset(self) -> None:
         self.contacts = 0
@@ -466,7 +544,7 @@ class RigidContact(Stepper):
         if self.history.continues(state):
             body.previous[:] = self.history.previous
         else:  # no last step: the contacts the state starts with are no onsets, its velocities lead themselves
-            self.scratch[5][:] = self.work.in_contact
+            self.scratch.in_contact[:] = self.work.in_contact
         n_full = int(math.floor((until - state.time) / self.dt + 1e-9))
         events = self.advance_body(body, n_full, self.dt)
         remainder = until - state.time
@@ -478,22 +556,23 @@ class RigidContact(Stepper):
 
     def advance_body(self, body: RigidProbe, n_steps: int, dt: float) -> list:
         """Advance ``body`` ``n_steps`` steps of ``dt`` [s] in its state; returns events."""
-        core, state, work = self.model.core, body.state, self.work
-        jet_arms = body.jet_arms()
+        state, work = body.state, self.work
+        kernel_body, motion, around = body.kernel_body(), body.motion(), self.surroundings()
         events = []
         while n_steps > 0:
             status, done, n_events, self.contacts, where = rigid_contact_steps(
-                n_steps, dt, state.time, state.origin, body.centre, body.velocity, body.attitude, body.omega,
-                body.previous, body.points, body.arm_length, body.inertia, body.inverse_inertia, body.mass,
-                work.jet_force, jet_arms,
-                state.spring, work.clearance, state.integrals, core.spin, self.points, core.surface, core.contact,
-                work.gravity, self.scratch, work.events, self.contacts)
+                n_steps, dt, state.time, kernel_body, motion, around, self.scratch, work.events, self.contacts)
             self.steps += done
             state.time += done * dt
             events += events_list(work.events, n_events)
             self.check(status, where, dt, state.time)
             n_steps -= done
         return events
+
+    def surroundings(self) -> Surroundings:
+        """What acts on the rigid probe (:class:`Surroundings`): the model's and the workspace's."""
+        core, work = self.model.core, self.work
+        return Surroundings(core.spin, self.points, core.surface, core.contact, work.gravity, work.jet_force)
 
     def check(self, status: int, where: int, dt: float, time: float) -> None:
         """Raise the :class:`SimulationError` of a failed :func:`rigid_contact_steps` (``status`` NON_FINITE, or
@@ -502,5 +581,5 @@ class RigidContact(Stepper):
             raise SimulationError(time, f"non-finite rigid-probe state (dt = {dt:.3g} s above the "
                                   "contact stability limit, or a force blew up)")
         if status == TOO_DEEP:
-            raise SimulationError(time, f"point {where} is {self.scratch[6][where]:.3g} m inside "
+            raise SimulationError(time, f"point {where} is {self.scratch.penetration[where]:.3g} m inside "
                                   f"the surface (limit {PENETRATION_LIMIT} m): the contact model has failed")

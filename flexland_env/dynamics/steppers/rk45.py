@@ -14,7 +14,7 @@ from scipy.integrate import RK45
 
 from ...asteroid.fields import anchor_gravity, needs_anchor
 from ..forces import evaluate
-from ..state import State, centre_of_mass, contact_centroid
+from ..state import State, StateArrays, centre_of_mass, contact_centroid
 from .base import CLEARANCE_SAFETY, SimulationError, Stepper
 
 
@@ -42,14 +42,14 @@ class ScipyRK45(Stepper):
             positions[:] = v["position"]
             velocities[:] = v["velocity"]
             self._clearance[:] = self._accepted_clearance  # the contact kernel writes clearances back
-            evaluate(state.origin, positions, velocities, v["block_centre"], v["block_velocity"],
-                     v["block_attitude"], v["block_rate"], v["spring"], self._clearance, core.spin, core.points,
-                     core.shell, core.blocks, work.gravity, core.surface, core.contact, work.jets, *work.outputs(),
-                     velocities, 0.0, work.in_contact)
+            arrays = StateArrays(state.origin, positions, velocities, v["block_centre"], v["block_velocity"],
+                                 v["block_attitude"], v["block_rate"], v["spring"], v["integrals"])
+            evaluate(arrays, self._clearance, core, work.gravity, work.jets, work.outputs, velocities, 0.0,
+                     work.in_contact)
             self.evaluations += 1
             dy = np.zeros_like(y)
             d = state.views(dy)
-            free = core.points[1] < 0
+            free = core.points.block < 0
             d["position"][free] = velocities[free]
             d["velocity"][:] = work.acc
             d["block_centre"][:] = v["block_velocity"]
@@ -96,11 +96,11 @@ class ScipyRK45(Stepper):
             v["spring"][:] = self.work.spring_out
             v["position"][:] = self._positions
             v["velocity"][:] = self._velocities
-            centre_of_mass(state.origin, v["position"], self.core.points[0], self.core.points[1],
-                           v["block_centre"], self.core.blocks[0], centre)
-            g_code, poly, field = self.work.gravity
-            if needs_anchor(g_code, centre, field):
-                anchor_gravity(centre, poly, field)
+            points, gravity = self.core.points, self.work.gravity
+            centre_of_mass(state.origin, v["position"], points.mass, points.block, v["block_centre"],
+                           self.core.blocks.mass, centre)
+            if needs_anchor(gravity.code, centre, gravity.field):
+                anchor_gravity(centre, gravity.polyhedron, gravity.field)
             travel = CLEARANCE_SAFETY * 2.0 * np.linalg.norm(self._velocities, axis=1) * solver.h_abs
             self._accepted_clearance[:] = self._clearance - travel  # positive: cannot touch within the next step
             solver.f = rhs(solver.t, y)

@@ -37,9 +37,8 @@ def run(args: argparse.Namespace) -> dict:
     sim.advance(args.settle)
     s, c, w = sim.state, sim.core, sim.work
     velocity = s.velocity.copy()
-    rhs_args = (s.origin, s.position.copy(), velocity, s.block_centre, s.block_velocity, s.block_attitude,
-                s.block_rate, s.spring, w.clearance.copy(), c.spin, c.points, c.shell, c.blocks, c.gravity, c.surface,
-                c.contact, c.jets, *w.outputs(), velocity, 0.0, w.in_contact)
+    arrays = s.arrays()._replace(position=s.position.copy(), velocity=velocity)
+    rhs_args = (arrays, w.clearance.copy(), c, w.gravity, w.jets, w.outputs, velocity, 0.0, w.in_contact)
     _evaluate_repeatedly(1, rhs_args)
     rhs, step = [], []
     for _ in range(args.repeats):

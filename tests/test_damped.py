@@ -167,7 +167,7 @@ def test_vertex_frames_turn_with_the_chassis_and_the_generalised_turn_is_orthogo
     position = sim.state.position + rng.normal(scale=0.01, size=sim.state.position.shape)  # a little bent
     turn, _ = random_turn(rng, 0.7)
     frames, turned = np.empty((2, len(stepper.free), 3, 3))
-    triangles = sim.core.shell[0]
+    triangles = sim.core.shell.triangles
     neighbour = frame_neighbours(triangles, len(position))
     vertex_frames(position, triangles, neighbour, stepper.free, frames)
     vertex_frames(position @ turn.T, triangles, neighbour, stepper.free, turned)

@@ -308,11 +308,10 @@ def full_rhs_without_the_shell(sim) -> tuple:
     queried (as the fast path's sample right-hand side was computed before :func:`frozen_rhs`): the state arrays
     it writes (the bound points placed) and its outputs."""
     s, core = sim.state.copy(), sim.core
-    shell = tuple(a[:0] for a in core.shell[:-1]) + (core.shell[-1],)
+    shell = core.shell._make(a[:0] if isinstance(a, np.ndarray) else a for a in core.shell)
     work = Workspace(sim.model)
-    evaluate(s.origin, s.position, s.velocity, s.block_centre, s.block_velocity, s.block_attitude, s.block_rate,
-             s.spring, np.full(sim.probe.n_points, np.inf), core.spin, core.points, shell, core.blocks, sim.work.gravity,
-             core.surface, core.contact, sim.work.jets, *work.outputs(), s.velocity, 0.0, work.in_contact)
+    evaluate(s.arrays(), np.full(sim.probe.n_points, np.inf), core._replace(shell=shell), sim.work.gravity,
+             sim.work.jets, work.outputs, s.velocity, 0.0, work.in_contact)
     return s, work
 
 
@@ -381,18 +380,17 @@ def test_a_rigid_step_with_no_point_placed_moves_the_probe_as_one_that_queries_e
     bit alike, the springs zero in both."""
     sim = Simulator(load_scene(None, HIGH))
     sim.set_jets(np.tile([0.3, 0.0, 1.0], (len(sim.work.jet_force), 1)))
-    core, n = sim.core, sim.probe.n_points
+    n = sim.probe.n_points
     runs = []
     for clearance in (np.inf, 0.0):
         body, stepper = RigidProbe(sim.model, sim.state, sim.work), RigidContact(sim.model, sim.work, FLIGHT_STEP)
         springs, integrals, bounds = np.full((n, 3), np.nan), np.zeros(3), np.zeros(n)
         for _ in range(20):
             bounds[:] = clearance
+            motion = body.motion()._replace(springs=springs, clearance=bounds, integrals=integrals)
             status, done, _, contacts, _ = rigid_contact_steps(
-                1, FLIGHT_STEP, 0.0, sim.state.origin, body.centre, body.velocity, body.attitude, body.omega,
-                body.previous, body.points, body.arm_length, body.inertia, body.inverse_inertia, body.mass,
-                sim.work.jet_force, body.jet_arms(), springs, bounds, integrals, core.spin, stepper.points, core.surface,
-                core.contact, sim.work.gravity, stepper.scratch, sim.work.events, 0)
+                1, FLIGHT_STEP, 0.0, body.kernel_body(), motion, stepper.surroundings(), stepper.scratch,
+                sim.work.events, 0)
             assert (status, done, contacts) == (OK, 1, 0)
         assert np.all(springs == 0.0)
         runs.append((body.centre, body.velocity, body.attitude, body.omega, integrals))

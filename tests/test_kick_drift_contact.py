@@ -87,7 +87,7 @@ def test_led_velocities_are_half_the_last_kick_on_for_free_points_and_through_th
     pos, out = s.position.copy(), np.empty_like(s.velocity)
     out_bv, out_bw, rotations = np.empty((3, 3)), np.empty((3, 3)), np.empty((3, 3, 3))
     lead_velocities(pos, velocity, s.block_centre, block_velocity, s.block_attitude, block_rate, history.arrays,
-                    probe.point_block, sim.core.points[2], sim.asteroid.spin_rate, rotations, out, out_bv, out_bw)
+                    probe.point_block, sim.core.points.offset, sim.asteroid.spin_rate, rotations, out, out_bv, out_bw)
     free = probe.point_block < 0
     assert np.allclose(out[free], (velocity + 0.5 * kicked[0])[free], rtol=0, atol=1e-12)
     spin = np.array([0.0, 0.0, sim.asteroid.spin_rate])

@@ -148,7 +148,8 @@ def test_the_led_dashpots_stable_step_holds_a_probe_resting_on_its_footprint():
         landers.reset(0, sim.scene.initial)
         landers.advance(3.0)
         assert landers.failure(0) is None
-        assert set(np.flatnonzero(landers.work[5][0])) <= set(np.searchsorted(landers.candidates, footprint(sim)))
+        touching = set(np.flatnonzero(landers.work.in_contact[0]))
+        assert touching <= set(np.searchsorted(landers.candidates, footprint(sim)))
         speeds.append(abs(landers.velocity[0] @ normal))
     assert speeds[0] < 1e-9 < 1e-5 < speeds[1], speeds
 

@@ -12,6 +12,7 @@ rows, which a compiled loop (or the compiled ``np.dot``, over copied rows) would
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -26,6 +27,13 @@ COM, COM_VELOCITY, CONTACT_POINT, NORMAL, CONTACTS = 0, 3, 6, 9, 12
 N_READS = 13
 
 
+class MassShares(NamedTuple):
+    """Each point's (np,) and each block's (B,) share of the probe's mass (bound points 0: their block has it)."""
+
+    points: np.ndarray
+    blocks: np.ndarray
+
+
 @njit(cache=True)
 def sample_reads(origin, position, velocity, block_centre, block_velocity, in_contact, shares, rim, surface, reads,
                  rim_ends):
@@ -33,12 +41,13 @@ def sample_reads(origin, position, velocity, block_centre, block_velocity, in_co
 
     The state's ``origin`` (3,) [m], points' ``position`` and ``velocity`` (np,3) [m, m/s, relative to the origin
     and the rotating frame], blocks' ``block_centre`` and ``block_velocity`` (B,3), ``in_contact`` (np,) flags;
-    ``shares`` = (point_share (np,), block_share (B,)) each point's and block's share of the mass (bound points
-    0); ``rim`` (2, n_rim) the chassis' boundary edges (start, end point indices); ``surface`` the surface bundle
+    ``shares`` (:class:`MassShares`) each point's and block's share of the mass (bound points 0); ``rim``
+    (2, n_rim) the chassis' boundary edges (start, end point indices); ``surface`` the surface bundle
     (:func:`surface_bundle`). ``rim_ends`` (2, n_rim, 3) [m] receives the positions of the rim edges' start and
     end points (:func:`rim_normal` sums them).
     """
-    com, com_velocity = mass_centre(origin, shares[0], shares[1], position, velocity, block_centre, block_velocity)
+    com, com_velocity = mass_centre(origin, shares.points, shares.blocks, position, velocity, block_centre,
+                                    block_velocity)
     reads[COM:COM + 3] = com
     reads[COM_VELOCITY:COM_VELOCITY + 3] = com_velocity
     contacts = contact_centroid(origin, position, in_contact, reads[CONTACT_POINT:CONTACT_POINT + 3])
@@ -47,9 +56,8 @@ def sample_reads(origin, position, velocity, block_centre, block_velocity, in_co
     reads[CONTACTS] = contacts
     if math.isfinite(com[0] + com[1] + com[2]):  # the surface kernels index their tables by the point
         scratch = np.empty((3, 3))
-        code, harmonics, grid, mesh, plane = surface
-        surface_at(code, com, harmonics, grid, mesh, plane, reads[NORMAL:NORMAL + 3], scratch[0], scratch[1],
-                   scratch[2])
+        surface_at(surface.code, com, surface.harmonics, surface.grid, surface.mesh, surface.plane,
+                   reads[NORMAL:NORMAL + 3], scratch[0], scratch[1], scratch[2])
     else:
         reads[NORMAL:NORMAL + 3] = np.nan
     for end in range(2):

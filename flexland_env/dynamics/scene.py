@@ -26,7 +26,7 @@ from .compliance import point_compliance
 from .core import Core
 from .forces import evaluate
 from .frame import centrifugal_potential
-from .sample import rim_normal, rim_rows, sample_reads
+from .sample import MassShares, rim_normal, rim_rows, sample_reads
 from .state import State, mass_centre
 from .threads import one_blas_thread
 
@@ -82,11 +82,12 @@ class SceneModel:
 
     # ------------------------------------------------------------------ derived, once
     @cached_property
-    def mass_shares(self) -> tuple[np.ndarray, np.ndarray]:
-        """Each point's and each block's share of the probe's mass (bound points 0: their block has it)."""
+    def mass_shares(self) -> MassShares:
+        """Each point's and each block's share of the probe's mass
+        (:class:`~flexland_env.dynamics.sample.MassShares`)."""
         free = self.probe.point_block < 0
         total = self.probe.point_mass[free].sum() + self.probe.block_mass.sum()
-        return np.where(free, self.probe.point_mass, 0.0) / total, self.probe.block_mass / total
+        return MassShares(np.where(free, self.probe.point_mass, 0.0) / total, self.probe.block_mass / total)
 
     @cached_property
     def rim_edges(self) -> np.ndarray:
@@ -114,9 +115,9 @@ class SceneModel:
     # ------------------------------------------------------------------ reading a state
     def centre_of_mass(self, state: State) -> tuple[np.ndarray, np.ndarray]:
         """The probe's centre of mass [m] and its velocity [m/s], body frame."""
-        points, blocks = self.mass_shares
-        return mass_centre(state.origin, points, blocks, state.position, state.velocity, state.block_centre,
-                           state.block_velocity)
+        shares = self.mass_shares
+        return mass_centre(state.origin, shares.points, shares.blocks, state.position, state.velocity,
+                           state.block_centre, state.block_velocity)
 
     def up_direction(self, state: State) -> np.ndarray:
         """The chassis' area-weighted mean normal (its +z in the probe frame), unit vector.

@@ -54,7 +54,8 @@ class Workspace:
     ``jet_force`` (B,3) [N, body frame] holds the jets' forces (the simulator's ``set_jets`` writes it);
     ``jets`` (:class:`Jets`) and ``gravity`` (:class:`~flexland_env.asteroid.fields.Gravity`) are what the kernels
     take of them: the gravity's field (17,) holds the anchored rung's anchor, which moves with the probe;
-    ``outputs`` (:class:`Outputs`) the right-hand side's outputs, the arrays named alike here. ``reads`` (13,) and ``rim_ends`` (2, n_rim, 3) receive what a sample reads
+    ``outputs`` (:class:`Outputs`) the right-hand side's outputs, the arrays named alike here. ``reads`` (13,) and
+    ``rim_ends`` (2, n_rim, 3) receive what a sample reads
     (:func:`flexland_env.dynamics.sample.sample_reads`).
     """
 

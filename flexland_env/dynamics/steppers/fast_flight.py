@@ -290,8 +290,8 @@ def frozen_rhs(origin, centre, position, velocity, block_centre, block_velocity,
     energies[3] = potential
     energies[4] = centrifugal
     energies[5] = 0.0
-    sample_reads(origin, position, velocity, block_centre, block_velocity, in_contact, shares, rim, scene.surface, reads,
-                 rim_ends)
+    sample_reads(origin, position, velocity, block_centre, block_velocity, in_contact, shares, rim, scene.surface,
+                 reads, rim_ends)
 
 
 @structref.register

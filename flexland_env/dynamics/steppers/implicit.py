@@ -194,7 +194,8 @@ class Implicit(Stepper):
         self._start = Start(np.zeros((n, 3)), np.zeros((nb, 3)), np.zeros((nb, 4)), np.zeros((nb, 3, 3)), np.zeros(3),
                             np.zeros((n, 3)), np.zeros(3))
         self._u_start, self._u = np.zeros(self.n_gen), np.zeros(self.n_gen)  # after the kick; the stage rate
-        self._neighbour = frame_neighbours(self.core.shell.triangles, n)  # the co-rotation's vertex frames (CorotatedFactors)
+        # the co-rotation's vertex frames (CorotatedFactors)
+        self._neighbour = frame_neighbours(self.core.shell.triangles, n)
 
     # ------------------------------------------------------------------ Newton matrix
     def _jacobian(self) -> sp.csr_matrix:

@@ -396,7 +396,7 @@ class Landers:
         self.fields[i] = sim.work.field  # the simulator's field, anchored at this start by reset_state
         self.jet_force[i] = 0.0
         self.contacts[i] = 0
-        self.work[5][i] = sim.work.in_contact[self.candidates]  # the contacts it starts with are no onsets
+        self.work.in_contact[i] = sim.work.in_contact[self.candidates]  # the contacts it starts with are no onsets
 
     def advance(self, until, active: np.ndarray | None = None) -> list[list]:
         """Advance the ``active`` probes (default all) to ``until`` [s] (a number or one per probe).

@@ -1,5 +1,5 @@
 """The scene compiled once into an immutable model: the asteroid's rungs, the probe's arrays, the contact constants
-and the kernels' argument tuples, with what is derived from them (mass shares, rim, compliance, exact gravity).
+and the kernels' named tuples, with what is derived from them (mass shares, rim, compliance, exact gravity).
 
     model = SceneModel(load_scene("configs/paper_silicone.yaml"))
     state = model.initial_state(model.scene.initial)

@@ -90,7 +90,7 @@ class Simulator:
 
     @property
     def core(self):
-        """The kernels' argument tuples that do not change (:class:`~flexland_env.dynamics.core.Core`)."""
+        """The kernels' named tuples that do not change (:class:`~flexland_env.dynamics.core.Core`)."""
         return self.model.core
 
     @property

@@ -30,7 +30,8 @@ from concurrent.futures import ThreadPoolExecutor
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.experimental import structref
 
 from ...asteroid.fields import ANCHORED, Gravity, anchor_gravity, surface_at
 from ..core import Points
@@ -119,6 +120,35 @@ class LanderLog(NamedTuple):
     steps: np.ndarray
 
 
+@structref.register
+class LanderArraysType(types.StructRef):
+    """The numba type of :class:`LanderArrays`."""
+
+    def preprocess_fields(self, fields):
+        return tuple((name, types.unliteral(typ)) for name, typ in fields)
+
+
+class LanderArrays(structref.StructRefProxy):
+    """Everything :func:`advance_landers` and :func:`read_landers` take of the landers besides a call's own
+    arguments, in one object built once (:func:`lander_arrays`): a call hands a named tuple's arrays over one at a
+    time, and these would cost each call some hundred microseconds. ``body`` the frozen probe
+    (:class:`~flexland_env.dynamics.steppers.rigid.RigidBody`), ``shared`` what acts on every probe alike
+    (:class:`~flexland_env.dynamics.steppers.rigid.Surroundings`), ``rows`` each probe's arrays
+    (:class:`LanderRows`), ``work`` their scratch (:class:`~flexland_env.dynamics.steppers.rigid.RigidScratch`),
+    ``log`` their reports (:class:`LanderLog`).
+    """
+
+
+structref.define_proxy(LanderArrays, LanderArraysType, ["body", "shared", "rows", "work", "log"])
+
+
+@njit(cache=True)
+def lander_arrays(body, shared, rows, work, log):
+    """A :class:`LanderArrays` of these (built in a cached compiled call: the proxy's own constructor is compiled
+    afresh in every process)."""
+    return LanderArrays(body, shared, rows, work, log)
+
+
 @njit(cache=True)
 def advance_lander(until, dt, dt_flight, time, body, motion, around, work, events, contacts, rotation, scratch,
                    point):
@@ -162,17 +192,18 @@ def advance_lander(until, dt, dt_flight, time, body, motion, around, work, event
 
 
 @njit(cache=True, nogil=True)
-def advance_landers(order, until, active, dt, dt_flight, body, shared, rows, work, log):
+def advance_landers(order, until, active, dt, dt_flight, arrays):
     """Advance every ``active`` probe i of ``order`` (indices) to ``until[i]`` [s] (:func:`advance_lander`).
 
-    Releases the GIL, so threads can advance disjoint sets of probes at once. ``rows`` (:class:`LanderRows`) and
-    ``work`` (:class:`~flexland_env.dynamics.steppers.rigid.RigidScratch`) hold each probe's arrays (a leading
+    Releases the GIL, so threads can advance disjoint sets of probes at once. ``arrays`` (:class:`LanderArrays`):
+    ``rows`` (:class:`LanderRows`) and ``work`` (:class:`~flexland_env.dynamics.steppers.rigid.RigidScratch`) hold each probe's arrays (a leading
     axis N); the frozen probe ``body`` (:class:`~flexland_env.dynamics.steppers.rigid.RigidBody`) and the
     :class:`~flexland_env.dynamics.steppers.rigid.Surroundings` ``shared`` (spin, the contact points' arrays,
     surface, contact law, gravity rung) are the same for all (a probe's own contact mass, gravity field and jets
     are in its rows). Writes each probe's ``rows.time`` and its ``log`` (:class:`LanderLog`), whose ``steps`` it
     adds to.
     """
+    body, shared, rows, work, log = arrays.body, arrays.shared, arrays.rows, arrays.work, arrays.log
     time, origin, centre, velocity, attitude, omega = (rows.time, rows.origin, rows.centre, rows.velocity,
                                                        rows.attitude, rows.omega)
     previous, springs, clearance, integrals, contact_mass = (rows.previous, rows.springs, rows.clearance,
@@ -221,7 +252,7 @@ N_READINGS = 25
 
 
 @njit(cache=True)
-def read_landers(order, rows, body, up_shape, spin, work, frames, sites, surface, readings):
+def read_landers(order, arrays, up_shape, frames, sites, readings):
     """What an observer reads off each probe i of ``order`` into ``readings[i]`` (columns :data:`READINGS`).
 
     In probe i's local frame ``frames[i]`` (rows: its axes in the body frame) about ``sites[i]`` [m]:
@@ -231,11 +262,12 @@ def read_landers(order, rows, body, up_shape, spin, work, frames, sites, surface
     kinetic energy relative to the asteroid [J], the speed [m/s], the drift (horizontal distance from
     the site in the local frame) [m], the up direction's cosine with the surface normal below, the
     centre of mass and the mean of the touching points (the centre of mass when none) in the body
-    frame [m], and the number of points touching. ``rows`` (:class:`LanderRows`), ``body``
-    (:class:`~flexland_env.dynamics.steppers.rigid.RigidBody`: its mass and inertia) and ``work``
-    (:class:`~flexland_env.dynamics.steppers.rigid.RigidScratch`: the contacts and placed points) as
-    :func:`advance_landers` leaves them.
+    frame [m], and the number of points touching. ``arrays`` (:class:`LanderArrays`) as :func:`advance_landers`
+    leaves them: each probe's rows, the frozen probe's mass and inertia, its contacts and placed points, the
+    surface and the frame's spin.
     """
+    rows, body, work = arrays.rows, arrays.body, arrays.work
+    surface, spin = arrays.shared.surface, arrays.shared.spin
     origin, centre, velocity, attitude, omega = rows.origin, rows.centre, rows.velocity, rows.attitude, rows.omega
     inertia, mass, in_contact, pos = body.inertia, body.mass, work.in_contact, work.pos
     rotation = np.empty((3, 3))
@@ -424,9 +456,8 @@ class Landers:
         self.status[:] = OK
         self._costs = self.steps.copy()  # the last advance's steps: what each probe will cost now
         self.steps[:] = 0
-        body, shared, rows, log = self._kernel_body, self._shared(), self._rows(), self._log()
         while active.any():
-            arguments = (until, active, self.dt, self.dt_flight, body, shared, rows, self.work, log)
+            arguments = (until, active, self.dt, self.dt_flight, self._arrays)
             if self._pool is None:
                 advance_landers(np.flatnonzero(active), *arguments)
             else:
@@ -438,10 +469,12 @@ class Landers:
         return new_events
 
     @cached_property
-    def _kernel_body(self) -> RigidBody:
-        """The frozen probe on its contact points, as the kernels take it (its shape does not change)."""
-        return RigidBody(self.shape, arm_lengths(self.shape), self.inertia, self.inverse_inertia, self.mass,
+    def _arrays(self) -> LanderArrays:
+        """The kernels' :class:`LanderArrays` of the landers' arrays (the same arrays: they stay those they were
+        made, written in place)."""
+        body = RigidBody(self.shape, arm_lengths(self.shape), self.inertia, self.inverse_inertia, self.mass,
                          self.jet_arms, self.radius)
+        return lander_arrays(body, self._shared(), self._rows(), self.work, self._log())
 
     def _shared(self) -> Surroundings:
         """What acts on every probe alike: the spin, the contact points' arrays (each probe's own contact mass is
@@ -481,8 +514,7 @@ class Landers:
     def read(self, order: np.ndarray, frames: np.ndarray, sites: np.ndarray) -> np.ndarray:
         """Fill the ``readings`` rows of the probes in ``order`` (indices; :func:`read_landers`, each in its local
         frame ``frames[i]`` (rows: axes in the body frame) about ``sites[i]`` [m]) and return ``readings``."""
-        read_landers(np.asarray(order, dtype=np.int64), self._rows(), self._kernel_body, self.up_shape, self.spin,
-                     self.work, frames, sites, self.model.core.surface, self.readings)
+        read_landers(np.asarray(order, dtype=np.int64), self._arrays, self.up_shape, frames, sites, self.readings)
         return self.readings
 
     def centre_of_mass(self, i: int) -> np.ndarray:

@@ -19,7 +19,7 @@ MAX_POSITIONAL = 15
 OVER_THE_LIMIT = {"envs/step_kernels.py:observe_rows"}
 #: the names under which the dynamics core's named tuples travel (as a variable, parameter or attribute).
 GROUPS = {"points", "shell", "blocks", "gravity", "surface", "contact", "jets", "outputs", "history", "start", "stage",
-          "poly", "polyhedron", "core", "unknowns", "motion", "around", "shared", "rows", "log"}
+          "poly", "polyhedron", "core", "unknowns", "motion", "around", "shared"}
 
 
 def _modules():

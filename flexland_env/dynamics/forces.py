@@ -262,7 +262,7 @@ def evaluate(state, clearance, core, gravity, jets, out, contact_velocity, onset
     (:class:`~flexland_env.dynamics.workspace.Outputs`): ``acc`` (np,3) [m/s^2] (zero for bound points),
     ``bacc`` (B,3) [m/s^2], ``balpha`` (B,3) [rad/s^2], the contact outputs of :func:`add_contact_forces`, and
     ``nonconservative`` (3,np,3) [N]: per point the material damping, contact and jet forces (for the
-    integrators' exact work accounting); its ``force`` (np,3) and ``rotations`` (B,3,3) are scratch.
+    steppers' exact work accounting); its ``force`` (np,3) and ``rotations`` (B,3,3) are scratch.
 
     The contact law (its dashpots and friction) sees the velocities ``contact_velocity`` (np,3)
     [m/s]: ``vel`` itself (the same array) for every caller but kick-drift, which passes its

@@ -85,7 +85,7 @@ class StateArrays(NamedTuple):
 
 @dataclasses.dataclass
 class State:
-    """Everything the integrators advance (arrays are owned and updated in place)."""
+    """Everything the steppers advance (arrays are owned and updated in place)."""
 
     time: float
     origin: np.ndarray  # (3,)

@@ -1,0 +1,178 @@
+"""The distributions a campaign draws its parameters from, and the unit-cube designs behind the draws.
+
+Every drawn value is the inverse CDF of a number u in (0, 1): ``Distribution.value(u)``. A campaign's
+landing i has one u per drawn parameter, from one of two designs (:func:`unit_design`):
+
+* ``random``: independent uniforms from ``numpy.random.default_rng([seed, i])``, so landing i depends
+  only on (seed, i);
+* ``sobol``: Saltelli's extension of the scrambled Sobol' sequence (SALib's ``sample.sobol``, first
+  order and total indices: blocks of D + 2 rows for D parameters), whose first rows do not depend on
+  how many are drawn, so landing i again depends only on (seed, i); the Sobol' indices need it.
+
+A distribution is written in a campaign file as a one-key mapping:
+
+* ``{uniform: [low, high]}``
+* ``{normal: [mean, sd]}``, optionally ``within: [low, high]`` (truncated to that interval)
+* ``{log_uniform: [low, high]}`` with 0 < low <= high
+* ``{choice: [a, b, ...]}``, optionally ``weights: [w_a, w_b, ...]`` (default: equally likely)
+
+and a plain value (a number or a string) is a constant.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import warnings
+
+import numpy as np
+from scipy.stats import norm
+
+from ..config import ConfigError
+
+KINDS = ("uniform", "normal", "log_uniform", "choice")
+#: the design's numbers are kept this far inside (0, 1), so that an unbounded normal stays finite.
+U_MARGIN = 1e-12
+#: an untruncated normal is checked against its field's limits at mean +- this many sd.
+NORMAL_REACH = 8.0
+
+
+def _numbers(field: str, value, count: int | None = None) -> list[float]:
+    ok = (isinstance(value, (list, tuple)) and (count is None or len(value) == count)
+          and all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value))
+    if not ok:
+        raise ConfigError(f"{field}={value!r}: must be a list of {count or 'some'} finite numbers")
+    return [float(v) for v in value]
+
+
+@dataclasses.dataclass(frozen=True)
+class Distribution:
+    """One parameter's distribution: ``kind`` (one of :data:`KINDS`, or ``constant``), its ``args`` (the
+    list after the kind's key), ``within`` (a normal's truncation interval, or None) and ``weights`` (a
+    choice's, normalised)."""
+
+    kind: str
+    args: tuple
+    within: tuple | None = None
+    weights: tuple | None = None
+
+    @property
+    def drawn(self) -> bool:
+        return self.kind != "constant"
+
+    @property
+    def numeric(self) -> bool:
+        """True when every value it gives is a number (a choice of strings is not)."""
+        values = self.args if self.kind in ("choice", "constant") else (0.0,)
+        return all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values)
+
+    def value(self, u: float):
+        """The value at cumulative probability ``u`` in (0, 1) (a constant ignores it)."""
+        if self.kind == "constant":
+            return self.args[0]
+        if self.kind == "choice":
+            return self.args[self.index(u)]
+        u = min(max(float(u), U_MARGIN), 1.0 - U_MARGIN)
+        if self.kind == "uniform":
+            low, high = self.args
+            return low + u * (high - low)
+        if self.kind == "log_uniform":
+            low, high = self.args
+            return math.exp(math.log(low) + u * (math.log(high) - math.log(low)))
+        mean, sd = self.args
+        if self.within is None:
+            return float(mean + sd * norm.ppf(u))
+        a, b = norm.cdf((self.within[0] - mean) / sd), norm.cdf((self.within[1] - mean) / sd)
+        return float(min(max(mean + sd * norm.ppf(a + u * (b - a)), self.within[0]), self.within[1]))
+
+    def index(self, u: float) -> int:
+        """A choice's index at cumulative probability ``u``."""
+        edges = np.cumsum(self.weights)
+        return int(min(np.searchsorted(edges, u, side="right"), len(self.args) - 1))
+
+    def extremes(self) -> list:
+        """The values that bound what it gives (a choice: every value), to check against a field's limits."""
+        if self.kind in ("choice", "constant"):
+            return list(self.args)
+        if self.kind == "normal" and self.within is None:
+            mean, sd = self.args
+            return [mean - NORMAL_REACH * sd, mean + NORMAL_REACH * sd]
+        return list(self.within if self.kind == "normal" else self.args)
+
+    def describe(self) -> object:
+        """The distribution as written in a campaign file."""
+        if self.kind == "constant":
+            return self.args[0]
+        out: dict = {self.kind: list(self.args)}
+        if self.within is not None:
+            out["within"] = list(self.within)
+        if self.weights is not None and len(set(self.weights)) > 1:
+            out["weights"] = list(self.weights)
+        return out
+
+
+def parse_distribution(field: str, spec) -> Distribution:
+    """A :class:`Distribution` from its campaign-file form (see the module docstring); errors name ``field``."""
+    if not isinstance(spec, dict):
+        if isinstance(spec, bool) or not isinstance(spec, (int, float, str)) or (
+                isinstance(spec, float) and not math.isfinite(spec)):
+            raise ConfigError(f"{field}={spec!r}: must be a finite number, a string or a distribution "
+                              f"({', '.join(KINDS)})")
+        return Distribution("constant", (spec,))
+    kinds = [k for k in spec if k in KINDS]
+    extra = sorted(set(spec) - set(KINDS) - {"within", "weights"})
+    if len(kinds) != 1 or extra:
+        raise ConfigError(f"{field}={spec!r}: must have exactly one of {list(KINDS)} "
+                          f"(and for normal 'within', for choice 'weights')")
+    kind = kinds[0]
+    if "within" in spec and kind != "normal":
+        raise ConfigError(f"{field}.within: only a normal distribution takes 'within'")
+    if "weights" in spec and kind != "choice":
+        raise ConfigError(f"{field}.weights: only a choice takes 'weights'")
+    where = f"{field}.{kind}"
+    if kind == "choice":
+        values = spec[kind]
+        if not isinstance(values, (list, tuple)) or not values or not all(
+                isinstance(v, (int, float, str)) and not isinstance(v, bool) for v in values):
+            raise ConfigError(f"{where}={values!r}: must be a non-empty list of numbers or strings")
+        weights = [1.0] * len(values)
+        if "weights" in spec:
+            weights = _numbers(f"{field}.weights", spec["weights"], len(values))
+            if any(w < 0 for w in weights) or sum(weights) <= 0:
+                raise ConfigError(f"{field}.weights={spec['weights']!r}: must be >= 0 with a positive sum")
+        total = sum(weights)
+        return Distribution(kind, tuple(values), weights=tuple(w / total for w in weights))
+    low, high = _numbers(where, spec[kind], 2)
+    if kind == "normal":
+        if high <= 0:
+            raise ConfigError(f"{where}={spec[kind]!r}: must be [mean, sd] with sd > 0")
+        within = None
+        if "within" in spec:
+            a, b = _numbers(f"{field}.within", spec["within"], 2)
+            if not a < b:
+                raise ConfigError(f"{field}.within={spec['within']!r}: must be [low, high] with low < high")
+            within = (a, b)
+        return Distribution(kind, (low, high), within=within)
+    if not low <= high:
+        raise ConfigError(f"{where}={spec[kind]!r}: must be [low, high] with low <= high")
+    if kind == "log_uniform" and low <= 0:
+        raise ConfigError(f"{where}={spec[kind]!r}: must be [low, high] with 0 < low <= high")
+    return Distribution(kind, (low, high))
+
+
+def unit_design(sampling: str, seed: int, n_drawn: int, start: int, stop: int) -> np.ndarray:
+    """The design's rows ``start .. stop - 1``: (stop - start, n_drawn) numbers in (0, 1) (see the module
+    docstring); each row depends only on (``sampling``, ``seed``, its index, ``n_drawn``)."""
+    if n_drawn == 0:
+        return np.zeros((stop - start, 0))
+    if sampling == "random":
+        return np.array([np.random.default_rng([seed, i]).random(n_drawn) for i in range(start, stop)])
+    from SALib.sample import sobol
+
+    block = n_drawn + 2
+    base = -(-stop // block)
+    problem = {"num_vars": n_drawn, "names": [f"u{k}" for k in range(n_drawn)], "bounds": [[0.0, 1.0]] * n_drawn}
+    with warnings.catch_warnings():  # SALib warns when the base count is not a power of two
+        warnings.simplefilter("ignore")
+        rows = sobol.sample(problem, max(base, 1), calc_second_order=False, seed=seed)
+    return rows[start:stop]

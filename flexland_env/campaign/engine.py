@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import os
 import socket
+import sys
 import time
 
 import numpy as np
@@ -34,8 +35,9 @@ from .release import landing_site, release_state, site_frame
 from .schema import Campaign, load_landers_class
 
 OUTCOMES = ("settled", "overturned", "escaped", "time_limit", "failure")
-#: the columns that describe the run rather than the landing: wall seconds (a task's wall time shared
-#: equally by its landings), the worker process and its host.
+#: the columns that describe the run rather than the landing: wall seconds (the time of the landing's group,
+#: the landings of its task that share its scene, shared equally), the worker process (:func:`worker_name`)
+#: and its host.
 RUN_COLUMNS = ("wall_s", "worker", "host")
 #: the outcome columns, their types ("f": float64, "b": bool, "i": int64, "s": string) and meaning. Site
 #: frame: horizontal coordinates [m] along the site's tangent1 and tangent2, from the site.
@@ -76,7 +78,7 @@ def run_landings(campaign: Campaign, start: int, stop: int) -> dict:
     for k, v in enumerate(values):
         groups.setdefault(tuple(repr(v[n]) for n in scene_names), []).append(k)
     rows: list = [None] * len(values)
-    worker, host = str(os.getpid()), socket.gethostname()
+    worker, host = worker_name(), socket.gethostname()
     for members in groups.values():
         began = time.perf_counter()
         scene = campaign.load_scene({n: values[members[0]][n] for n in scene_names})
@@ -87,6 +89,14 @@ def run_landings(campaign: Campaign, start: int, stop: int) -> dict:
             rows[k] = {"landing": start + k, **values[k], **outcome, "wall_s": wall, "worker": worker, "host": host}
     types = column_types(campaign)
     return {name: [_typed(row[name], kind) for row in rows] for name, kind in types.items()}
+
+
+def worker_name() -> str:
+    """This process: ``<Ray node id, first 8 digits>:<pid>`` in a Ray worker, else its pid."""
+    ray = sys.modules.get("ray")
+    if ray is not None and ray.is_initialized():
+        return f"{ray.get_runtime_context().get_node_id()[:8]}:{os.getpid()}"
+    return str(os.getpid())
 
 
 def _typed(value, kind: str):

@@ -46,7 +46,9 @@ def wilson(k: int, n: int, z: float = Z95) -> dict:
     p = k / n
     centre = (p + z * z / (2 * n)) / (1 + z * z / n)
     half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
-    return {"low": max(0.0, centre - half), "high": min(1.0, centre + half), "confidence": 0.95, "method": "wilson"}
+    low = 0.0 if k == 0 else max(0.0, centre - half)  # exactly 0 and 1 at the ends (centre = half there)
+    high = 1.0 if k == n else min(1.0, centre + half)
+    return {"low": low, "high": high, "confidence": 0.95, "method": "wilson"}
 
 
 def probability(flags: np.ndarray) -> dict:

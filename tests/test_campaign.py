@@ -70,11 +70,14 @@ def test_sobol_design_is_salib_saltelli_and_each_row_depends_only_on_its_index()
 
     problem = {"num_vars": 3, "names": ["a", "b", "c"], "bounds": [[0.0, 1.0]] * 3}
     reference = sobol.sample(problem, 16, calc_second_order=False, seed=5)
-    assert np.array_equal(unit_design("sobol", 5, 3, 0, 80), reference)
-    assert np.array_equal(unit_design("sobol", 5, 3, 17, 23), reference[17:23])
-    random = unit_design("random", 5, 3, 0, 10)
-    assert np.array_equal(unit_design("random", 5, 3, 7, 9), random[7:9])
-    assert not np.array_equal(unit_design("random", 6, 3, 0, 10), random)
+    assert np.array_equal(unit_design("sobol", 5, ["a", "b", "c"], 0, 80), reference)
+    assert np.array_equal(unit_design("sobol", 5, ["a", "b", "c"], 17, 23), reference[17:23])
+    assert np.array_equal(unit_design("sobol", 5, ["c", "a", "b"], 0, 80), reference[:, [2, 0, 1]])
+    random = unit_design("random", 5, ["a", "b", "c"], 0, 10)
+    assert np.array_equal(unit_design("random", 5, ["a", "b", "c"], 7, 9), random[7:9])
+    assert np.array_equal(unit_design("random", 5, ["b", "a"], 0, 10), random[:, [1, 0]])  # own streams
+    assert not np.array_equal(unit_design("random", 6, ["a", "b", "c"], 0, 10), random)
+    assert 0.0 < random.min() and random.max() < 1.0 and np.unique(random).size == random.size
 
 
 # ------------------------------------------------------------------ the campaign file

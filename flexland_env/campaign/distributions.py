@@ -3,11 +3,13 @@
 Every drawn value is the inverse CDF of a number u in (0, 1): ``Distribution.value(u)``. A campaign's
 landing i has one u per drawn parameter, from one of two designs (:func:`unit_design`):
 
-* ``random``: independent uniforms from ``numpy.random.default_rng([seed, i])``, so landing i depends
-  only on (seed, i);
+* ``random``: independent uniforms, each parameter's from its own stream
+  (``numpy.random.default_rng([seed, i, stream])``, the stream a number made from the parameter's name),
+  so landing i depends only on (seed, i);
 * ``sobol``: Saltelli's extension of the scrambled Sobol' sequence (SALib's ``sample.sobol``, first
   order and total indices: blocks of D + 2 rows for D parameters), whose first rows do not depend on
-  how many are drawn, so landing i again depends only on (seed, i); the Sobol' indices need it.
+  how many are drawn, so landing i again depends only on (seed, i); the Sobol' indices need it (its
+  dimensions go to the parameters in the sorted order of their names).
 
 A distribution is written in a campaign file as a one-key mapping:
 
@@ -22,6 +24,7 @@ and a plain value (a number or a string) is a constant.
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import math
 import warnings
 
@@ -160,19 +163,29 @@ def parse_distribution(field: str, spec) -> Distribution:
     return Distribution(kind, (low, high))
 
 
-def unit_design(sampling: str, seed: int, n_drawn: int, start: int, stop: int) -> np.ndarray:
-    """The design's rows ``start .. stop - 1``: (stop - start, n_drawn) numbers in (0, 1) (see the module
-    docstring); each row depends only on (``sampling``, ``seed``, its index, ``n_drawn``)."""
-    if n_drawn == 0:
+def _stream(name: str) -> int:
+    """A parameter's own random stream: a number from its name (stable across processes and versions)."""
+    return int.from_bytes(hashlib.sha256(name.encode()).digest()[:8], "little")
+
+
+def unit_design(sampling: str, seed: int, names: list[str], start: int, stop: int) -> np.ndarray:
+    """The design's rows ``start .. stop - 1`` for the drawn parameters ``names``: (stop - start, len(names))
+    numbers in (0, 1), column k for ``names[k]`` (see the module docstring). Each number depends only on
+    (``sampling``, ``seed``, its row, the set of names): with ``random`` a parameter draws from its own
+    stream (``default_rng([seed, i, stream of its name])``), so adding a parameter or writing them in
+    another order changes no other's draws; with ``sobol`` the dimensions go to the names in sorted order."""
+    if not names:
         return np.zeros((stop - start, 0))
     if sampling == "random":
-        return np.array([np.random.default_rng([seed, i]).random(n_drawn) for i in range(start, stop)])
+        streams = [_stream(name) for name in names]
+        return np.array([[np.random.default_rng([seed, i, s]).random() for s in streams] for i in range(start, stop)])
     from SALib.sample import sobol
 
-    block = n_drawn + 2
+    order = sorted(names)
+    block = len(names) + 2
     base = -(-stop // block)
-    problem = {"num_vars": n_drawn, "names": [f"u{k}" for k in range(n_drawn)], "bounds": [[0.0, 1.0]] * n_drawn}
+    problem = {"num_vars": len(names), "names": order, "bounds": [[0.0, 1.0]] * len(names)}
     with warnings.catch_warnings():  # SALib warns when the base count is not a power of two
         warnings.simplefilter("ignore")
         rows = sobol.sample(problem, max(base, 1), calc_second_order=False, seed=seed)
-    return rows[start:stop]
+    return rows[start:stop][:, [order.index(name) for name in names]]

@@ -30,6 +30,7 @@ import numpy as np
 from ..dynamics import SimulationError, Simulator
 from ..dynamics.lander import READINGS
 from ..dynamics.metrics import ESCAPE_ALTITUDE, landing_metrics
+from ..dynamics.threads import one_blas_thread
 from .distributions import unit_design
 from .release import landing_site, release_state, site_frame
 from .schema import Campaign, load_landers_class
@@ -62,7 +63,7 @@ def column_types(campaign: Campaign) -> dict:
 def draws(campaign: Campaign, start: int, stop: int) -> list[dict]:
     """The parameter values of landings ``start .. stop - 1`` (every parameter, constants included)."""
     drawn = campaign.drawn
-    design = unit_design(campaign.sampling, campaign.seed, len(drawn), start, stop)
+    design = unit_design(campaign.sampling, campaign.seed, drawn, start, stop)
     out = []
     for row in design:
         u = dict(zip(drawn, row))
@@ -71,7 +72,15 @@ def draws(campaign: Campaign, start: int, stop: int) -> list[dict]:
 
 
 def run_landings(campaign: Campaign, start: int, stop: int) -> dict:
-    """Run landings ``start .. stop - 1``; their rows as a dict of column lists (:func:`column_types`)."""
+    """Run landings ``start .. stop - 1``; their rows as a dict of column lists (:func:`column_types`).
+
+    BLAS is held to one thread meanwhile: its sums are ordered by its thread count, and a Ray worker
+    (one thread) must give the bits that a process with the machine's threads gives."""
+    with one_blas_thread():
+        return _run_landings(campaign, start, stop)
+
+
+def _run_landings(campaign: Campaign, start: int, stop: int) -> dict:
     values = draws(campaign, start, stop)
     scene_names = [n for n in campaign.drawn if n.startswith("scene.")]
     groups: dict = {}

@@ -99,7 +99,7 @@ def _codes(campaign, name: str, column: list) -> np.ndarray:
 
 def sensitivity(campaign, columns: dict) -> dict:
     """Each :data:`SENSITIVITY_OUTPUTS` output's sensitivity to each drawn parameter (see the module docstring)."""
-    names = campaign.drawn
+    names = sorted(campaign.drawn)  # the Sobol' design's order of dimensions
     if not names:
         return {"method": None, "note": "no drawn parameters"}
     problem = {"num_vars": len(names), "names": names, "bounds": [[0.0, 1.0]] * len(names)}

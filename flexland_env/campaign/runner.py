@@ -4,7 +4,7 @@
 each chunk one Ray task (:func:`flexland_env.campaign.engine.run_landings`), and writes each chunk
 as its task finishes. Ray is started in this process with ``workers`` CPUs (default: the machine's),
 or joined at ``address`` (``HOST:PORT`` of a running cluster's head, every node with this package
-installed); a task takes one CPU. ``workers=0`` runs the chunks one after the other in this process,
+installed); a task takes one CPU, and ``workers`` tasks (default: the cluster's CPUs) run at once. ``workers=0`` runs the chunks one after the other in this process,
 without Ray. The results do not depend on any of this: landing i's row depends only on the campaign
 and i.
 """
@@ -21,8 +21,6 @@ from .engine import run_landings
 from .schema import Campaign
 from .store import Store
 
-#: tasks kept in flight per worker (so a worker never waits for the driver to hand out work).
-IN_FLIGHT_PER_WORKER = 2
 _REMOTE = None
 
 
@@ -82,7 +80,8 @@ def _run_on_ray(campaign: Campaign, store: Store, todo: list, workers: int | Non
     ray, started = start_ray(workers, address)
     try:
         task = _remote_task()
-        slots = max(1, int(workers or ray.cluster_resources().get("CPU", 1))) * IN_FLIGHT_PER_WORKER
+        # one task in flight per worker: a worker waits for its next task only while the driver writes a chunk
+        slots = max(1, int(workers or ray.cluster_resources().get("CPU", 1)))
         pending = list(reversed(todo))
         running: dict = {}
         while pending or running:

@@ -33,4 +33,5 @@ parameters:
   rate.z: {uniform: [-0.01, 0.01]}
   scene.contact.restitution: {uniform: [0.1, 0.6]}              # MASCOT's and Philae's bounces: 0.1-0.6
   scene.contact.friction: {normal: [0.6, 0.1], within: [0.3, 0.9]}
-  scene.contact.regolith_young_modulus: {log_uniform: [1.0e7, 1.0e9]}   # Pa, loose to firm granular beds
+  scene.contact.regolith_young_modulus: {log_uniform: [1.0e7, 1.0e8]}   # Pa: loose granular regolith, 10-100 MPa
+                                # at low confinement (flexland_env/contact.py); Bennu's is weaker still

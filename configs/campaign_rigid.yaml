@@ -4,7 +4,7 @@
 #   python -m flexland_env.campaign report runs/rigid
 name: rigid_passive
 model: {probe: rigid, edge_length: 0.15, surface: spherical_harmonics}
-engine: auto                  # the batched rigid landers (flexland_env.dynamics.lander.Landers)
+engine: auto                  # the batched rigid landers (flexland_env.dynamics.steppers.landers.Landers)
 scene:                        # the env's scene settings (configs/env_default.yaml)
   integrator: {safety: 0.7}   # the rigid rung's contact step at 0.7 of its limit (docs/ENV.md)
   simulation: {rest_speed: 0.003, rest_duration: 5.0}   # at rest: < 3 mm/s in contact for 5 s

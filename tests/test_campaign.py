@@ -89,7 +89,7 @@ def test_sobol_design_is_salib_saltelli_and_each_row_depends_only_on_its_index()
     ({"parameters": {"scene.contact.restitution": {"normal": [0.3, 0.2]}}}, "parameters.scene.contact.restitution"),
     ({"parameters": {"scene.contact.frictoin": 0.5}}, "frictoin"),
     ({"parameters": {"release.height": {"uniform": [-0.1, 0.3]}}}, "parameters.release.height"),
-    ({"landers_class": "flexland_env.dynamics.lander:Nothing"}, "landers_class"),
+    ({"landers_class": "flexland_env.dynamics.steppers.landers:Nothing"}, "landers_class"),
 ])
 def test_bad_campaigns_fail_at_load_naming_the_field(change, field):
     with pytest.raises(ConfigError, match=field):

@@ -6,7 +6,7 @@ loop), and landing i's row depends only on the campaign and i (apart from the ru
 :data:`RUN_COLUMNS`).
 
 Stepping (``Campaign.batched``): the landings of a task that share a scene (the same scene parameters)
-share one batched lander object (:class:`flexland_env.dynamics.lander.Landers` by default), advanced
+share one batched lander object (:class:`flexland_env.dynamics.steppers.landers.Landers` by default), advanced
 ``sample_interval`` at a time and sampled after each advance for the landing metrics; a landing stops at
 rest (the metrics' rest test met), 500 m above the surface or at the time limit. Otherwise each landing
 has its own :class:`flexland_env.dynamics.Simulator`, advanced ``sample_interval`` at a time until its
@@ -28,7 +28,7 @@ import time
 import numpy as np
 
 from ..dynamics import SimulationError, Simulator
-from ..dynamics.lander import READINGS
+from ..dynamics.steppers.landers import READINGS
 from ..dynamics.metrics import ESCAPE_ALTITUDE, landing_metrics
 from ..dynamics.threads import one_blas_thread
 from .distributions import unit_design

@@ -10,7 +10,7 @@ refused and a wrong value fails with :class:`flexland_env.config.ConfigError` na
 * ``engine``: how the landings are stepped. ``auto``: the batched landers (``landers_class``) for the
   rigid probe, one :class:`flexland_env.dynamics.Simulator` per landing for the flexible one;
   ``landers``: always ``landers_class`` (``module:Class``, built as ``Class(simulator, n, threads=1)``
-  with the interface of :class:`flexland_env.dynamics.lander.Landers`); ``simulator``: always the
+  with the interface of :class:`flexland_env.dynamics.steppers.landers.Landers`); ``simulator``: always the
   simulator.
 * ``scene_file`` (null: the built-in default scene) and ``scene``: scene fields set over it, nested.
 * ``controller``: ``passive`` (every jet off).
@@ -57,7 +57,7 @@ ENGINES = ("auto", "landers", "simulator")
 SAMPLINGS = ("random", "sobol")
 CONTROLLERS = ("passive",)
 #: the batched landers the ``auto`` engine uses for the rigid probe.
-DEFAULT_LANDERS = "flexland_env.dynamics.lander:Landers"
+DEFAULT_LANDERS = "flexland_env.dynamics.steppers.landers:Landers"
 #: the fields of a campaign, in the order they are written out.
 FIELDS = ("name", "model", "engine", "landers_class", "scene_file", "scene", "controller", "landings", "seed",
           "sampling", "time_limit", "sample_interval", "batch", "outcomes", "parameters")

@@ -9,8 +9,9 @@ a time (one worker) and with two at a time (two workers), the three sides altern
 is started once and both its workers are warmed up (imports, compiled kernels loaded) before the first
 repeat. Printed: each side's wall times and the medians; landings/s; the 2-worker speed-up over 1 worker
 (median of the per-repeat ratios); Ray's overhead, the 1-worker wall time over the plain loop's, minus 1
-(median of the per-repeat ratios); and the load average before and after (the machine may be shared:
-read every figure beside it). The tables of all three sides are checked equal.
+(median of the per-repeat ratios); the CPU seconds the landings took in their processes (the rows' ``cpu_s``)
+and landings per CPU second, which another job's load changes far less than the wall times; and the load
+average before and after (the machine may be shared: read every figure beside it). The tables of all three sides are checked equal.
 """
 
 from __future__ import annotations
@@ -45,6 +46,7 @@ def main(argv: list[str] | None = None) -> int:
     load_before = os.getloadavg()
     ray, _ = start_ray(2, None)
     walls: dict = {"plain": [], "ray_1_worker": [], "ray_2_workers": []}
+    cpu: dict = {side: [] for side in walls}  # CPU seconds the landings took in their processes (rows' cpu_s)
     tables = {}
     with tempfile.TemporaryDirectory() as scratch:
         warm = load_campaign(args.campaign, {**overrides, "landings": 2, "batch": 1, "time_limit": 5.0})
@@ -56,7 +58,9 @@ def main(argv: list[str] | None = None) -> int:
                 began = time.perf_counter()
                 run_campaign(campaign, out, workers=workers, progress=False)
                 walls[side].append(time.perf_counter() - began)
-                tables[side] = landing_columns(Store(out, campaign).table())
+                table = Store(out, campaign).table()
+                cpu[side].append(sum(table.column("cpu_s").to_pylist()))
+                tables[side] = landing_columns(table)
                 print(f"repeat {r} {side}: {walls[side][-1]:.2f} s", file=sys.stderr)
     ray.shutdown()
     same = all(t.equals(tables["plain"]) for t in tables.values())
@@ -70,6 +74,7 @@ def main(argv: list[str] | None = None) -> int:
         "time_limit_s": campaign.time_limit, "outcomes": {o: outcome.count(o) for o in sorted(set(outcome))},
         "wall_s": walls, "median_wall_s": medians,
         "landings_per_s": {side: args.landings / m for side, m in medians.items()},
+        "cpu_s": cpu, "landings_per_cpu_s": {side: args.landings / statistics.median(c) for side, c in cpu.items()},
         "speedup_2_vs_1_worker": speedup, "ray_overhead_vs_plain": overhead, "tables_equal": same,
         "cpus": os.cpu_count(), "load_average_before": load_before, "load_average_after": os.getloadavg(),
         "note": "the machine is shared with other jobs: read the figures beside the load averages",

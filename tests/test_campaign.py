@@ -10,7 +10,7 @@ import yaml
 from flexland_env.campaign import build_campaign, load_campaign
 from flexland_env.campaign.cli import main
 from flexland_env.campaign.distributions import parse_distribution, unit_design
-from flexland_env.campaign.engine import draws, run_landings
+from flexland_env.campaign.engine import RUN_COLUMNS, draws, run_landings
 from flexland_env.campaign.report import ELLIPSE_SHARE, ellipse, summarise, wilson, write_report
 from flexland_env.campaign.runner import run_campaign
 from flexland_env.campaign.store import Store, landing_columns
@@ -133,7 +133,7 @@ def test_landing_rows_do_not_depend_on_the_chunks_they_ran_in(campaign, rows):
     split = {k: run_landings(campaign, 0, 1)[k] + run_landings(campaign, 1, 4)[k] + run_landings(campaign, 4, 6)[k]
              for k in rows}
     for name in rows:
-        if name not in ("wall_s", "worker", "host"):
+        if name not in RUN_COLUMNS:
             assert split[name] == rows[name], name
     assert rows["landing"] == list(range(6))
 

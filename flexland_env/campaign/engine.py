@@ -36,10 +36,10 @@ from .release import landing_site, release_state, site_frame
 from .schema import Campaign, load_landers_class
 
 OUTCOMES = ("settled", "overturned", "escaped", "time_limit", "failure")
-#: the columns that describe the run rather than the landing: wall seconds (the time of the landing's group,
-#: the landings of its task that share its scene, shared equally), the worker process (:func:`worker_name`)
-#: and its host.
-RUN_COLUMNS = ("wall_s", "worker", "host")
+#: the columns that describe the run rather than the landing: wall and CPU seconds (the process' times over the
+#: landing's group, the landings of its task that share its scene, shared equally), the worker process
+#: (:func:`worker_name`) and its host.
+RUN_COLUMNS = ("wall_s", "cpu_s", "worker", "host")
 #: the outcome columns, their types ("f": float64, "b": bool, "i": int64, "s": string) and meaning. Site
 #: frame: horizontal coordinates [m] along the site's tangent1 and tangent2, from the site.
 OUTCOME_COLUMNS = {
@@ -56,7 +56,7 @@ def column_types(campaign: Campaign) -> dict:
     types.update({name: "f" if d.numeric else "s" for name, d in campaign.parameters.items()
                   if name.startswith(("site.", "release.", "attitude.", "rate.")) or d.drawn})
     types.update(OUTCOME_COLUMNS)
-    types.update({"wall_s": "f", "worker": "s", "host": "s"})
+    types.update({"wall_s": "f", "cpu_s": "f", "worker": "s", "host": "s"})
     return types
 
 
@@ -89,13 +89,15 @@ def _run_landings(campaign: Campaign, start: int, stop: int) -> dict:
     rows: list = [None] * len(values)
     worker, host = worker_name(), socket.gethostname()
     for members in groups.values():
-        began = time.perf_counter()
+        began, cpu = time.perf_counter(), time.process_time()
         scene = campaign.load_scene({n: values[members[0]][n] for n in scene_names})
         runner = _run_batched if campaign.batched else _run_simulated
         outcomes = runner(campaign, scene, [values[k] for k in members])
         wall = (time.perf_counter() - began) / len(members)
+        cpu = (time.process_time() - cpu) / len(members)
         for k, outcome in zip(members, outcomes):
-            rows[k] = {"landing": start + k, **values[k], **outcome, "wall_s": wall, "worker": worker, "host": host}
+            rows[k] = {"landing": start + k, **values[k], **outcome, "wall_s": wall, "cpu_s": cpu, "worker": worker,
+                       "host": host}
     types = column_types(campaign)
     return {name: [_typed(row[name], kind) for row in rows] for name, kind in types.items()}
 

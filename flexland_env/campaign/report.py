@@ -171,7 +171,8 @@ def summarise(campaign, columns: dict) -> dict:
         "contact_spells": {**spread(spells.tolist()), "histogram": hist},
         "failures": sorted({f for f in columns["failure"] if f is not None}),
         "sensitivity": sensitivity(campaign, columns),
-        "run": {"wall_s_sum": float(np.sum(columns["wall_s"])), "workers": len(set(columns["worker"])),
+        "run": {"wall_s_sum": float(np.sum(columns["wall_s"])), "cpu_s_sum": float(np.sum(columns["cpu_s"])),
+                "workers": len(set(columns["worker"])),
                 "hosts": sorted(set(columns["host"]))},
     }
 

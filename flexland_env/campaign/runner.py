@@ -22,6 +22,8 @@ from .schema import Campaign
 from .store import Store
 
 _REMOTE = None
+#: attempts at starting Ray: on a loaded machine its node may not register within Ray's 30 s.
+STARTS = 3
 
 
 def _remote_task():
@@ -41,12 +43,20 @@ def start_ray(workers: int | None, address: str | None):
 
     if ray.is_initialized():
         return ray, False
-    if address is None:
-        ray.init(address="local", num_cpus=workers or os.cpu_count(), include_dashboard=False,
-                 log_to_driver=False, logging_level="ERROR", object_store_memory=100 * 2 ** 20)
-    else:
-        ray.init(address=address, log_to_driver=False, logging_level="ERROR")
-    return ray, True
+    attempt = 1
+    while True:
+        try:
+            if address is None:
+                ray.init(address="local", num_cpus=workers or os.cpu_count(), include_dashboard=False,
+                         log_to_driver=False, logging_level="ERROR", object_store_memory=100 * 2 ** 20)
+            else:
+                ray.init(address=address, log_to_driver=False, logging_level="ERROR")
+            return ray, True
+        except Exception as error:  # Ray raises a bare Exception when its node does not register in time
+            ray.shutdown()
+            if attempt >= STARTS or "timed out during startup" not in str(error):
+                raise
+            attempt += 1
 
 
 def run_campaign(campaign: Campaign, out: str | Path, workers: int | None = None, address: str | None = None,

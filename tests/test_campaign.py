@@ -248,3 +248,21 @@ def test_report_writes_summary_and_figures(campaign, tmp_path):
     assert sum(p[o]["k"] for o in ("settled", "overturned", "escaped", "time_limit", "failure")) == 6
     assert p["success"]["interval"]["method"] == "wilson"
     assert p["success"]["interval"]["low"] <= p["success"]["p"] <= p["success"]["interval"]["high"]
+
+
+def test_pawn_sensitivity_puts_the_parameter_an_output_depends_on_above_the_dummy():
+    campaign = build_campaign(small(landings=600))
+    values = draws(campaign, 0, campaign.landings)
+    height = np.array([v["release.height"] for v in values])
+    columns = {name: [v[name] for v in values] for name in campaign.parameters}
+    columns.update({"landing": list(range(len(values))), "success": list(height > 0.3),
+                    "contact_spells": [1] * len(values), "duration": list(10 * height),
+                    "distance_from_site": list(np.array([v["scene.contact.restitution"] for v in values]))})
+    s = summarise.__globals__["sensitivity"](campaign, columns)
+    assert s["method"] == "pawn"
+    for out, parameter in (("duration", "release.height"), ("success", "release.height"),
+                           ("distance_from_site", "scene.contact.restitution")):
+        indices = s["outputs"][out]
+        noise = indices["(dummy)"]["median"]
+        assert indices[parameter]["median"] > 0.4 > 2 * noise
+        assert all(indices[n]["median"] < 2 * noise + 0.05 for n in campaign.drawn if n != parameter), out

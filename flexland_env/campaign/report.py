@@ -14,7 +14,8 @@
   first-order and total indices with bootstrap 95% intervals when the campaign's sampling is ``sobol``
   (on its first N (D + 2) landings), else PAWN (the median Kolmogorov-Smirnov distance between the
   output's distribution given a slice of the parameter and its whole distribution: a rank-based measure
-  for any sample).
+  for any sample), with a dummy parameter beside the drawn ones: a uniform draw no outcome depends on,
+  whose index is the level of the estimate's noise.
 """
 
 from __future__ import annotations
@@ -35,6 +36,8 @@ PERCENTILES = (5, 25, 50, 75, 90, 95, 99)
 #: the outputs the sensitivity analysis explains: every landing has them.
 SENSITIVITY_OUTPUTS = {"success": "success (0/1)", "contact_spells": "contact spells",
                        "duration": "time to rest or to the end [s]", "distance_from_site": "distance from site [m]"}
+#: the name of the PAWN analysis' dummy parameter (see :func:`sensitivity`).
+DUMMY = "(dummy)"
 #: a 2-sigma ellipse holds this share of a bivariate normal (1 - exp(-2^2 / 2)).
 ELLIPSE_SHARE = 1.0 - math.exp(-2.0)
 
@@ -127,7 +130,11 @@ def sensitivity(campaign, columns: dict) -> dict:
                 "outputs": outputs}
     from SALib.analyze import pawn
 
-    x = np.column_stack([_codes(campaign, name, columns[name]) for name in names])
+    # a dummy parameter that no outcome depends on: its index is the level of the estimate's noise
+    names = names + [DUMMY]
+    problem = {"num_vars": len(names), "names": names}
+    x = np.column_stack([_codes(campaign, name, columns[name]) for name in names[:-1]]
+                        + [np.random.default_rng(campaign.seed).random(n)])
     slices = max(2, min(10, n // 20))
     for out in SENSITIVITY_OUTPUTS:
         y = np.asarray(columns[out], dtype=float)
@@ -143,6 +150,7 @@ def sensitivity(campaign, columns: dict) -> dict:
     return {"method": "pawn", "landings_used": n, "slices": slices,
             "index": "PAWN: Kolmogorov-Smirnov distance between the output's conditional and unconditional "
                      "distributions over slices of the parameter (median and maximum over slices; SALib)",
+            "dummy": f"'{DUMMY}' is a uniform draw no outcome depends on: an index at or below its index is noise",
             "outputs": outputs}
 
 

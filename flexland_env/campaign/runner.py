@@ -47,6 +47,9 @@ def start_ray(workers: int | None, address: str | None):
     while True:
         try:
             if address is None:
+                # Ray lowers its workers' priority by 15 by default: the landings are this command's work, so
+                # they run at its priority (a cluster's nodes keep their own setting)
+                os.environ.setdefault("RAY_worker_niceness", "0")
                 ray.init(address="local", num_cpus=workers or os.cpu_count(), include_dashboard=False,
                          log_to_driver=False, logging_level="ERROR", object_store_memory=100 * 2 ** 20)
             else:

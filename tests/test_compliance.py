@@ -78,7 +78,7 @@ def test_the_bound_is_attained_by_the_static_deflection_under_a_point_load(chass
 
 def saddle_point_compliance(probe) -> np.ndarray:
     """c_i from the dense inverse of the saddle-point matrix [[K, M R], [R^T M, 0]], whose top-left block is G
-    (the route the module took before its band solve)."""
+    (the dense route, against which the module's band solve is checked)."""
     t, mass, rigid = reduced_coordinates(probe)
     mr = mass @ rigid
     saddle = np.block([[stiffness(probe, t).toarray(), mr], [mr.T, np.zeros((6, 6))]])
@@ -132,13 +132,13 @@ def test_the_chassis_after_the_paper_lift_off_swings_within_the_bound():
     s, nv = sim.state, sim.probe.n_vertices
 
     def swing() -> np.ndarray:
-        flight = RigidProbe(sim)
-        turn, rest_centre = rest_fit(sim, flight)
+        flight = RigidProbe(sim.model, sim.state, sim.work)
+        turn, rest_centre = rest_fit(flight)
         pose = flight.centre + (sim.probe.rest_position - rest_centre) @ turn.T
         return np.linalg.norm(s.position[:nv] - pose[:nv], axis=1)
 
     ledger = sim.ledger()
-    energy = RigidProbe(sim).removed + ledger.membrane + ledger.bending
+    energy = RigidProbe(sim.model, sim.state, sim.work).removed + ledger.membrane + ledger.bending
     reach = np.sqrt(2.0 * energy * sim.point_compliance[:nv])
     assert energy > 0.3 and swing().max() > sim.scene.probe.thickness, "a large vibration"
     worst, flown = 0.0, sim.flight_time

@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from flexland_env.config import ConfigError, load_scene
-from flexland_env.dynamics import SimulationError, Simulator, damped
+from flexland_env.dynamics import SimulationError, Simulator
+from flexland_env.dynamics.steppers import damped_kick
 from flexland_env.dynamics.steppers.damped_kick import DampedKick
 from flexland_env.dynamics.steppers.implicit import CorotatedFactors, frame_neighbours
 from flexland_env.dynamics.steppers.implicit_kernels import frame_turns, turn_generalised, vertex_frames
@@ -54,7 +55,7 @@ def test_one_damped_mode_follows_the_schemes_amplification_matrix(mode, zeta, om
     start = modal_coordinates(sim, shape, rest)
     start[0] *= omega[mode]
     h = omega_h / omega[mode]
-    stepper = DampedKick(sim, h, 1e-12)
+    stepper = DampedKick(sim.model, sim.work, h, 1e-12)
     n_steps = 6
     stepper.advance(sim.state, n_steps * h)
     end = modal_coordinates(sim, shape, rest)
@@ -87,8 +88,8 @@ def test_the_damped_kick_follows_kick_drift_in_a_tumbling_free_flight_and_conver
     for step in (4e-3, 2e-3, 1e-3):
         sim = Simulator(load_scene(None, {**COARSE, **TUMBLING, "integrator.free_dt": step}))
         sim.run(0.4)
-        assert sim.integrator.free.dt == step and sim.integrator.steps == 0, "every step a damped kick"
-        assert sim.integrator.free.steps == round(0.4 / step)
+        assert sim.ring_down.dt == step and sim.integrator.steps == 0, "every step a damped kick"
+        assert sim.ring_down.steps == round(0.4 / step)
         ledger = sim.ledger()
         assert np.linalg.norm(sim.centre_of_mass()[0] - reference.centre_of_mass()[0]) < 1e-6
         assert ledger.kinetic == pytest.approx(expected.kinetic, rel=1e-3)
@@ -120,7 +121,7 @@ def test_near_the_surface_the_steps_are_kick_drifts_and_the_drop_rebounds_as_wit
     last_lift_off, end_error = [], []
     for step in (5e-3, 1e-3):
         sim = Simulator(load_scene(None, {**scene, "integrator.free_dt": step}))
-        free, kicks = sim.integrator.free, []
+        free, kicks = sim.ring_down, []
         advance = free.advance
         free.advance = lambda state, until: kicks.append(state.time) or advance(state, until)
         sim.run(0.25)
@@ -143,13 +144,13 @@ def test_free_dt_is_validated_and_capped_by_its_stability_limit():
     with pytest.raises(ConfigError, match="integrator.free_dt"):
         load_scene(None, {"integrator.free_dt": -1e-3})
     sim = Simulator(load_scene(None, {**COARSE, "integrator.free_dt": 10.0}))
-    assert sim.integrator.free.dt == pytest.approx(min(0.5 * sim.stability["free"], 6.0 / sim.stability["omega_shell"]))
+    assert sim.ring_down.dt == pytest.approx(min(0.5 * sim.stability["free"], 6.0 / sim.stability["omega_shell"]))
     stiff = Simulator(load_scene(None, {**COARSE, "integrator.free_dt": 10.0, "probe.material": 1e8}))
-    assert stiff.integrator.free.dt == pytest.approx(6.0 / stiff.stability["omega_shell"])  # the drift's strain cap
+    assert stiff.ring_down.dt == pytest.approx(6.0 / stiff.stability["omega_shell"])  # the drift's strain cap
     unsafe = Simulator(load_scene(None, {**COARSE, "integrator.free_dt": 10.0, "integrator.unsafe": True}))
-    assert unsafe.integrator.free.dt == 10.0
+    assert unsafe.ring_down.dt == 10.0
     # a step of fewer than four kick-drift steps is not worth its solve
-    assert Simulator(load_scene(None, {**COARSE, "integrator.free_dt": 2 * sim.dt})).integrator.free is None
+    assert Simulator(load_scene(None, {**COARSE, "integrator.free_dt": 2 * sim.dt})).ring_down is None
 
 def random_turn(rng, angle: float) -> tuple[np.ndarray, np.ndarray]:
     """A rotation by ``angle`` [rad] about a random axis: its matrix and its quaternion."""
@@ -161,7 +162,7 @@ def random_turn(rng, angle: float) -> tuple[np.ndarray, np.ndarray]:
 
 def test_vertex_frames_turn_with_the_chassis_and_the_generalised_turn_is_orthogonal():
     sim = Simulator(load_scene(None, COARSE))
-    stepper = DampedKick(sim, 4e-3, 1e-9)
+    stepper = DampedKick(sim.model, sim.work, 4e-3, 1e-9)
     rng = np.random.default_rng(3)
     position = sim.state.position + rng.normal(scale=0.01, size=sim.state.position.shape)  # a little bent
     turn, _ = random_turn(rng, 0.7)
@@ -215,10 +216,10 @@ def test_the_co_rotated_factors_stay_good_when_the_chassis_turns(method, co_rota
         {"integrator.method": "implicit", "integrator.dt": step, "integrator.newton_tol": 1e-9}
     sim = Simulator(load_scene(None, {**COARSE, **TUMBLING, **scheme}))
     sim.run(5 * step)
-    stepper = sim.integrator.free if method == "damped_kick" else sim.integrator
+    stepper = sim.ring_down if method == "damped_kick" else sim.integrator
     factorisations, iterations = stepper.factorisations, stepper.newton_iterations
     turn_the_probe(sim, 0.5)
-    sim.integrator.advance(sim.state, sim.state.time + step)
+    stepper.advance(sim.state, sim.state.time + step)
     if co_rotated:
         assert stepper.factorisations == factorisations
         if method == "damped_kick":
@@ -241,8 +242,8 @@ def test_a_fresh_newton_matrix_is_used_unturned():
 
 
 def test_a_damping_stage_that_does_not_converge_stops_the_run_with_a_simulation_error(monkeypatch):
-    monkeypatch.setattr(damped, "REFACTOR_CG_ITERATIONS", 0)
-    monkeypatch.setattr(damped, "STAGE_RTOL", 1e-16)
+    monkeypatch.setattr(damped_kick, "REFACTOR_CG_ITERATIONS", 0)
+    monkeypatch.setattr(damped_kick, "STAGE_RTOL", 1e-16)
     sim = Simulator(load_scene(None, {**COARSE, **TUMBLING, "integrator.free_dt": 4e-3, "integrator.newton_tol": 1e-30}))
     with pytest.raises(SimulationError, match="the damping stage did not converge in 1 conjugate-gradient iterations"):
         sim.run(0.1)

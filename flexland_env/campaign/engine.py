@@ -153,15 +153,16 @@ def _outcome(campaign: Campaign, metrics, site, frame, end_com, failure: str | N
 def _run_batched(campaign: Campaign, scene, params: list[dict]) -> list[dict]:
     """The landings of one scene on one batched lander object (see the module docstring)."""
     sim = Simulator(scene)
-    landers = load_landers_class(campaign.landers_class)(sim, len(params), threads=1)
+    landers = load_landers_class(campaign.landers_class)(sim.model, len(params), threads=1)
     n = len(params)
     sites, frames = np.zeros((n, 3)), np.zeros((n, 3, 3))
     failure: list = [None] * n
     for i, p in enumerate(params):
         sites[i], frames[i], initial = _start(sim, p)
-        landers.reset(i, initial)
+        sim.reset_state(initial)  # the simulator tells whether the start touches the surface
         if sim.work.in_contact.any():
             failure[i] = "the release state touches the surface"
+        landers.reset(i, initial)
     columns = {"com": READINGS["com"], "com_speed": READINGS["speed"], "contacts": READINGS["contacts"],
                "contact_point": READINGS["contact_point"], "up_dot_normal": READINGS["up_dot_normal"]}
     n_steps = int(np.ceil(campaign.time_limit / campaign.sample_interval - 1e-9))

@@ -9,7 +9,7 @@ refused and a wrong value fails with :class:`flexland_env.config.ConfigError` na
   rung (``spherical_harmonics``, ``grid``, ``mesh``, ``plane``: scene field ``asteroid.surface.model``).
 * ``engine``: how the landings are stepped. ``auto``: the batched landers (``landers_class``) for the
   rigid probe, one :class:`flexland_env.dynamics.Simulator` per landing for the flexible one;
-  ``landers``: always ``landers_class`` (``module:Class``, built as ``Class(simulator, n, threads=1)``
+  ``landers``: always ``landers_class`` (``module:Class``, built as ``Class(scene_model, n, threads=1)``
   with the interface of :class:`flexland_env.dynamics.steppers.landers.Landers`); ``simulator``: always the
   simulator.
 * ``scene_file`` (null: the built-in default scene) and ``scene``: scene fields set over it, nested.

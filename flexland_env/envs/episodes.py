@@ -20,13 +20,16 @@ import numpy as np
 from .backends import N_READINGS, READINGS
 from .config import EnvConfig
 from .reward import reward_sum, reward_terms
-from .step_kernels import AT_REST, ESCAPED, OVERTURNED, SETTLED, TIME_LIMIT, judge_rows, observe_rows, throttle_rows
+from .step_kernels import (AT_REST, ESCAPED, OVERTURNED, SETTLED, TIME_LIMIT, KeptRows, ObservationBounds, judge_rows,
+                           observe_rows, throttle_rows)
 
 #: the observation's bounds (the table in the FlexProbeLanding docstring); values beyond are clipped to them.
 OBSERVATION_HIGH = np.array([1e3] * 3 + [10.0] * 3 + [1.0] * 3 + [10.0] * 3 + [1e3, 1.0, 1e4, 1.0, 1.0],
                             dtype=np.float32)
 OBSERVATION_LOW = np.array([-1e3] * 3 + [-10.0] * 3 + [-1.0] * 3 + [-10.0] * 3 + [-1e3, 0.0, 0.0, 0.0, 0.0],
                            dtype=np.float32)
+#: both bounds, as the observation kernel takes them.
+OBSERVATION_BOUNDS = ObservationBounds(OBSERVATION_LOW, OBSERVATION_HIGH)
 #: the observation's entries, in order (the table in the FlexProbeLanding docstring).
 OBSERVATION_NAMES = (
     "x", "y", "z", "vx", "vy", "vz", "up_x", "up_y", "up_z", "rate_x", "rate_y", "rate_z",
@@ -126,9 +129,9 @@ class Episodes:
         finite, values = np.empty(k, dtype=np.bool_), np.empty((k, len(OBSERVATION_NAMES)))
         if samples and k and self.n_samples[rows].max() >= self.samples.shape[1]:
             self.samples = np.concatenate([self.samples, np.zeros_like(self.samples)], axis=1)
+        table = KeptRows(self.observations, self.quantities, self.elastic, self.samples, self.n_samples)
         observe_rows(rows, quantities, elastic, times, failed, self.impulse_left, self.config.thrusters.total_impulse,
-                     self.config.time_limit, OBSERVATION_LOW, OBSERVATION_HIGH, self.observations, self.quantities,
-                     self.elastic, self.samples, self.n_samples, SAMPLE_SOURCES, samples, values, finite)
+                     self.config.time_limit, OBSERVATION_BOUNDS, table, SAMPLE_SOURCES, samples, values, finite)
         return finite, values
 
     def sample_arrays(self, i: int) -> dict:

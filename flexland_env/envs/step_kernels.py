@@ -8,6 +8,7 @@ single environment (one row) and a vector env (all its stepping rows) alike.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -23,20 +24,43 @@ _KINETIC, _DRIFT, _NORMAL_VELOCITY = READINGS["kinetic_energy"], READINGS["drift
 _OBSERVED = READINGS["contact_fraction"] + 1
 
 
+class ObservationBounds(NamedTuple):
+    """The observation space's bounds (17,) float32, each observation clipped to them."""
+
+    low: np.ndarray
+    high: np.ndarray
+
+
+class KeptRows(NamedTuple):
+    """What the episodes table keeps of each row's last observation (rows i of the table): ``observations``
+    (N, 17) float32, ``quantities`` (N, N_READINGS) and ``elastic`` (N,) [J] of its probe, and its samples
+    ``samples`` (N, capacity, columns) with their count ``n_samples`` (N,)."""
+
+    observations: np.ndarray
+    quantities: np.ndarray
+    elastic: np.ndarray
+    samples: np.ndarray
+    n_samples: np.ndarray
+
+
 @njit(cache=True)
-def observe_rows(rows, quantities, elastic, times, failed, impulse_left, total_impulse, time_limit, low, high,
-                 observations, kept, kept_elastic, samples, n_samples, sources, record_samples, values, finite):
+def observe_rows(rows, quantities, elastic, times, failed, impulse_left, total_impulse, time_limit, bounds,
+                 table, sources, record_samples, values, finite):
     """Observe each row's probe and keep what a later step needs.
 
     The observation of row j (the FlexProbeLanding table): the quantities' first entries, the
     elastic energy [J], the propellant left (a fraction of ``total_impulse`` [N s]) and the time
     left (a fraction of ``time_limit`` [s]), written to ``values[j]`` (float64), then cast to float32 and
-    clipped to ``low`` .. ``high``.
+    clipped to ``bounds`` (:class:`ObservationBounds`).
     ``finite[j]`` says whether all were finite; for the rows that were and whose simulation did not
-    fail (``failed[j]``), the observation goes to ``observations[i]``, the quantities and elastic
-    energy to ``kept[i]`` and ``kept_elastic[i]`` and, with ``record_samples``, a sample (time, then
-    the quantities' columns ``sources``) is appended to ``samples[i]`` (``n_samples[i]`` counts them).
+    fail (``failed[j]``), the observation goes to ``table.observations[i]``, the quantities and elastic
+    energy to ``table.quantities[i]`` and ``table.elastic[i]`` and, with ``record_samples``, a sample (time,
+    then the quantities' columns ``sources``) is appended to ``table.samples[i]`` (``table.n_samples[i]``
+    counts them; ``table`` a :class:`KeptRows`).
     """
+    low, high = bounds.low, bounds.high
+    observations, kept, kept_elastic, samples, n_samples = (table.observations, table.quantities, table.elastic,
+                                                            table.samples, table.n_samples)
     for j in range(rows.shape[0]):
         i = rows[j]
         row = values[j]

@@ -1,5 +1,5 @@
 """The scene compiled once into an immutable model: the asteroid's rungs, the probe's arrays, the contact constants
-and the kernels' argument tuples, with what is derived from them (mass shares, rim, compliance, exact gravity).
+and the kernels' named tuples, with what is derived from them (mass shares, rim, compliance, exact gravity).
 
     model = SceneModel(load_scene("configs/paper_silicone.yaml"))
     state = model.initial_state(model.scene.initial)
@@ -17,7 +17,7 @@ from functools import cached_property
 import numpy as np
 
 from ..asteroid.body import Asteroid
-from ..asteroid.fields import anchor_gravity, needs_anchor
+from ..asteroid.fields import anchor_gravity, gravity_bundle, needs_anchor
 from ..asteroid.gravity import PolyhedronGravity
 from ..config import InitialConfig, SceneConfig
 from ..probe.model import ProbeModel, build_probe_model
@@ -26,7 +26,7 @@ from .compliance import point_compliance
 from .core import Core
 from .forces import evaluate
 from .frame import centrifugal_potential
-from .sample import rim_normal, rim_rows, sample_reads
+from .sample import MassShares, rim_normal, rim_rows, sample_reads
 from .state import State, mass_centre
 from .threads import one_blas_thread
 
@@ -36,7 +36,9 @@ class SceneModel:
 
     ``scene`` is the scene it was compiled from (its ``initial`` section only places the local rungs' site: a state
     starts from any ``initial``), ``asteroid`` the body with its gravity and surface rungs, ``probe`` the probe's
-    arrays (:class:`~flexland_env.probe.model.ProbeModel`), ``core`` the kernels' argument tuples.
+    arrays (:class:`~flexland_env.probe.model.ProbeModel`), ``core`` the kernels' named tuples
+    (:class:`~flexland_env.dynamics.core.Core`), ``gravity`` the gravity rung's
+    (:class:`~flexland_env.asteroid.fields.Gravity`) as built, with no anchor yet: each workspace takes its own copy.
     """
 
     def __init__(self, scene: SceneConfig):
@@ -45,6 +47,7 @@ class SceneModel:
         self.asteroid = Asteroid.from_config(scene.asteroid, site_direction=start)
         self.probe: ProbeModel = build_probe_model(scene.probe, scene.contact)
         self.core = Core.build(self.probe, self.asteroid, scene.contact)
+        self.gravity = gravity_bundle(self.asteroid.gravity)
 
     @property
     def spin_rate(self) -> float:
@@ -79,11 +82,12 @@ class SceneModel:
 
     # ------------------------------------------------------------------ derived, once
     @cached_property
-    def mass_shares(self) -> tuple[np.ndarray, np.ndarray]:
-        """Each point's and each block's share of the probe's mass (bound points 0: their block has it)."""
+    def mass_shares(self) -> MassShares:
+        """Each point's and each block's share of the probe's mass
+        (:class:`~flexland_env.dynamics.sample.MassShares`)."""
         free = self.probe.point_block < 0
         total = self.probe.point_mass[free].sum() + self.probe.block_mass.sum()
-        return np.where(free, self.probe.point_mass, 0.0) / total, self.probe.block_mass / total
+        return MassShares(np.where(free, self.probe.point_mass, 0.0) / total, self.probe.block_mass / total)
 
     @cached_property
     def rim_edges(self) -> np.ndarray:
@@ -111,9 +115,9 @@ class SceneModel:
     # ------------------------------------------------------------------ reading a state
     def centre_of_mass(self, state: State) -> tuple[np.ndarray, np.ndarray]:
         """The probe's centre of mass [m] and its velocity [m/s], body frame."""
-        points, blocks = self.mass_shares
-        return mass_centre(state.origin, points, blocks, state.position, state.velocity, state.block_centre,
-                           state.block_velocity)
+        shares = self.mass_shares
+        return mass_centre(state.origin, shares.points, shares.blocks, state.position, state.velocity,
+                           state.block_centre, state.block_velocity)
 
     def up_direction(self, state: State) -> np.ndarray:
         """The chassis' area-weighted mean normal (its +z in the probe frame), unit vector.
@@ -131,19 +135,17 @@ class SceneModel:
 
     def anchor(self, state: State, work) -> None:
         """Re-anchor the workspace's anchored gravity at the probe's centre of mass when it has moved too far."""
-        code, poly, field = work.gravity
+        gravity = work.gravity
         centre = self.centre_of_mass(state)[0]
-        if needs_anchor(code, centre, field):
-            anchor_gravity(centre, poly, field)
+        if needs_anchor(gravity.code, centre, gravity.field):
+            anchor_gravity(centre, gravity.polyhedron, gravity.field)
 
     def refresh(self, state: State, work) -> None:
         """Evaluate the right-hand side at ``state`` into ``work`` (energies, contacts, bound points: every point
         queried) and what a sample reads there (:func:`sample_reads`), the gravity re-anchored first if due."""
         core, s = self.core, state
         self.anchor(s, work)
-        evaluate(s.origin, s.position, s.velocity, s.block_centre, s.block_velocity, s.block_attitude,
-                 s.block_rate, s.spring, np.zeros(self.probe.n_points), core.spin, core.points, core.shell,
-                 core.blocks, work.gravity, core.surface, core.contact, work.jets, *work.outputs(), s.velocity,
+        evaluate(s.arrays(), np.zeros(self.probe.n_points), core, work.gravity, work.jets, work.outputs, s.velocity,
                  0.0, work.in_contact)
         sample_reads(s.origin, s.position, s.velocity, s.block_centre, s.block_velocity, work.in_contact,
                      self.mass_shares, self.rim_edges, core.surface, work.reads, work.rim_ends)

@@ -77,7 +77,7 @@ class Simulator:
 
     @property
     def core(self):
-        """The kernels' argument tuples that do not change (:class:`~flexland_env.dynamics.core.Core`)."""
+        """The kernels' named tuples that do not change (:class:`~flexland_env.dynamics.core.Core`)."""
         return self.model.core
 
     @property
@@ -131,9 +131,9 @@ class Simulator:
             self.fast_flight.reset()
         self.integrator.reset()
         self._last_contact = -math.inf  # when a point last touched the surface [s] (the ring-down's settle time)
-        g_code, poly, field = self.work.gravity
-        if g_code == ANCHORED:
-            anchor_gravity(self.centre_of_mass()[0], poly, field)
+        gravity = self.work.gravity
+        if gravity.code == ANCHORED:
+            anchor_gravity(self.centre_of_mass()[0], gravity.polyhedron, gravity.field)
         self.events: list = []
         self._samples: list[dict] = []
         self._refresh()

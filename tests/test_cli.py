@@ -33,7 +33,7 @@ def test_every_command_has_help_with_its_defaults(command, capsys):
     with pytest.raises(SystemExit) as stop:
         main([*command.split(), "--help"])
     assert stop.value.code == 0
-    out = capsys.readouterr().out
+    out = " ".join(capsys.readouterr().out.split())  # argparse wraps the help to the terminal's width
     assert "usage: flexland" in out
     if command in ("land", "passive", "evaluate", "train"):
         assert "--set FIELD=VALUE" in out and "--json [FILE]" in out

@@ -17,7 +17,6 @@ import yaml
 pytest.importorskip("ray")
 
 from flexland_env.campaign import build_campaign  # noqa: E402
-from flexland_env.campaign.runner import run_campaign  # noqa: E402
 from flexland_env.campaign.store import Store, landing_columns  # noqa: E402
 
 from test_campaign import small  # noqa: E402
@@ -30,22 +29,25 @@ def _env() -> dict:
             "RAY_USAGE_STATS_ENABLED": "0"}
 
 
+def _cli(*args, **kwargs) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "flexland_env.campaign", *args], env=_env(), cwd=ROOT,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True,
+                            **kwargs)
+
+
 @pytest.fixture(scope="module")
 def reference(tmp_path_factory):
-    """The campaign of 12 landings in 6 chunks run by the plain loop, and its landing table."""
+    """The campaign of 12 landings in 6 chunks run by the plain loop in a process of its own (as the Ray runs
+    are), and its landing table."""
     data = small(landings=12, batch=2, time_limit=30.0)
     folder = tmp_path_factory.mktemp("plain")
     path = folder / "campaign.yaml.in"
     path.write_text(yaml.safe_dump(data))
     campaign = build_campaign(data)
-    run_campaign(campaign, folder / "run", workers=0, progress=False)
+    run = _cli("run", str(path), "--out", str(folder / "run"), "--workers", "0", "--quiet")
+    output, _ = run.communicate(timeout=900)
+    assert run.returncode == 0, output
     return path, campaign, landing_columns(Store(folder / "run", campaign).table())
-
-
-def _cli(*args, **kwargs) -> subprocess.Popen:
-    return subprocess.Popen([sys.executable, "-m", "flexland_env.campaign", *args], env=_env(), cwd=ROOT,
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True,
-                            **kwargs)
 
 
 def _table(campaign, out):

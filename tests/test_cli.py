@@ -87,7 +87,8 @@ def test_campaign_forwards_its_arguments(monkeypatch):
 
 
 def test_campaign_without_its_extra_says_so(monkeypatch, capsys):
-    monkeypatch.setitem(sys.modules, "flexland_env.campaign", None)  # import fails as when not installed
+    for name in ("flexland_env.campaign", "flexland_env.campaign.cli"):  # import fails as when not installed,
+        monkeypatch.setitem(sys.modules, name, None)                     # whatever an earlier test imported
     assert main(["campaign", "run"]) == 2
     err = capsys.readouterr().err
     assert "campaign extra" in err and len(err.strip().splitlines()) == 1

@@ -76,23 +76,23 @@ def _check_points(shape, n: int, seed: int) -> dict[str, np.ndarray]:
     return {"outside": outside, "inside": on_surface() * rng.uniform(0.3, 0.9, (n, 1)), "surface": on_surface()}
 
 
-def _rung_costs(shape, density: float, points: np.ndarray, repeats: int) -> dict:
+def _rung_costs(shape, density: float, queries: np.ndarray, repeats: int) -> dict:
     """Microseconds of a 1-point call and per point of a batch call, for every gravity rung."""
     numba.set_num_threads(1)
-    site = points[0]
+    site = queries[0]
     rungs = {
         "polyhedron": make_gravity("polyhedron", shape, density=density, parallel=False),
         "anchored": make_gravity("anchored", shape, density=density, parallel=False,
-                                 anchor_radius=10.0 * float(np.ptp(points))),
+                                 anchor_radius=10.0 * float(np.ptp(queries))),
         "point_mass": make_gravity("point_mass", shape, density=density),
         "uniform": make_gravity("uniform", shape, density=density, at=site),
     }
     out = {}
     for name, model in rungs.items():
-        model.acceleration(points)  # warm-up; the anchored rung anchors here once
+        model.acceleration(queries)  # warm-up; the anchored rung anchors here once
         one = statistics.median(_wall_us(lambda: model.evaluate(site)) for _ in range(repeats))
-        batch = statistics.median(_wall_us(lambda: model.evaluate(points)) for _ in range(repeats))
-        out[name] = {"one_point_call_us": one, "batch_us_per_point": batch / len(points)}
+        batch = statistics.median(_wall_us(lambda: model.evaluate(queries)) for _ in range(repeats))
+        out[name] = {"one_point_call_us": one, "batch_us_per_point": batch / len(queries)}
     return out
 
 

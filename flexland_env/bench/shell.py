@@ -76,11 +76,11 @@ def _hinge_hessian(x, hinges, hinge_stiffness, hinge_rest_phi, curvature, rows, 
     return 0.0
 
 
-@njit(cache=True)
 def _koiter_hessian(x, directors, edges, edge_kind, edge_ghost, edge_psi_weight, edge_director_weight, tri_edges,
                     tri_edge_sign, tri_bending_form, tri_rest_phi, curvature, n_vertices, psi, grad, hess, rows, cols,
                     vals):
-    """The Koiter bending Hessian triplets (edge angle derivatives, then the per-triangle assembly); returns 0."""
+    """The Koiter bending Hessian triplets (the two compiled kernels: edge angle derivatives, then the per-triangle
+    assembly); returns 0."""
     KK.edge_angle_derivatives(x, edges, edge_kind, edge_ghost, psi, grad, hess, True)
     KK.koiter_hessian_triplets(psi, grad, hess, directors, edges, edge_kind, edge_psi_weight, edge_director_weight,
                                tri_edges, tri_edge_sign, tri_bending_form, tri_rest_phi, curvature, n_vertices, rows,

@@ -189,15 +189,11 @@ def test_bad_input_is_named(sim, tmp_path):
             run_recorded(sim, rec, until=0.1, every=0.0)
 
 
-def test_land_script_writes_a_recording(tmp_path):
-    import importlib.util
-    from pathlib import Path
+def test_land_command_writes_a_recording(tmp_path):
+    from flexland_env.cli import main
 
-    spec = importlib.util.spec_from_file_location("land", Path(__file__).parents[1] / "scripts" / "land.py")
-    land = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(land)
     path = tmp_path / "land.rrd"
-    assert land.main(["--until", "0.3", "--rerun", str(path), "--no-progress", "--json"]) == 0
+    assert main(["land", "--until", "0.3", "--rerun", str(path), "--no-progress", "--json"]) == 0
     assert summarise(path)["/landing/probe/chassis"]["frames"] == 4
 
 

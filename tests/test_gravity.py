@@ -152,7 +152,12 @@ def test_finite_and_continuous_on_face_edge_vertex(body):
     special = np.array([tri.mean(axis=0), 0.5 * (tri[0] + tri[1]), tri[0]])
     u, a, t = model.evaluate(special)
     assert np.all(np.isfinite(u)) and np.all(np.isfinite(a)) and np.all(np.isfinite(t))
-    u_ref, a_ref, _ = _reference(shape, density, special[:2])  # it can give NaN at a vertex
+    # the reference is singular on edges and vertices (it can give NaN there): where it does, its limit from
+    # just outside (1e-12 of the radius, far below REL_TOL for a potential and a bounded acceleration)
+    u_ref, a_ref, _ = _reference(shape, density, special[:2])
+    singular = ~(np.isfinite(u_ref) & np.all(np.isfinite(a_ref), axis=1))
+    if singular.any():
+        u_ref[singular], a_ref[singular], _ = _reference(shape, density, special[:2][singular] * (1.0 + 1e-12))
     assert np.max(np.abs(u[:2] - u_ref) / np.abs(u_ref)) <= REL_TOL
     assert np.max(_rel(a[:2], a_ref, axis=1)) <= REL_TOL
     # the potential and the acceleration are continuous across the surface

@@ -95,7 +95,7 @@ def test_the_blocks_sit_on_the_dome():
     assert np.allclose(top, surface + 0.5 * chassis.thickness, atol=1e-12)
     for footprint, centre in zip(chassis.block_vertices, chassis.block_centres):
         assert len(footprint) >= 3
-        assert np.all(np.hypot(*(chassis.vertices[footprint, :2] - centre[:2]).T) <= chassis.block_radius)
+        assert np.all(np.hypot(*(chassis.vertices[footprint, :2] - centre[:2]).T) <= chassis.block_radius * (1 + 1e-12))
 
 
 def test_the_curved_rest_shape_is_in_equilibrium():

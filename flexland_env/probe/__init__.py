@@ -1,6 +1,6 @@
 """The flexible probe: materials, chassis mesh and mass blocks, discrete-shell model."""
 
-from .chassis import Chassis, MeshQuality, disk_mesh, make_chassis, mesh_quality
+from .chassis import Chassis, MeshQuality, chassis_mesh, disk_mesh, make_chassis, mesh_quality
 from .materials import PRESETS, Material, material
 from .shell import DiscreteShell
 from .structure import BeamCheck, ShellStructure, StaticResult, beam_check, elastica_tip_deflection, strip_mesh
@@ -15,6 +15,7 @@ __all__ = [
     "ShellStructure",
     "StaticResult",
     "beam_check",
+    "chassis_mesh",
     "disk_mesh",
     "elastica_tip_deflection",
     "make_chassis",

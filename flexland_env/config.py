@@ -311,7 +311,11 @@ class ProbeConfig:
     material: chassis preset ("silicone_rubber" 1 MPa, "vulcanised_rubber" 10 MPa,
     "polyurethane" 100 MPa, "steel" 201 GPa) or a Young's modulus [Pa];
     young_modulus [Pa], poisson_ratio, loss_time [s]: override the preset's values;
-    thickness [m] of the chassis (2 cm); edge_length [m]: target edge of the chassis mesh;
+    thickness [m] of the chassis (2 cm); edge_length [m]: target edge of the chassis mesh, or "auto":
+    the coarsest edge whose measured error is within tolerance (a relative error, default 0.05), picked by
+    the scene when it is built from the packaged convergence table for the chassis' Young's modulus, bending
+    model and contact law (``flexland_env.probe.convergence``; a combination the table does not hold fails
+    there, naming it);
     blocks: "rigid" (rigid bodies bound to the chassis, the default) or "shell" (steel shell
     regions, as the paper); curvature: the bending function of Eq. 10 ("tan", "sin", "angle");
     model: "flexible" (the discrete shell, the default) or "rigid" (the whole probe one rigid
@@ -326,7 +330,8 @@ class ProbeConfig:
     poisson_ratio: float | None = None
     loss_time: float | None = None
     thickness: float = 0.02
-    edge_length: float = 0.1
+    edge_length: float | str = 0.1
+    tolerance: float = 0.05
     blocks: str = "rigid"
     curvature: str = "tan"
     model: str = "flexible"
@@ -357,8 +362,10 @@ class ProbeConfig:
         require_positive("probe.thickness", self.thickness)
         require(not is_number(self.thickness) or self.thickness <= 0.2, "probe.thickness", self.thickness,
                 "at most 0.2 m (a shell)")
-        require(is_number(self.edge_length) and 0.02 <= self.edge_length <= 0.5,
-                "probe.edge_length", self.edge_length, "in [0.02, 0.5] m")
+        require(self.edge_length == "auto" or (is_number(self.edge_length) and 0.02 <= self.edge_length <= 0.5),
+                "probe.edge_length", self.edge_length, "in [0.02, 0.5] m or \"auto\"")
+        require(is_number(self.tolerance) and 0.0 < self.tolerance <= 1.0, "probe.tolerance", self.tolerance,
+                "a relative error in (0, 1]")
         require_choice("probe.blocks", self.blocks, self.BLOCK_MODES)
         require_choice("probe.curvature", self.curvature, self.CURVATURES)
         require_choice("probe.model", self.model, self.MODELS)
@@ -495,6 +502,30 @@ class SceneConfig:
     initial: InitialConfig = dataclasses.field(default_factory=InitialConfig)
     integrator: IntegratorConfig = dataclasses.field(default_factory=IntegratorConfig)
     simulation: SimulationConfig = dataclasses.field(default_factory=SimulationConfig)
+
+    def __post_init__(self) -> None:
+        if self.probe.edge_length == "auto":
+            object.__setattr__(self, "probe", dataclasses.replace(self.probe, edge_length=auto_edge_length(self)))
+
+
+def auto_edge_length(scene: SceneConfig) -> float:
+    """The edge [m] that ``probe.edge_length: auto`` picks for ``scene`` (:mod:`flexland_env.probe.convergence`),
+    its reason logged (logger ``flexland_env.probe.convergence``, level INFO); a combination the table does not
+    hold is a :class:`ConfigError` naming the field."""
+    import logging
+
+    from .probe.convergence import EdgeLengthError, pick_edge_length
+    from .probe.model import chassis_material
+
+    modulus = chassis_material(scene.probe).young_modulus
+    # the bending model and the contact law of a scene without those fields: the hinge model, the per-point law
+    bending, law = getattr(scene.probe, "bending", "hinge"), getattr(scene.contact, "law", "per_point")
+    try:
+        choice = pick_edge_length(modulus, bending, law, scene.probe.tolerance)
+    except EdgeLengthError as error:
+        raise ConfigError(f"probe.edge_length='auto': {error}") from None
+    logging.getLogger("flexland_env.probe.convergence").info(choice.reason)
+    return choice.edge_length
 
 
 def apply_overrides(data: dict, overrides: dict) -> dict:

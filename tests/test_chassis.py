@@ -11,8 +11,8 @@ from flexland_env.probe.materials import PRESETS, Material, material
 
 EDGES = [0.05, 0.07, 0.1, 0.15, 0.2, 0.3, 0.4]
 #: the worst triangles of the chassis mesh over EDGES (min angle [deg], max aspect ratio), flat disk and
-#: domes of 0.3 m and 1 m: the flat disk's 0.4 m mesh is the worst (19.3 deg, 2.97).
-WORST_MIN_ANGLE, WORST_ASPECT = 19.0, 3.0
+#: domes of 0.3 m and 1 m: the 0.3 m dome's 0.3 m mesh is the worst (19.07 deg, 2.85).
+WORST_MIN_ANGLE, WORST_ASPECT = 19.0, 2.9
 
 
 @pytest.mark.parametrize("dome_height", [0.0, 0.3, 1.0])

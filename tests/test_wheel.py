@@ -89,3 +89,10 @@ def test_watch_a_landing_live(venv, empty):
     pytest.importorskip("rerun", reason="the live view needs the viz extra")
     done = run([venv / "bin" / "flexland", "land", "--until", "0.3", "--no-progress", "--rerun", "serve"], empty)
     assert "serving the recording at rerun+http://" in done.stdout
+
+
+def test_the_convergence_table_ships_and_auto_picks_from_it(venv, empty):
+    code = ("from flexland_env.config import load_scene; from flexland_env.probe.convergence import TABLE; "
+            "print(TABLE, TABLE.is_file(), load_scene(None, {'probe.edge_length': 'auto'}).probe.edge_length > 0)")
+    table, shipped, picked = run([venv / "bin" / "python", "-c", code], empty).stdout.split()
+    assert table.startswith(str(venv)) and shipped == "True" and picked == "True"

@@ -5,12 +5,12 @@ mid-surface (the plane z = 0 of the probe frame, normal +z) by :func:`chassis_me
 the three block footprints: each footprint circle is meshed on its own (its centre and concentric rings,
 the outer one on the circle, at least 6 nodes), the disk's concentric rings of nodes (ring spacing and
 in-ring spacing both close to the target edge length, alternate rings turned by half a spacing) lose the
-nodes inside a footprint or within ``FOOTPRINT_MARGIN`` edge lengths of its circle, the disk's nodes off
-the rim are smoothed, and the whole is Delaunay-triangulated with ``scipy.spatial.Delaunay``. So every
-vertex on or inside a footprint circle belongs to that footprint's own pattern, the same at every edge
-length from 0.05 to 0.4 m (the worst triangles: 24 degrees and aspect ratio 1.9 up to 0.15 m edges,
-19 degrees and 3.0 at 0.4 m, ``tests/test_chassis.py``). :func:`disk_mesh` is the plain ring disk (no
-footprints), for plate checks.
+nodes inside a footprint or within ``FOOTPRINT_MARGIN`` edge lengths of its circle, the disk's nodes but
+for its two outer rings are smoothed, and the whole is Delaunay-triangulated with
+``scipy.spatial.Delaunay``. So every vertex on or inside a footprint circle belongs to that footprint's own
+pattern, at every edge length from 0.05 to 0.4 m (the worst triangles: 24 degrees and aspect ratio 2.0 up
+to 0.15 m edges; 19 degrees and 2.9 coarser, ``tests/test_chassis.py``). :func:`disk_mesh` is the plain
+ring disk (no footprints), for plate checks.
 
 Dome (the paper's Fig. 11 "straw hat", ``dome_height > 0``): the mid-surface is a spherical
 cap over the same 1 m rim circle (rim in the plane z = 0, apex at z = ``dome_height`` on +z,
@@ -64,7 +64,10 @@ BLOCK_RADIUS = 0.15  # m, footprint radius (chosen)
 BLOCK_AZIMUTHS = np.deg2rad([0.0, 120.0, 240.0])
 FOOTPRINT_MARGIN = 0.3  # of the edge length: disk nodes closer to a footprint circle are dropped (chassis_mesh)
 FOOTPRINT_ROUNDING = 1e-9  # relative: a vertex this close outside a footprint circle lies on it
-SMOOTHING_PASSES = 5  # Laplacian passes over the disk's nodes off the rim and the footprints (chassis_mesh)
+SMOOTHING_PASSES = 5  # Laplacian passes over the disk's nodes off the footprints and the outer rings (chassis_mesh)
+#: the disk's outer rings that smoothing leaves in place: the rim and the ring inside it (smoothed, that ring
+#: moves towards the rim, and the rim vertices' small lumped masses halve the stable step at 0.1 m edges).
+RIM_RINGS_KEPT = 2
 
 
 @dataclass(frozen=True)
@@ -183,8 +186,9 @@ def chassis_mesh(edge_length: float, block_radius: float = BLOCK_RADIUS, dome_he
     own as a small ring disk (:func:`disk_mesh`'s rings, their nodes ``min(edge_length, block_radius)`` apart
     along each ring: its centre and at least one ring of at least 6 nodes on its circle), turned with its block's azimuth so the three
     are alike. The disk's rings (of radius 1 m, or the dome's meridian length) then lose every node closer than
-    ``FOOTPRINT_MARGIN * edge_length`` to a footprint circle or inside it; the nodes left off the rim are moved
-    ``SMOOTHING_PASSES`` times to the mean of their Delaunay neighbours (the footprints and the rim stay), and
+    ``FOOTPRINT_MARGIN * edge_length`` to a footprint circle or inside it; the nodes left, but for the
+    ``RIM_RINGS_KEPT`` outer rings, are moved ``SMOOTHING_PASSES`` times to the mean of their Delaunay
+    neighbours (the footprints and those rings stay), and
     the points are Delaunay-triangulated. A dome is the same construction on the disk of its meridian length,
     mapped onto the cap as :func:`dome_mesh` maps it, with the footprints placed so that they land on their
     circles seen from +z. The mesh has no node within the margin outside a footprint circle, so every vertex
@@ -224,7 +228,8 @@ def chassis_mesh(edge_length: float, block_radius: float = BLOCK_RADIUS, dome_he
         footprints.append(flattened(ring_disk @ rotation.T + centre))
     xy = np.vstack([outer[keep], *footprints])
     movable = np.zeros(len(xy), dtype=bool)
-    movable[: keep.sum()] = ~np.isclose(np.hypot(*outer[keep].T), extent, rtol=0.0, atol=1e-12)
+    spacing = extent / max(1, round(extent / edge_length))  # of the disk's rings
+    movable[: keep.sum()] = np.hypot(*outer[keep].T) < extent - (RIM_RINGS_KEPT - 0.5) * spacing
     for _ in range(SMOOTHING_PASSES):
         edges = np.unique(np.sort(_triangulate(xy)[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1), axis=0)
         total = np.zeros_like(xy)

@@ -6,7 +6,7 @@ the three block footprints: each footprint circle is meshed on its own (its cent
 the outer one on the circle, at least 6 nodes), the disk's concentric rings of nodes (ring spacing and
 in-ring spacing both close to the target edge length, alternate rings turned by half a spacing) lose the
 nodes inside a footprint or within ``FOOTPRINT_MARGIN`` edge lengths of its circle, the disk's nodes but
-for its two outer rings are smoothed, and the whole is Delaunay-triangulated with
+for its centre and its two outer rings are smoothed, and the whole is Delaunay-triangulated with
 ``scipy.spatial.Delaunay``. So every vertex on or inside a footprint circle belongs to that footprint's own
 pattern, at every edge length from 0.05 to 0.4 m (the worst triangles: 24 degrees and aspect ratio 2.0 up
 to 0.15 m edges; 19 degrees and 2.9 coarser, ``tests/test_chassis.py``). :func:`disk_mesh` is the plain
@@ -186,8 +186,8 @@ def chassis_mesh(edge_length: float, block_radius: float = BLOCK_RADIUS, dome_he
     own as a small ring disk (:func:`disk_mesh`'s rings, their nodes ``min(edge_length, block_radius)`` apart
     along each ring: its centre and at least one ring of at least 6 nodes on its circle), turned with its block's azimuth so the three
     are alike. The disk's rings (of radius 1 m, or the dome's meridian length) then lose every node closer than
-    ``FOOTPRINT_MARGIN * edge_length`` to a footprint circle or inside it; the nodes left, but for the
-    ``RIM_RINGS_KEPT`` outer rings, are moved ``SMOOTHING_PASSES`` times to the mean of their Delaunay
+    ``FOOTPRINT_MARGIN * edge_length`` to a footprint circle or inside it; the nodes left, but for the centre
+    (a dome's apex) and the ``RIM_RINGS_KEPT`` outer rings, are moved ``SMOOTHING_PASSES`` times to the mean of their Delaunay
     neighbours (the footprints and those rings stay), and
     the points are Delaunay-triangulated. A dome is the same construction on the disk of its meridian length,
     mapped onto the cap as :func:`dome_mesh` maps it, with the footprints placed so that they land on their
@@ -229,7 +229,8 @@ def chassis_mesh(edge_length: float, block_radius: float = BLOCK_RADIUS, dome_he
     xy = np.vstack([outer[keep], *footprints])
     movable = np.zeros(len(xy), dtype=bool)
     spacing = extent / max(1, round(extent / edge_length))  # of the disk's rings
-    movable[: keep.sum()] = np.hypot(*outer[keep].T) < extent - (RIM_RINGS_KEPT - 0.5) * spacing
+    radial = np.hypot(*outer[keep].T)
+    movable[: keep.sum()] = (radial > 0.0) & (radial < extent - (RIM_RINGS_KEPT - 0.5) * spacing)  # not the centre
     for _ in range(SMOOTHING_PASSES):
         edges = np.unique(np.sort(_triangulate(xy)[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1), axis=0)
         total = np.zeros_like(xy)

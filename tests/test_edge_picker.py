@@ -56,11 +56,13 @@ def test_what_the_table_does_not_hold_is_refused_naming_it():
         pick_edge_length(1e6, "hinge", "per_point", 0.0, _table())
 
 
-def test_no_edge_within_the_tolerance_gives_the_finest_with_a_warning():
-    errors = {("drop", 1e6): {0.4: 0.3, 0.2: 0.1}, ("drop", 1e8): {0.4: 0.2, 0.2: 0.0, 0.1: 0.0}}
-    with pytest.warns(UserWarning, match="NOT within the tolerance"):
+def test_no_common_edge_within_the_tolerance_gives_the_finest_measured_with_a_warning():
+    """1 MPa measured down to 0.2 m, 100 MPa to 0.1 m: at 10 MPa neither common edge is within, so 0.1 m."""
+    errors = {("drop", 1e6): {0.4: 0.3, 0.2: 0.0}, ("drop", 1e8): {0.4: 0.2, 0.2: 0.1, 0.1: 0.0}}
+    with pytest.warns(UserWarning, match="no edge measured in every scene is within the tolerance"):
         choice = pick_edge_length(1e7, "hinge", "per_point", 0.05, _table(errors))
-    assert choice.edge_length == 0.2 and choice.error == 0.1
+    assert choice.edge_length == 0.1 and choice.error == 0.0
+    assert pick_edge_length(1e7, "hinge", "per_point", 0.1, _table(errors)).edge_length == 0.2
 
 
 def test_the_packaged_table_is_read_and_holds_the_reference_runs():

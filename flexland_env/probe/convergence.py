@@ -13,8 +13,9 @@ edge whose error is within the tolerance, conservatively:
 * for each edge, the error is the largest over the table's scenes;
 * a modulus between two measured ones takes, at each edge, the worse of the two (the table is not
   interpolated in log modulus: its two neighbours bound it); a measured modulus takes its own;
-* only edges measured for every scene at those moduli count; the reference edge has error 0, so the finest
-  such edge always qualifies.
+* only edges measured for every scene at those moduli count; when none of them is within the tolerance (the
+  moduli's reference edges differ, and the finest common edge is off), the finest edge measured at either
+  modulus, with a warning saying so.
 
 What the table does not hold is refused with :class:`EdgeLengthError` naming what is missing and what the
 table has: a bending model and contact law never measured together, or a modulus outside the measured range
@@ -85,25 +86,29 @@ def pick_edge_length(young_modulus: float, bending: str, contact_law: str, toler
     for r in near:
         errors.setdefault(r["edge_length_m"], {})[(r["scene"], r["young_modulus_pa"])] = r
     complete = {edge: by_cell for edge, by_cell in errors.items() if set(by_cell) == cells}
-    worst = {edge: max(by_cell.values(), key=lambda r: r["error"]) for edge, by_cell in complete.items()}
-    edges = sorted(worst, reverse=True)
-    if not edges:
-        raise EdgeLengthError(f"the convergence table has no edge measured in every one of {sorted(cells)} "
-                              f"(scene, modulus) for {bending}, {contact_law}")
-    edge = next((e for e in edges if worst[e]["error"] <= tolerance), edges[-1])
-    pick = worst[edge]
+    worst = {edge: max(by_cell.values(), key=lambda r: r["error"]) for edge, by_cell in errors.items()}
+    edges = sorted(complete, reverse=True)
     where = (f"E = {young_modulus:.3g} Pa" if below == above
-             else f"E = {young_modulus:.3g} Pa between the measured {below:.3g} and {above:.3g} Pa, the worse of the two")
-    reason = (f"probe.edge_length auto: {edge:g} m, the coarsest edge within probe.tolerance {tolerance:g} ({where}, "
-              f"{bending}, {contact_law}): largest error {pick['error']:.2g} ({pick['scene']} scene at "
-              f"{pick['young_modulus_pa']:.3g} Pa, against its {pick['reference_edge_m']:g} m mesh)")
+             else f"E = {young_modulus:.3g} Pa, between the measured {below:.3g} and {above:.3g} Pa (the worse counts)")
+    head = f"probe.edge_length auto: {{edge:g}} m for {where}, {bending}, {contact_law}, probe.tolerance {tolerance:g}: "
+    edge = next((e for e in edges if worst[e]["error"] <= tolerance), None)
+    if edge is None:  # no edge measured everywhere is within: the finest edge measured anywhere there
+        edge = min(errors)
+        pick = worst[edge]
+        reason = head.format(edge=edge) + (f"no edge measured in every scene is within the tolerance; the finest edge "
+                                           f"measured, its largest known error {pick['error']:.2g} ({pick['scene']} "
+                                           f"scene at {pick['young_modulus_pa']:.3g} Pa)")
+        warnings.warn(reason, stacklevel=2)
+        return EdgeChoice(edge, pick["error"], reason)
+    pick = worst[edge]
+    if pick["error"] == 0.0:
+        reason = head.format(edge=edge) + "the finest edge measured, the reference of every scene there"
+    else:
+        reason = head.format(edge=edge) + (f"the coarsest edge within the tolerance, largest error {pick['error']:.2g} "
+                                           f"({pick['scene']} scene at {pick['young_modulus_pa']:.3g} Pa, against "
+                                           f"its {pick['reference_edge_m']:g} m mesh)")
     coarser = [e for e in edges if e > edge]
     if coarser:
         next_edge = min(coarser)
         reason += f"; {next_edge:g} m has {worst[next_edge]['error']:.2g} ({worst[next_edge]['scene']} scene)"
-    if edge == edges[-1]:
-        reason += "; the finest edge measured there"
-    if pick["error"] > tolerance:
-        reason += "; NOT within the tolerance: no edge measured there is"
-        warnings.warn(reason, stacklevel=2)
     return EdgeChoice(edge, pick["error"], reason)

@@ -66,6 +66,8 @@ TIMING = {"drop": (2.0, (0.0, 0.6)), "paper": (11.2, (9.7, 10.5))}
 QUANTITIES = {"rebound_kinetic_energy_j": "self", "rebound_com_kinetic_energy_j": "self",
               "material_dissipation_j": "dissipated", "collision_dissipation_j": "dissipated",
               "peak_elastic_energy_j": "self", "contact_duration_s": "self"}
+#: the energy budget's quantities (the chart's third panel).
+BUDGET = ("material_dissipation_j", "collision_dissipation_j", "peak_elastic_energy_j")
 #: a configuration without the field has only this model.
 IMPLICIT_MODELS = {"probe.bending": "hinge", "contact.law": "per_point"}
 
@@ -170,9 +172,10 @@ def read_csv(path: Path) -> list[dict]:
 
 
 def plot(rows: list[dict], path: Path, tolerance: float) -> None:
-    """Rebound kinetic energy, error and CPU time against the edge length, a line per scene and modulus."""
+    """Rebound kinetic energy, the largest error, the energy budget's largest error (dissipations, peak elastic
+    energy) and the CPU time against the edge length, a line per scene, modulus, bending model and law."""
     plt = pyplot()
-    fig, axes = plt.subplots(1, 3, figsize=(16, 5))
+    fig, axes = plt.subplots(1, 4, figsize=(21, 5.2))
     done = [r for r in rows if r["status"] == "ok"]
     groups = sorted({(r["scene"], r["young_modulus_pa"], r["bending"], r["contact_law"]) for r in done})
     for i, key in enumerate(groups):
@@ -185,11 +188,15 @@ def plot(rows: list[dict], path: Path, tolerance: float) -> None:
         axes[0].plot(edges, [r["rebound_kinetic_energy_j"] for r in mine], **style)
         with_error = [r for r in mine if r["edge_length_m"] > r["reference_edge_m"]]
         axes[1].loglog([r["edge_length_m"] for r in with_error], [max(r["error"], 1e-6) for r in with_error], **style)
-        axes[2].loglog(edges, [r["cpu_s"] for r in mine], **style)
-    axes[1].axhline(tolerance, color="k", ls=":", lw=1, label=f"probe.tolerance default ({tolerance:g})")
+        budget = [max(r[f"{name}_error"] for name in BUDGET) for r in with_error]
+        axes[2].loglog([r["edge_length_m"] for r in with_error], [max(b, 1e-6) for b in budget], **style)
+        axes[3].loglog(edges, [r["cpu_s"] for r in mine], **style)
+    for ax in axes[1:3]:
+        ax.axhline(tolerance, color="k", ls=":", lw=1, label=f"probe.tolerance default ({tolerance:g})")
     axes[0].set_ylabel("rebound kinetic energy [J]")
     axes[1].set_ylabel("largest relative error against the finest edge")
-    axes[2].set_ylabel("CPU time of the run [s]")
+    axes[2].set_ylabel("largest error of the dissipations and the peak elastic energy")
+    axes[3].set_ylabel("CPU time of the run [s]")
     for ax in axes:
         ax.set_xlabel("chassis edge length [m]")
         ax.grid(True, which="both", alpha=0.3)

@@ -25,7 +25,7 @@ least ``--implicit-from`` the implicit scheme at ``--implicit-dt`` near and in c
 Measured per run: the rebound kinetic energy (when the first contact spell ends) and the centre of mass'
 part of it, the material and the collision dissipation at the run's end, the peak elastic (membrane +
 bending) energy (read every ``--chunk`` s through the contact), the first spell's duration, and the CPU time
-of the run (``time.process_time``, after an untimed run of the coarsest edge in the same process compiled
+of the run (``time.process_time``, after an untimed run of the 0.4 m edge in the same process compiled
 what it calls). Errors are against the finest edge measured for the same scene, modulus, bending model and
 contact law: relative for the rebound energies, the peak elastic energy and the contact duration; the
 dissipations relative to the reference's total dissipation. ``error`` is the largest of them.
@@ -219,7 +219,7 @@ def main(argv: list[str] | None = None) -> int:
                         help=f"edges {list(QUICK_EDGES)} and 1 MPa only (unless --edges / --moduli say otherwise)")
     parser.add_argument("--implicit-from", type=float, default=1e8,
                         help="moduli [Pa] from this on run the implicit scheme near and in contact (default %(default)g)")
-    parser.add_argument("--implicit-dt", type=float, default=2.5e-4,
+    parser.add_argument("--implicit-dt", type=float, default=1.25e-4,
                         help="the implicit scheme's step near and in contact [s] (default %(default)g)")
     parser.add_argument("--chunk", type=float, default=2e-3, help="read interval through the contact [s] (default %(default)g)")
     parser.add_argument("--tolerance", type=float, default=0.05, help="the tolerance line on the chart (default %(default)g)")
@@ -252,7 +252,7 @@ def main(argv: list[str] | None = None) -> int:
                 implicit = (args.implicit_from, args.implicit_dt)
                 key = (scene, modulus >= args.implicit_from, bending, law)
                 if key not in warmed:  # compile what this kind of run calls, untimed
-                    measure(*scene_for(scene, max(edges), modulus, models, implicit), args.chunk)
+                    measure(*scene_for(scene, max(EDGES), modulus, models, implicit), args.chunk)
                     warmed.add(key)
                 row = {"scene": scene, "young_modulus_pa": modulus, "bending": bending, "contact_law": law,
                        "edge_length_m": edge, "method": "implicit" if modulus >= args.implicit_from else "default"}

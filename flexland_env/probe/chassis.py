@@ -184,15 +184,15 @@ def chassis_mesh(edge_length: float, block_radius: float = BLOCK_RADIUS, dome_he
 
     Each footprint (the circle of ``block_radius`` [m] about a block's centre, seen from +z) is meshed on its
     own as a small ring disk (:func:`disk_mesh`'s rings, their nodes ``min(edge_length, block_radius)`` apart
-    along each ring: its centre and at least one ring of at least 6 nodes on its circle), turned with its block's azimuth so the three
-    are alike. The disk's rings (of radius 1 m, or the dome's meridian length) then lose every node closer than
-    ``FOOTPRINT_MARGIN * edge_length`` to a footprint circle or inside it; the nodes left, but for the centre
-    (a dome's apex) and the ``RIM_RINGS_KEPT`` outer rings, are moved ``SMOOTHING_PASSES`` times to the mean of their Delaunay
-    neighbours (the footprints and those rings stay), and
-    the points are Delaunay-triangulated. A dome is the same construction on the disk of its meridian length,
-    mapped onto the cap as :func:`dome_mesh` maps it, with the footprints placed so that they land on their
-    circles seen from +z. The mesh has no node within the margin outside a footprint circle, so every vertex
-    on or inside a footprint circle is one of that footprint's own nodes.
+    along each ring: its centre and at least one ring of at least 6 nodes on its circle), turned with its
+    block's azimuth so that the three are alike. The disk's rings (of radius 1 m, or the dome's meridian
+    length) lose every node inside a footprint or closer than ``FOOTPRINT_MARGIN * edge_length`` to its
+    circle; the nodes left, but for the centre (a dome's apex) and the ``RIM_RINGS_KEPT`` outer rings, are
+    moved ``SMOOTHING_PASSES`` times to the mean of their Delaunay neighbours (the footprints stay), and the
+    points are Delaunay-triangulated. A dome is the same construction on the disk of its meridian length,
+    mapped onto the cap as :func:`dome_mesh` maps it, the footprints placed so that they land on their
+    circles seen from +z. The vertices on and inside a footprint circle are then that footprint's own nodes
+    (the smoothed nodes stay more than 0.3 edge lengths outside it at every edge of ``tests/test_chassis.py``).
     """
     if not (0 < edge_length <= CHASSIS_RADIUS):
         raise ValueError(f"edge_length = {edge_length!r} is outside the allowed range (0, {CHASSIS_RADIUS}] m")

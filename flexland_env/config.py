@@ -16,6 +16,7 @@ from __future__ import annotations
 import contextvars
 import dataclasses
 import difflib
+import logging
 import math
 import re
 import types
@@ -512,8 +513,6 @@ def auto_edge_length(scene: SceneConfig) -> float:
     """The edge [m] that ``probe.edge_length: auto`` picks for ``scene`` (:mod:`flexland_env.probe.convergence`),
     its reason logged (logger ``flexland_env.probe.convergence``, level INFO); a combination the table does not
     hold is a :class:`ConfigError` naming the field."""
-    import logging
-
     from .probe.convergence import EdgeLengthError, pick_edge_length
     from .probe.model import chassis_material
 

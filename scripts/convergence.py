@@ -105,7 +105,8 @@ def measure(config, until: float, window: tuple[float, float], chunk: float) -> 
     """Run one scene and read what the study compares (see the module docstring)."""
     sim = Simulator(config)
     start = time.process_time()
-    sim.advance(window[0]) if window[0] > 0 else None
+    if window[0] > 0:
+        sim.advance(window[0])
     peak, reads = 0.0, []
     t = window[0]
     while t < window[1] - 1e-12:

@@ -204,10 +204,11 @@ def test_fast_flight_keeps_a_tumbling_probe_on_the_full_model_trajectory():
 
 def test_explicit_step_above_its_limit_diverges_and_is_reported_not_passed_on():
     # theory: kick-drift is unstable above 2 (sqrt(1 + zeta^2) - zeta) / omega_max; at 1.3 times
-    # the model's limit the run must stop with a SimulationError saying when and why
+    # the shell's limit the run must stop with a SimulationError saying when and why
     probe = simulator()
     limit = probe.stability["limit"]
-    sim = simulator(**{"integrator.dt": 1.3 * limit, "integrator.unsafe": True})
+    # in free flight the shell's own limit is the one that binds (the contact's may be lower, but nothing touches)
+    sim = simulator(**{"integrator.dt": 1.3 * probe.stability["shell"], "integrator.unsafe": True})
     with pytest.raises(SimulationError, match=r"simulation failed at t = .*(non-finite|energy ledger|inside the surface)"):
         sim.run(5.0)
     # and just below the limit the same scene runs and balances

@@ -314,6 +314,10 @@ class ProbeConfig:
     thickness [m] of the chassis (2 cm); edge_length [m]: target edge of the chassis mesh;
     blocks: "rigid" (rigid bodies bound to the chassis, the default) or "shell" (steel shell
     regions, as the paper); curvature: the bending function of Eq. 10 ("tan", "sin", "angle");
+    bending: the shell's bending model, "koiter" (per triangle from the mid-edge second fundamental form, the
+    default) or "hinge" (the rank-one hinge energy of Eq. 9 as printed); midedge: the Koiter bending's mid-edge
+    normals, "director" (a massless director angle per edge, condensed out: the default) or "average" (bisecting
+    the two faces);
     model: "flexible" (the discrete shell, the default) or "rigid" (the whole probe one rigid
     body, for chassis too stiff to deform, e.g. steel: the step is then set by contact alone);
     shape: "disk" (the paper's flat chassis, the default) or "dome" (a spherical cap over the
@@ -329,6 +333,8 @@ class ProbeConfig:
     edge_length: float = 0.1
     blocks: str = "rigid"
     curvature: str = "tan"
+    bending: str = "koiter"
+    midedge: str = "director"
     model: str = "flexible"
     shape: str = "disk"
     dome_height: float | None = None
@@ -336,6 +342,8 @@ class ProbeConfig:
     BLOCK_MODES = ("rigid", "shell")
     MODELS = ("flexible", "rigid")
     CURVATURES = ("tan", "sin", "angle")
+    BENDINGS = ("koiter", "hinge")
+    MIDEDGES = ("director", "average")
     SHAPES = ("disk", "dome")
 
     def __post_init__(self) -> None:
@@ -361,6 +369,8 @@ class ProbeConfig:
                 "probe.edge_length", self.edge_length, "in [0.02, 0.5] m")
         require_choice("probe.blocks", self.blocks, self.BLOCK_MODES)
         require_choice("probe.curvature", self.curvature, self.CURVATURES)
+        require_choice("probe.bending", self.bending, self.BENDINGS)
+        require_choice("probe.midedge", self.midedge, self.MIDEDGES)
         require_choice("probe.model", self.model, self.MODELS)
         require_choice("probe.shape", self.shape, self.SHAPES)
         if self.shape == "dome":

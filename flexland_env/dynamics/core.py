@@ -12,7 +12,12 @@ import numpy as np
 from ..asteroid.body import Asteroid
 from ..asteroid.fields import Surface, surface_bundle
 from ..contact import ContactParameters
+from ..probe.koiter_kernels import KoiterArrays
 from ..probe.model import ProbeModel
+
+#: the shell's bending model codes (:attr:`Shell.bending`): the hinge energy and the per-triangle Koiter bending.
+BENDING_HINGE, BENDING_KOITER = 0, 1
+BENDING_CODES = {"hinge": BENDING_HINGE, "koiter": BENDING_KOITER}
 
 
 class Points(NamedTuple):
@@ -33,7 +38,8 @@ class Shell(NamedTuple):
     """The discrete shell's elements (:mod:`flexland_env.probe.shell_kernels`): the ``triangles`` (nt,3) with their
     rest edge lengths squared ``tri_rest_sq`` (nt,3) [m^2], membrane stiffness and Kelvin-Voigt loss time [s]; the
     ``hinges`` (nh,4) with their bending stiffness, rest angle [rad] and loss time [s]; the ``curvature`` code of
-    the bending energy."""
+    the bending energy; the ``bending`` model's code (:data:`BENDING_HINGE`, or :data:`BENDING_KOITER`: the
+    :class:`Core`'s ``koiter`` arrays, with the triangles' loss times)."""
 
     triangles: np.ndarray
     tri_rest_sq: np.ndarray
@@ -44,6 +50,7 @@ class Shell(NamedTuple):
     hinge_rest_phi: np.ndarray
     hinge_loss_time: np.ndarray
     curvature: int
+    bending: int
 
 
 class Blocks(NamedTuple):
@@ -67,11 +74,14 @@ class Contact(NamedTuple):
 
 class Core(NamedTuple):
     """What :func:`flexland_env.dynamics.forces.evaluate` needs of the model besides the workspace's gravity and
-    jets: the frame's ``spin`` [rad/s] and the probe's, surface's and contact law's named tuples."""
+    jets: the frame's ``spin`` [rad/s] and the probe's, surface's and contact law's named tuples; ``koiter`` the
+    Koiter bending's arrays (:class:`~flexland_env.probe.koiter_kernels.KoiterArrays`; empty with the hinge
+    model)."""
 
     spin: float
     points: Points
     shell: Shell
+    koiter: KoiterArrays
     blocks: Blocks
     surface: Surface
     contact: Contact
@@ -82,10 +92,20 @@ class Core(NamedTuple):
         points = Points(probe.point_mass, probe.point_block, probe.point_offset, probe.contact_offset,
                         probe.contact_mass, probe.e_star)
         shell = Shell(s.triangles, s.tri_rest_sq, s.tri_stiffness, s.tri_loss_time, s.hinges, s.hinge_stiffness,
-                      s.hinge_rest_phi, s.hinge_loss_time, np.int64(s.curvature_code))
+                      s.hinge_rest_phi, s.hinge_loss_time, np.int64(s.curvature_code), np.int64(BENDING_CODES[s.bending]))
         contact_args = Contact(contact.damping_ratio, contact.tangential_stiffness_ratio,
                                contact.tangential_damping_ratio, contact.friction, contact.point_radius,
                                contact.reference_penetration)
-        return cls(spin=float(asteroid.spin_rate), points=points, shell=shell,
+        return cls(spin=float(asteroid.spin_rate), points=points, shell=shell, koiter=koiter_arrays(s),
                    blocks=Blocks(probe.block_mass, probe.block_inertia), surface=surface_bundle(asteroid.surface),
                    contact=contact_args)
+
+
+def koiter_arrays(shell) -> KoiterArrays:
+    """The Koiter arrays of a :class:`~flexland_env.probe.shell.DiscreteShell` (empty ones, of the same types, for
+    the hinge model)."""
+    if shell.koiter is None:
+        return KoiterArrays(np.zeros((0, 4), np.int64), np.zeros(0, np.int64), np.zeros((0, 3)), np.zeros(0),
+                            np.zeros(0), np.zeros((0, 3), np.int64), np.zeros((0, 3)), np.zeros((0, 3, 3)),
+                            np.zeros((0, 3)), np.int64(shell.curvature_code))
+    return k.kernel_arrays

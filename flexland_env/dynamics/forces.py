@@ -4,8 +4,9 @@
 accelerations, the springs' rates, the energies and the powers of the ledger. Forces, per
 mass point, in the rotating body frame:
 
-* internal: membrane and hinge bending of the discrete shell (``-dW/dx``) and the
-  Kelvin-Voigt material damping (:mod:`flexland_env.probe.shell_kernels`);
+* internal: membrane and bending of the discrete shell (``-dW/dx``) and the Kelvin-Voigt material damping
+  (:func:`add_shell_forces`: the hinge bending of :mod:`flexland_env.probe.shell_kernels` or the Koiter bending of
+  :mod:`flexland_env.probe.koiter_kernels`, its director angles condensed out);
 * gravity of the scene's rung (:mod:`flexland_env.asteroid.fields`);
 * contact (:mod:`flexland_env.contact`) with the scene's surface;
 * the jets, one 3-D force [N] per block, spread over the block's jet points;
@@ -33,17 +34,61 @@ import numpy as np
 from numba import njit
 
 from ..contact import friction_force, hertz_secant_stiffness, normal_force, turn_into_tangent_plane
-from ..probe.shell_kernels import add_bending_forces_with_damping, add_membrane_forces_with_damping
+from ..probe.koiter_kernels import add_koiter_damping_forces, add_koiter_dynamics, koiter_scratch
+from ..probe.shell_kernels import (add_bending_damping_forces_at, add_bending_forces_with_damping,
+                                   add_membrane_damping_forces, add_membrane_forces_with_damping)
 from ..asteroid.grid_kernels import grid_point
 from ..asteroid.mesh_kernels import mesh_point
 from ..asteroid.sh_kernels import sh_point
 from ..asteroid.surface_kernels import plane_point
 from ..asteroid.fields import GRID, HARMONICS, MESH, add_gravity_forces
+from .core import BENDING_KOITER
 from .frame import centrifugal_potential, frame_acceleration
 from ..rotations import euler_rate, quaternion_to_matrix
 
 N_ENERGIES = 6
 N_POWERS = 3
+#: entries of ``Outputs.director_solves``: the evaluations that solved the Koiter directors, their Newton
+#: iterations, and those whose solve did not converge.
+DIRECTOR_SOLVES, DIRECTOR_ITERATIONS, DIRECTOR_FAILURES = 0, 1, 2
+
+
+@njit(cache=True)
+def add_shell_forces(pos, vel, shell, koiter, directors, force, damping, solves):
+    """The shell's elastic forces [N] into ``force`` and its Kelvin-Voigt damping forces [N] into ``damping``
+    (may be ``force``) at positions ``pos`` [m] and velocities ``vel`` [m/s]: the membrane, then the bending of
+    ``shell.bending``'s model (the hinges, or the Koiter bending of ``koiter`` with the triangles' loss times,
+    its ``directors`` (ne,) [rad] solved in place and the solve counted in ``solves`` (3,) int64:
+    :data:`DIRECTOR_SOLVES`, :data:`DIRECTOR_ITERATIONS`, :data:`DIRECTOR_FAILURES`). Returns (membrane energy
+    [J], bending energy [J], dissipated power [W])."""
+    membrane, dissipated = add_membrane_forces_with_damping(pos, vel, shell.triangles, shell.tri_rest_sq,
+                                                            shell.tri_stiffness, shell.tri_loss_time, force, damping)
+    if shell.bending == BENDING_KOITER:
+        bending, power, iterations = add_koiter_dynamics(pos, vel, directors, koiter, shell.tri_loss_time,
+                                                         koiter_scratch(koiter), force, damping)
+        if koiter.edge_director_weight.shape[0] > 0 and koiter.edge_director_weight.max() > 0.0:
+            solves[DIRECTOR_SOLVES] += 1
+            solves[DIRECTOR_ITERATIONS] += abs(iterations)
+            if iterations < 0:
+                solves[DIRECTOR_FAILURES] += 1
+    else:
+        bending, power = add_bending_forces_with_damping(pos, vel, shell.hinges, shell.hinge_stiffness,
+                                                         shell.hinge_rest_phi, shell.curvature,
+                                                         shell.hinge_loss_time, force, damping)
+    return membrane, bending, dissipated + power
+
+
+@njit(cache=True)
+def add_shell_damping_forces(pos, vel, shell, koiter, directors, gradients, force):
+    """The shell's Kelvin-Voigt damping forces [N] alone into ``force`` at positions ``pos`` (the hinges' rate
+    ``gradients`` (nh,4,3) there, :func:`~flexland_env.probe.shell_kernels.hinge_rate_gradients`; the Koiter
+    bending's ``directors`` as given, not solved) and velocities ``vel``; returns the dissipated power [W]."""
+    power = add_membrane_damping_forces(pos, vel, shell.triangles, shell.tri_stiffness, shell.tri_loss_time, force)
+    if shell.bending == BENDING_KOITER:
+        return power + add_koiter_damping_forces(pos, vel, directors, koiter, shell.tri_loss_time,
+                                                 koiter_scratch(koiter), force)
+    return power + add_bending_damping_forces_at(gradients, vel, shell.hinges, shell.hinge_stiffness,
+                                                 shell.hinge_loss_time, force)
 
 
 @njit(cache=True)
@@ -262,7 +307,9 @@ def evaluate(state, clearance, core, gravity, jets, out, contact_velocity, onset
     (:class:`~flexland_env.dynamics.workspace.Outputs`): ``acc`` (np,3) [m/s^2] (zero for bound points),
     ``bacc`` (B,3) [m/s^2], ``balpha`` (B,3) [rad/s^2], the contact outputs of :func:`add_contact_forces`, and
     ``nonconservative`` (3,np,3) [N]: per point the material damping, contact and jet forces (for the
-    steppers' exact work accounting); its ``force`` (np,3) and ``rotations`` (B,3,3) are scratch.
+    steppers' exact work accounting), ``director_solves`` the Koiter director solves' counts
+    (:func:`add_shell_forces`); its ``force`` (np,3) and ``rotations`` (B,3,3) are scratch. ``state.directors``:
+    the Koiter bending's director angles, solved in place.
 
     The contact law (its dashpots and friction) sees the velocities ``contact_velocity`` (np,3)
     [m/s]: ``vel`` itself (the same array) for every caller but kick-drift, which passes its
@@ -287,12 +334,8 @@ def evaluate(state, clearance, core, gravity, jets, out, contact_velocity, onset
     force[:, :] = 0.0
     nonconservative[:, :, :] = 0.0
     damping, contact_force, jet_force_at = nonconservative[0], nonconservative[1], nonconservative[2]
-    membrane, dissipated = add_membrane_forces_with_damping(pos, vel, shell.triangles, shell.tri_rest_sq,
-                                                            shell.tri_stiffness, shell.tri_loss_time, force, damping)
-    bending, bending_dissipated = add_bending_forces_with_damping(pos, vel, shell.hinges, shell.hinge_stiffness,
-                                                                  shell.hinge_rest_phi, shell.curvature,
-                                                                  shell.hinge_loss_time, force, damping)
-    dissipated += bending_dissipated
+    membrane, bending, dissipated = add_shell_forces(pos, vel, shell, core.koiter, state.directors, force, damping,
+                                                     out.director_solves)
 
     potential = add_gravity_forces(g_code, origin, pos, mass, poly, field, force)
 

@@ -78,6 +78,7 @@ class SceneModel:
             block_rate=rate,
             spring=np.zeros_like(position),
             integrals=np.zeros(3),
+            directors=np.zeros(len(probe.shell.koiter.edges) if probe.shell.koiter is not None else 0),
         )
 
     # ------------------------------------------------------------------ derived, once

@@ -18,6 +18,8 @@ import numpy as np
 
 from ..config import InitialConfig, SceneConfig, load_scene
 from ..asteroid.fields import ANCHORED, anchor_gravity
+from ..probe.koiter_kernels import DIRECTOR_MAX_ITERATIONS, DIRECTOR_TOLERANCE
+from .forces import DIRECTOR_FAILURES
 from .ledger import EnergyLedger
 from .metrics import LandingMetrics, landing_metrics
 from .sample import COM, COM_VELOCITY, CONTACT_POINT, CONTACTS, NORMAL, rim_normal
@@ -170,9 +172,19 @@ class Simulator:
         else:
             self.events += self._advance_full(until)
             self._refresh()
+        self._check_directors()
         ledger = self._ledger_now()
         self._record_sample(ledger)
         self._check_energy(ledger)
+
+    def _check_directors(self) -> None:
+        """Stop when a Koiter director solve did not converge (:func:`~flexland_env.dynamics.forces.add_shell_forces`):
+        the chassis is folded beyond what the bending model holds, or the state has blown up."""
+        failures = int(self.work.director_solves[DIRECTOR_FAILURES])
+        if failures:
+            raise SimulationError(self.state.time, f"the Koiter director solve did not converge in {failures} "
+                                  f"evaluation(s) ({DIRECTOR_MAX_ITERATIONS} Newton iterations to "
+                                  f"{DIRECTOR_TOLERANCE:.0e} rad): the shell has folded or the state has blown up")
 
     def _advance_full(self, until: float) -> list:
         """The full model to ``until`` [s]: the scene's method, and with a damped kick configured, its steps

@@ -4,7 +4,9 @@ Positions are relative to ``origin`` [m] (a point kept near the probe, see
 :func:`flexland_env.dynamics.forces.evaluate`); velocities are relative to the rotating body
 frame [m/s]. Blocks: centre of mass ``block_centre`` (relative to ``origin``) [m], velocity
 [m/s], attitude quaternion (w, x, y, z) block -> body frame, absolute angular velocity in the
-block frame [rad/s]. ``integrals`` [J]: the work done since the start by the material damping
+block frame [rad/s]. ``directors`` [rad]: the Koiter bending's director angle per edge (massless: each evaluation
+of the forces solves them, warm-started from these, and writes them back; zeros for ``midedge: average``, empty
+for the hinge model); they are not integrated. ``integrals`` [J]: the work done since the start by the material damping
 forces (<= 0), by the contact forces and by the jets; ``flight_freeze`` and ``scheme_dissipation`` [J]: the
 energy the cheaper steps have taken out since the start (the fast path's frozen vibration, the damped kick's
 numerical dissipation), the ledger's last two terms.
@@ -70,7 +72,8 @@ class StateArrays(NamedTuple):
     """A state's arrays as the kernels take them (:meth:`State.arrays`; or views of a flat vector of them, or a
     stage's arrays): ``origin`` (3,) [m], the points' ``position`` (np,3) [m] relative to it and ``velocity`` (np,3)
     [m/s], the blocks' centres (B,3) [m], velocities (B,3) [m/s], attitudes (B,4) and absolute rates in the block
-    frame (B,3) [rad/s], the tangential springs (np,3) [m] and the ledger's ``integrals`` (3,) [J]."""
+    frame (B,3) [rad/s], the tangential springs (np,3) [m], the ledger's ``integrals`` (3,) [J] and the Koiter
+    bending's ``directors`` (ne,) [rad] (the forces' warm start, written back)."""
 
     origin: np.ndarray
     position: np.ndarray
@@ -81,6 +84,7 @@ class StateArrays(NamedTuple):
     block_rate: np.ndarray
     spring: np.ndarray
     integrals: np.ndarray
+    directors: np.ndarray
 
 
 @dataclasses.dataclass
@@ -97,6 +101,7 @@ class State:
     block_rate: np.ndarray  # (B, 3)
     spring: np.ndarray  # (np, 3)
     integrals: np.ndarray  # (3,)
+    directors: np.ndarray  # (ne,) Koiter director angles [rad], solved at each evaluation (not integrated)
     flight_freeze: float = 0.0  # the vibration energy the fast path has removed [J]
     scheme_dissipation: float = 0.0  # the damped kick's numerical dissipation [J]
 
@@ -108,7 +113,7 @@ class State:
     def arrays(self) -> StateArrays:
         """The state's arrays (the same arrays, not copies) as the kernels take them."""
         return StateArrays(self.origin, self.position, self.velocity, self.block_centre, self.block_velocity,
-                           self.block_attitude, self.block_rate, self.spring, self.integrals)
+                           self.block_attitude, self.block_rate, self.spring, self.integrals, self.directors)
 
     def absolute_positions(self) -> np.ndarray:
         """Point positions in the body frame [m], (np, 3)."""

@@ -31,7 +31,9 @@ class Outputs(NamedTuple):
     """What :func:`flexland_env.dynamics.forces.evaluate` writes (SI units): the free points' ``acc`` (np,3), the
     blocks' ``bacc`` and ``balpha`` (B,3), the tangential springs turned into the tangent plane ``spring_out`` and
     their rates ``spring_rate`` (np,3), ``in_contact`` (np,) int8, ``penetration`` (np,), the ``energies`` and
-    ``powers`` of the ledger, the ``nonconservative`` forces (3,np,3); ``force`` (np,3) and ``rotations`` (B,3,3)
+    ``powers`` of the ledger, the ``nonconservative`` forces (3,np,3), the Koiter ``director_solves`` (3,) int64
+    (:func:`~flexland_env.dynamics.forces.add_shell_forces`: solves, Newton iterations, failures; counted up);
+    ``force`` (np,3) and ``rotations`` (B,3,3)
     are its scratch (``rotations`` the blocks' attitudes on return)."""
 
     acc: np.ndarray
@@ -44,6 +46,7 @@ class Outputs(NamedTuple):
     energies: np.ndarray
     powers: np.ndarray
     nonconservative: np.ndarray
+    director_solves: np.ndarray
     force: np.ndarray
     rotations: np.ndarray
 
@@ -71,6 +74,7 @@ class Workspace:
         self.energies = np.zeros(N_ENERGIES)
         self.powers = np.zeros(N_POWERS)
         self.nonconservative = np.zeros((N_POWERS, n_points, 3))
+        self.director_solves = np.zeros(3, dtype=np.int64)
         self.force = np.zeros((n_points, 3))
         self.rotations = np.zeros((n_blocks, 3, 3))
         self.clearance = np.zeros(n_points)
@@ -79,7 +83,8 @@ class Workspace:
         self.jets = Jets(self.jet_force, model.probe.jet_point, model.probe.jet_weight)
         self.gravity = model.gravity.copy()
         self.outputs = Outputs(self.acc, self.bacc, self.balpha, self.spring_out, self.spring_rate, self.in_contact,
-                               self.penetration, self.energies, self.powers, self.nonconservative, self.force,
+                               self.penetration, self.energies, self.powers, self.nonconservative,
+                               self.director_solves, self.force,
                                self.rotations)
         self.reads = np.full(N_READS, np.nan)
         self.rim_ends = np.zeros((2, model.rim_edges.shape[1], 3))

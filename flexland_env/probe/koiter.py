@@ -110,6 +110,26 @@ class KoiterBending:
                                self.tri_edges, self.tri_edge_sign, self.curvature_code, self.tri_rest_phi)
 
     @property
+    def kernel_arrays(self) -> KK.KoiterArrays:
+        """The rest data as the dynamics kernels take them (:class:`~flexland_env.probe.koiter_kernels.KoiterArrays`)."""
+        return KK.KoiterArrays(self.edges, self.edge_kind, self.edge_ghost, self.edge_psi_weight,
+                               self.edge_director_weight, self.tri_edges, self.tri_edge_sign, self.tri_bending_form,
+                               self.tri_rest_phi, np.int64(self.curvature_code))
+
+    def condense_directors(self, x, directors=None) -> tuple[np.ndarray, int]:
+        """The director angles [rad] (``n_directors``,) that minimise the energy at positions ``x`` (Newton from
+        ``directors``, :func:`~flexland_env.probe.koiter_kernels.solve_directors`) and the Newton iterations it
+        took (negative: not converged); none for ``midedge="average"``."""
+        ne, nt = len(self.edges), len(self.triangles)
+        theta = np.array(self._directors(directors), dtype=float)
+        if not self.n_directors:
+            return np.zeros(0), 0
+        psi = self.edge_angles(x)
+        iterations = KK.solve_directors(psi, theta, self.kernel_arrays, np.empty(ne), np.empty((nt, 3, 3)),
+                                        np.empty(ne), np.empty(ne), np.empty((4, ne)))
+        return theta, int(iterations)
+
+    @property
     def n_directors(self) -> int:
         return len(self.edges) if self.midedge == "director" else 0
 

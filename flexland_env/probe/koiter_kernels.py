@@ -38,13 +38,16 @@ Hessians are written as COO triplets over the degrees of freedom ``3 * vertex + 
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
 
 from .shell_kernels import CURVATURE_SIN, CURVATURE_TAN, _cross, _dot, _row, _sub
 
-__all__ = ["EDGE_CLAMPED", "EDGE_FREE", "EDGE_INTERIOR", "add_koiter_forces", "edge_angle_derivatives",
-           "koiter_energy", "koiter_hessian_triplets", "triangle_curvatures"]
+__all__ = ["EDGE_CLAMPED", "EDGE_FREE", "EDGE_INTERIOR", "KoiterArrays", "KoiterScratch", "add_koiter_damping_forces",
+           "add_koiter_dynamics", "add_koiter_forces", "edge_angle_derivatives", "koiter_energy",
+           "koiter_hessian_triplets", "koiter_scratch", "solve_directors", "triangle_curvatures"]
 
 EDGE_INTERIOR = 0
 EDGE_FREE = 1
@@ -373,3 +376,322 @@ def koiter_hessian_triplets(psi, grad, hess, directors, edges, edge_kind, edge_p
                 rows[base + n * p + q] = dofs[p] if ok else -1
                 cols[base + n * p + q] = dofs[q] if ok else -1
                 vals[base + n * p + q] = h[p, q] if ok else 0.0
+
+
+# ------------------------------------------------------------------------------------------- dynamics
+class KoiterArrays(NamedTuple):
+    """The Koiter bending's rest data as the dynamics kernels take them (the arrays of the module docstring, from
+    :class:`flexland_env.probe.koiter.KoiterBending`): ``edges``, ``edge_kind``, ``edge_ghost``, ``edge_psi_weight``,
+    ``edge_director_weight``, ``tri_edges``, ``tri_edge_sign``, ``tri_bending_form`` [J], ``tri_rest_phi`` and the
+    ``curvature`` code."""
+
+    edges: np.ndarray
+    edge_kind: np.ndarray
+    edge_ghost: np.ndarray
+    edge_psi_weight: np.ndarray
+    edge_director_weight: np.ndarray
+    tri_edges: np.ndarray
+    tri_edge_sign: np.ndarray
+    tri_bending_form: np.ndarray
+    tri_rest_phi: np.ndarray
+    curvature: int
+
+
+#: the director solve is converged when every director's residual over its diagonal stiffness, max |g_k / H_kk|, is
+#: below this [rad] (the director block is well conditioned, condition about 10: the angles are then that close).
+DIRECTOR_TOLERANCE = 1e-10
+#: Newton iterations of the director solve after which it is reported as not converged.
+DIRECTOR_MAX_ITERATIONS = 30
+#: conjugate-gradient iterations of one director (or director-rate) linear solve at most.
+DIRECTOR_MAX_CG = 200
+
+
+@njit(cache=True, error_model="numpy")
+def _director_weights(koiter, t, i):
+    """``sign * w_dir`` of edge ``i`` of triangle ``t``: d(beta_i)/d(theta_k)."""
+    return koiter.tri_edge_sign[t, i] * koiter.edge_director_weight[koiter.tri_edges[t, i]]
+
+
+@njit(cache=True, error_model="numpy")
+def director_system(psi, directors, koiter, gradient, blocks):
+    """``dW/dtheta`` [J] per edge into ``gradient`` (ne,) and each triangle's 3 x 3 block of ``d2W/dtheta2`` [J]
+    into ``blocks`` (nt, 3, 3) (signs and weights included: ``H = sum_t P_t^T blocks[t] P_t``); returns W [J]."""
+    gradient[:] = 0.0
+    c = koiter.tri_bending_form
+    w = 0.0
+    for t in range(koiter.tri_edges.shape[0]):
+        wt, conj, d1, d2, s = _triangle_element(psi, directors, koiter.edge_psi_weight, koiter.edge_director_weight,
+                                                koiter.tri_edges, koiter.tri_edge_sign, c, koiter.tri_rest_phi,
+                                                koiter.curvature, t)
+        w += wt
+        for i in range(3):
+            gi = _director_weights(koiter, t, i)
+            gradient[koiter.tri_edges[t, i]] += conj[i] * gi
+            for j in range(3):
+                blocks[t, i, j] = 2.0 * c[t, i, j] * d1[i] * d1[j] * gi * _director_weights(koiter, t, j)
+            blocks[t, i, i] += s[i] * d2[i] * gi * gi
+    return w
+
+
+@njit(cache=True, error_model="numpy")
+def _block_product(tri_edges, blocks, v, out):
+    """``out = sum_t P_t^T blocks[t] P_t v`` over the edge unknowns."""
+    out[:] = 0.0
+    for t in range(tri_edges.shape[0]):
+        k0, k1, k2 = tri_edges[t, 0], tri_edges[t, 1], tri_edges[t, 2]
+        v0, v1, v2 = v[k0], v[k1], v[k2]
+        out[k0] += blocks[t, 0, 0] * v0 + blocks[t, 0, 1] * v1 + blocks[t, 0, 2] * v2
+        out[k1] += blocks[t, 1, 0] * v0 + blocks[t, 1, 1] * v1 + blocks[t, 1, 2] * v2
+        out[k2] += blocks[t, 2, 0] * v0 + blocks[t, 2, 1] * v1 + blocks[t, 2, 2] * v2
+
+
+@njit(cache=True, error_model="numpy")
+def block_diagonal(tri_edges, blocks, out):
+    """The diagonal of ``sum_t P_t^T blocks[t] P_t`` into ``out`` (ne,)."""
+    out[:] = 0.0
+    for t in range(tri_edges.shape[0]):
+        for i in range(3):
+            out[tri_edges[t, i]] += blocks[t, i, i]
+
+
+@njit(cache=True, error_model="numpy")
+def scaled_residual(residual, diagonal):
+    """``max_k |residual_k / diagonal_k|`` over the unknowns with a positive diagonal (the others are not unknowns)."""
+    worst = 0.0
+    for k in range(residual.shape[0]):
+        if diagonal[k] > 0.0:
+            r = abs(residual[k] / diagonal[k])
+            if not r <= worst:  # NaN propagates
+                worst = r
+    return worst
+
+
+@njit(cache=True, error_model="numpy")
+def block_cg(tri_edges, blocks, diagonal, rhs, x, scratch, tolerance):
+    """Solve ``(sum_t P_t^T blocks[t] P_t) x = rhs`` by Jacobi-preconditioned conjugate gradients from ``x = 0``
+    until ``max |r_k / H_kk| <= tolerance``; unknowns with a zero diagonal stay 0. ``scratch`` (4, ne). Returns the
+    iterations (negative: not converged in :data:`DIRECTOR_MAX_CG`)."""
+    r, z, p, q = scratch[0], scratch[1], scratch[2], scratch[3]
+    n = rhs.shape[0]
+    rz = 0.0
+    for k in range(n):
+        x[k] = 0.0
+        r[k] = rhs[k]
+        z[k] = r[k] / diagonal[k] if diagonal[k] > 0.0 else 0.0
+        p[k] = z[k]
+        rz += r[k] * z[k]
+    for it in range(DIRECTOR_MAX_CG):
+        if scaled_residual(r, diagonal) <= tolerance:
+            return it
+        _block_product(tri_edges, blocks, p, q)
+        pq = 0.0
+        for k in range(n):
+            pq += p[k] * q[k]
+        if not pq > 0.0:
+            return -it - 1
+        alpha = rz / pq
+        rz_new = 0.0
+        for k in range(n):
+            x[k] += alpha * p[k]
+            r[k] -= alpha * q[k]
+            z[k] = r[k] / diagonal[k] if diagonal[k] > 0.0 else 0.0
+            rz_new += r[k] * z[k]
+        beta = rz_new / rz
+        rz = rz_new
+        for k in range(n):
+            p[k] = z[k] + beta * p[k]
+    return -DIRECTOR_MAX_CG if scaled_residual(r, diagonal) > tolerance else DIRECTOR_MAX_CG
+
+
+@njit(cache=True, error_model="numpy")
+def solve_directors(psi, directors, koiter, gradient, blocks, diagonal, step, scratch):
+    """Minimise the bending energy over the director angles at fixed edge angles ``psi``: Newton from the given
+    ``directors`` (ne,) [rad] (updated in place), each Newton system by :func:`block_cg`, until
+    ``max |dW/dtheta_k / H_kk| <= DIRECTOR_TOLERANCE`` [rad]. ``gradient``, ``diagonal``, ``step`` (ne,),
+    ``blocks`` (nt,3,3) and ``scratch`` (4,ne) are workspace. Returns the Newton iterations taken (negative: not
+    converged in :data:`DIRECTOR_MAX_ITERATIONS`)."""
+    for it in range(DIRECTOR_MAX_ITERATIONS + 1):
+        director_system(psi, directors, koiter, gradient, blocks)
+        block_diagonal(koiter.tri_edges, blocks, diagonal)
+        if scaled_residual(gradient, diagonal) <= DIRECTOR_TOLERANCE:
+            return it
+        if it == DIRECTOR_MAX_ITERATIONS:
+            break
+        for k in range(gradient.shape[0]):
+            gradient[k] = -gradient[k]
+        block_cg(koiter.tri_edges, blocks, diagonal, gradient, step, scratch, 0.1 * DIRECTOR_TOLERANCE)
+        for k in range(directors.shape[0]):
+            directors[k] += step[k]
+    return -DIRECTOR_MAX_ITERATIONS
+
+
+@njit(cache=True, error_model="numpy")
+def _curvature_slopes(psi, directors, koiter, slopes):
+    """``Phi'(beta)`` of each triangle's three edges into ``slopes`` (nt, 3)."""
+    for t in range(koiter.tri_edges.shape[0]):
+        for i in range(3):
+            beta = _half_angle(psi, directors, koiter.edge_psi_weight, koiter.edge_director_weight, koiter.tri_edges,
+                               koiter.tri_edge_sign, t, i)
+            slopes[t, i] = _phi(beta, koiter.curvature)[1]
+
+
+@njit(cache=True, error_model="numpy")
+def _edge_rates(v, koiter, grad, psi_rate):
+    """``dpsi/dt = grad(psi) . v`` of every edge into ``psi_rate`` (ne,) [rad/s] (velocities relative to the edge's
+    first vertex: a translation gives exactly zero)."""
+    edges = koiter.edges
+    for k in range(edges.shape[0]):
+        if koiter.edge_kind[k] == EDGE_FREE:
+            psi_rate[k] = 0.0
+            continue
+        top = 4 if koiter.edge_kind[k] == EDGE_INTERIOR else 3
+        i0 = edges[k, 0]
+        rate = 0.0
+        for a in range(1, top):
+            i = edges[k, a]
+            for j in range(3):
+                rate += grad[k, a, j] * (v[i, j] - v[i0, j])
+        if top == 3:  # a clamped edge: its fixed point does not move, so v0's share is not relative
+            for j in range(3):
+                rate += (grad[k, 0, j] + grad[k, 1, j] + grad[k, 2, j]) * v[i0, j]
+        psi_rate[k] = rate
+
+
+@njit(cache=True, error_model="numpy")
+def _rate_conjugates(psi_rate, director_rate, koiter, slopes, loss_time, dr_dpsi_rate, dr_dtheta_rate):
+    """The Rayleigh function ``R = sum_t tau_t dPhi'^T C dPhi'`` [W/2] (``dPhi'_i = Phi'_i dbeta_i/dt``) and its
+    derivatives by the edge and director rates into ``dr_dpsi_rate``, ``dr_dtheta_rate`` (ne,) [J s]."""
+    dr_dpsi_rate[:] = 0.0
+    dr_dtheta_rate[:] = 0.0
+    c = koiter.tri_bending_form
+    total = 0.0
+    for t in range(koiter.tri_edges.shape[0]):
+        tau = loss_time[t]
+        if tau == 0.0:
+            continue
+        r0, r1, r2 = 0.0, 0.0, 0.0
+        for i in range(3):
+            k = koiter.tri_edges[t, i]
+            rate = slopes[t, i] * (koiter.edge_psi_weight[k] * psi_rate[k]
+                                   + _director_weights(koiter, t, i) * director_rate[k])
+            if i == 0:
+                r0 = rate
+            elif i == 1:
+                r1 = rate
+            else:
+                r2 = rate
+        for i in range(3):
+            a = 2.0 * tau * (c[t, i, 0] * r0 + c[t, i, 1] * r1 + c[t, i, 2] * r2)
+            ri = r0 if i == 0 else (r1 if i == 1 else r2)
+            total += 0.5 * a * ri
+            k = koiter.tri_edges[t, i]
+            dr_dpsi_rate[k] += a * slopes[t, i] * koiter.edge_psi_weight[k]
+            dr_dtheta_rate[k] += a * slopes[t, i] * _director_weights(koiter, t, i)
+    return total
+
+
+@njit(cache=True, error_model="numpy")
+def _rate_blocks(koiter, slopes, loss_time, blocks):
+    """Each triangle's 3 x 3 block of ``d2R / dtheta'^2`` [J s] into ``blocks`` (nt, 3, 3)."""
+    c = koiter.tri_bending_form
+    for t in range(koiter.tri_edges.shape[0]):
+        for i in range(3):
+            gi = slopes[t, i] * _director_weights(koiter, t, i)
+            for j in range(3):
+                blocks[t, i, j] = 2.0 * loss_time[t] * c[t, i, j] * gi * slopes[t, j] * _director_weights(koiter, t, j)
+
+
+class KoiterScratch(NamedTuple):
+    """Workspace of :func:`add_koiter_dynamics` (ne edges, nt triangles): ``psi``, ``grad`` (ne,4,3) [1/m],
+    ``dw_dpsi``, ``dw_dtheta``, ``psi_rate``, ``director_rate``, ``diagonal``, ``step`` (ne,), ``slopes`` (nt,3),
+    ``blocks`` (nt,3,3), ``cg`` (4,ne)."""
+
+    psi: np.ndarray
+    grad: np.ndarray
+    dw_dpsi: np.ndarray
+    dw_dtheta: np.ndarray
+    psi_rate: np.ndarray
+    director_rate: np.ndarray
+    diagonal: np.ndarray
+    step: np.ndarray
+    slopes: np.ndarray
+    blocks: np.ndarray
+    cg: np.ndarray
+
+
+@njit(cache=True, error_model="numpy")
+def koiter_scratch(koiter):
+    """A :class:`KoiterScratch` for ``koiter``'s mesh."""
+    ne, nt = koiter.edges.shape[0], koiter.tri_edges.shape[0]
+    return KoiterScratch(np.empty(ne), np.empty((ne, 4, 3)), np.empty(ne), np.empty(ne), np.empty(ne), np.empty(ne),
+                         np.empty(ne), np.empty(ne), np.empty((nt, 3)), np.empty((nt, 3, 3)), np.empty((4, ne)))
+
+
+@njit(cache=True, error_model="numpy")
+def _add_koiter_damping(v, directors, koiter, loss_time, scratch, f_damping):
+    """The Kelvin-Voigt damping of the Koiter bending at the edge angles and gradients in ``scratch`` (see
+    :func:`add_koiter_dynamics`) into ``f_damping``; returns ``(dissipated power [W], CG iterations)``."""
+    s = scratch
+    has_loss = False
+    for t in range(loss_time.shape[0]):
+        if loss_time[t] > 0.0:
+            has_loss = True
+            break
+    if not has_loss:
+        return 0.0, 0
+    _curvature_slopes(s.psi, directors, koiter, s.slopes)
+    _edge_rates(v, koiter, s.grad, s.psi_rate)
+    s.director_rate[:] = 0.0
+    iterations = 0
+    _rate_conjugates(s.psi_rate, s.director_rate, koiter, s.slopes, loss_time, s.dw_dpsi, s.dw_dtheta)
+    _rate_blocks(koiter, s.slopes, loss_time, s.blocks)
+    block_diagonal(koiter.tri_edges, s.blocks, s.diagonal)
+    if scaled_residual(s.dw_dtheta, s.diagonal) > 0.0:  # the directors' rates minimise R
+        for k in range(s.dw_dtheta.shape[0]):
+            s.dw_dtheta[k] = -s.dw_dtheta[k]
+        iterations = block_cg(koiter.tri_edges, s.blocks, s.diagonal, s.dw_dtheta, s.director_rate, s.cg,
+                              DIRECTOR_TOLERANCE)
+        _rate_conjugates(s.psi_rate, s.director_rate, koiter, s.slopes, loss_time, s.dw_dpsi, s.dw_dtheta)
+    before = 0.0
+    for k in range(koiter.edges.shape[0]):
+        before += s.dw_dpsi[k] * s.psi_rate[k]
+    add_edge_angle_forces(koiter.edges, koiter.edge_kind, s.grad, s.dw_dpsi, f_damping)
+    return before, iterations
+
+
+@njit(cache=True, error_model="numpy")
+def add_koiter_dynamics(x, v, directors, koiter, loss_time, scratch, f, f_damping):
+    """The Koiter bending as the dynamics see it: adds the elastic force ``-dW*/dx`` [N] into ``f`` and the
+    Kelvin-Voigt damping force [N] into ``f_damping`` (may be ``f``); returns ``(W* [J], dissipated power [W] >= 0,
+    director Newton iterations (negative: not converged))``.
+
+    Directors (``edge_director_weight`` 1): massless, so the points see the condensed energy
+    ``W*(x) = min_theta W(x, theta)``: ``directors`` (ne,) [rad] (the warm start, updated in place) are solved by
+    :func:`solve_directors`, and by the envelope theorem the force is ``-dW/dx`` at the solution. Damping:
+    ``R = sum_t tau_t dPhi'^T C dPhi'`` (``loss_time`` (nt,) [s] the triangles' ``tau``, ``C`` the bending form,
+    ``dPhi'_i = Phi'(beta_i) dbeta_i/dt``), minimised over the directors' rates (the massless directors' viscous
+    balance ``dR/dtheta' = 0``), force ``-dR/dv`` there, power ``-F . v = dR/dv . v``. Edge angles and director
+    rates vanish for rigid motions, so does the damping. ``scratch``: :func:`koiter_scratch`.
+    """
+    s = scratch
+    edge_angle_derivatives(x, koiter.edges, koiter.edge_kind, koiter.edge_ghost, s.psi, s.grad, s.grad, False)
+    iterations = 0
+    for k in range(koiter.edges.shape[0]):
+        if koiter.edge_director_weight[k] != 0.0:
+            iterations = solve_directors(s.psi, directors, koiter, s.dw_dtheta, s.blocks, s.diagonal, s.step, s.cg)
+            break
+    w = koiter_edge_conjugates(s.psi, directors, koiter.edge_psi_weight, koiter.edge_director_weight,
+                               koiter.tri_edges, koiter.tri_edge_sign, koiter.tri_bending_form, koiter.tri_rest_phi,
+                               koiter.curvature, s.dw_dpsi, s.dw_dtheta)
+    add_edge_angle_forces(koiter.edges, koiter.edge_kind, s.grad, s.dw_dpsi, f)
+    power = _add_koiter_damping(v, directors, koiter, loss_time, scratch, f_damping)[0]
+    return w, power, iterations
+
+
+@njit(cache=True, error_model="numpy")
+def add_koiter_damping_forces(x, v, directors, koiter, loss_time, scratch, f):
+    """The Koiter bending's Kelvin-Voigt damping force alone (:func:`add_koiter_dynamics`) at positions ``x``,
+    velocities ``v`` and the given ``directors`` (not solved) into ``f``; returns the dissipated power [W]."""
+    edge_angle_derivatives(x, koiter.edges, koiter.edge_kind, koiter.edge_ghost, scratch.psi, scratch.grad,
+                           scratch.grad, False)
+    return _add_koiter_damping(v, directors, koiter, loss_time, scratch, f)[0]

@@ -98,7 +98,8 @@ def build_probe_model(config: ProbeConfig, contact: ContactParameters) -> ProbeM
     steel = PRESETS["steel"]
     rigid = config.blocks == "rigid"
     mats = chassis_mat if rigid else _steel_footprint_materials(chassis, chassis_mat)
-    shell = DiscreteShell(chassis.vertices, chassis.triangles, mats, config.thickness, curvature=config.curvature)
+    shell = DiscreteShell(chassis.vertices, chassis.triangles, mats, config.thickness, curvature=config.curvature,
+                          bending=config.bending, midedge=config.midedge)
 
     nv, n_blocks = len(chassis.vertices), len(chassis.block_masses)
     h = config.thickness

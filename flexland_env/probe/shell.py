@@ -33,6 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
+from . import koiter_kernels as KK
 from . import shell_kernels as K
 from .koiter import MIDEDGE_VARIANTS, KoiterBending
 from .materials import Material, material as lookup_material
@@ -253,26 +254,31 @@ class DiscreteShell:
         K.add_bending_forces(x, self.hinges, self.hinge_stiffness, self.hinge_rest_phi, self.curvature_code, f)
         return f, np.zeros(0)
 
-    def _damping(self, x, v):
-        if self.koiter is not None:
-            raise NotImplementedError("Kelvin-Voigt damping is built for the hinge bending model only "
-                                      "(bending='hinge'); the Koiter bending has no damping kernel")
+    def _damping(self, x, v, directors):
+        self._no_directors(directors)
         x = self._x(x)
         v = self._x(v)
         f = np.zeros_like(x)
         power = K.add_membrane_damping_forces(x, v, self.triangles, self.tri_stiffness, self.tri_loss_time, f)
+        if self.koiter is not None:
+            k = self.koiter
+            power += KK.add_koiter_damping_forces(x, v, k._directors(directors), k.kernel_arrays, self.tri_loss_time,
+                                                  KK.koiter_scratch(k.kernel_arrays), f)
+            return f, power
         power += K.add_bending_damping_forces(
             x, v, self.hinges, self.hinge_stiffness, self.curvature_code, self.hinge_loss_time, f
         )
         return f, power
 
-    def damping_forces(self, x, v) -> np.ndarray:
-        """Kelvin–Voigt damping forces [N] at positions x [m], velocities v [m/s]."""
-        return self._damping(x, v)[0]
+    def damping_forces(self, x, v, directors=None) -> np.ndarray:
+        """Kelvin–Voigt damping forces [N] at positions x [m], velocities v [m/s] (and the Koiter director angles
+        [rad]; the directors' rates are those that minimise the dissipation)."""
+        return self._damping(x, v, directors)[0]
 
-    def dissipated_power(self, x, v) -> float:
-        """Power dissipated by material damping [W] (>= 0; twice the Rayleigh function)."""
-        return self._damping(x, v)[1]
+    def dissipated_power(self, x, v, directors=None) -> float:
+        """Power dissipated by material damping [W] (>= 0; twice the Rayleigh function at its minimum over the
+        directors' rates)."""
+        return self._damping(x, v, directors)[1]
 
     def hessian(self, x, directors=None) -> sp.csr_matrix:
         """Sparse Hessian d^2 W / dq^2, (3n + n_directors) square: positions first (dof 3 * vertex + component)

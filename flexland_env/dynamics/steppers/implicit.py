@@ -54,8 +54,9 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import splu
 
+from ...probe import koiter_kernels as KK
 from ...probe.shell_kernels import bending_hessian_triplets, hinge_curvatures, membrane_hessian_triplets
-from ..core import Shell
+from ..core import BENDING_HINGE, Shell
 from .implicit_kernels import (Stage, Start, Unknowns, any_within_reach, end_step, frame_turns, internal_residual,
                                scaled_residual_norm, start_step, turn_generalised, vertex_frames)
 from ..stability import fixed_step, implicit_time_step
@@ -84,9 +85,10 @@ def theta_amplification(omega_h: float, theta: float) -> complex:
 
 
 def _empty_shell(shell: Shell) -> Shell:
-    """The :class:`~flexland_env.dynamics.core.Shell` with no triangles and no hinges (same dtypes): ``evaluate``
-    without the shell."""
-    return shell._make(np.ascontiguousarray(a[:0]) if isinstance(a, np.ndarray) else a for a in shell)
+    """The :class:`~flexland_env.dynamics.core.Shell` with no triangles and no hinges (same dtypes) and the hinge
+    bending's code: ``evaluate`` without the shell."""
+    return shell._make(np.ascontiguousarray(a[:0]) if isinstance(a, np.ndarray) else a
+                       for a in shell)._replace(bending=np.int64(BENDING_HINGE))
 
 
 class CorotatedFactors:
@@ -185,11 +187,14 @@ class Implicit(Stepper):
                                                     for m, i in zip(probe.block_mass, probe.block_inertia)])
                                     if nb else np.zeros(0)])
         self.external_core = self.core._replace(shell=_empty_shell(self.core.shell))  # the kick's: no shell
-        self.unknowns = Unknowns(self.mass, self.free, self.core.points, self.core.shell)
+        self.unknowns = Unknowns(self.mass, self.free, self.core.points, self.core.shell, self.core.koiter,
+                                 work.director_solves)
         self._contact_points = np.flatnonzero(probe.contact_offset >= 0)  # the points that make contact
         s = probe.shell
         n, nt, nh = probe.n_points, len(s.triangles), len(s.hinges)
-        self._rows = np.empty(81 * nt + 144 * nh, dtype=np.int64)
+        self._koiter = s.koiter  # the Koiter bending (None: the hinges)
+        bending_slots = KK.HESSIAN_SLOTS**2 * nt if s.koiter is not None else 144 * nh
+        self._rows = np.empty(81 * nt + bending_slots, dtype=np.int64)
         self._cols = np.empty_like(self._rows)
         self._elastic = np.empty(len(self._rows))
         self._damping = np.empty(len(self._rows))
@@ -205,7 +210,7 @@ class Implicit(Stepper):
         self._generalised, self._residual = np.zeros(self.n_gen), np.zeros(self.n_gen)
         self._gradients = np.zeros((nh, 4, 3))  # the hinges' dPhi/dx [1/m] (the damped kick's)
         self._stage = Stage(self._pos, self._vel, self._bc, self._bv, self._bq, self._bw, self._rot, self._force,
-                            self._generalised, self._gradients)
+                            self._generalised, self._gradients, np.zeros(len(model.core.koiter.edges)))
         self._start = Start(np.zeros((n, 3)), np.zeros((nb, 3)), np.zeros((nb, 4)), np.zeros((nb, 3, 3)), np.zeros(3),
                             np.zeros((n, 3)), np.zeros(3))
         self._u_start, self._u = np.zeros(self.n_gen), np.zeros(self.n_gen)  # after the kick; the stage rate
@@ -251,9 +256,37 @@ class Implicit(Stepper):
         tri_damping = np.ascontiguousarray(tri_stiffness * tri_loss_time[:, None, None])
         membrane_hessian_triplets(x, triangles, current_sq, tri_damping, self._rows[:m], self._cols[:m],
                                   self._damping[:m])
+        if self._koiter is not None:
+            self._koiter_triplets(x, self._damping[m:], tri_loss_time)
+            return self._damping
         bending_hessian_triplets(x, hinges, hinge_stiffness * hinge_loss_time, hinge_curvatures(x, hinges, curvature),
                                  curvature, self._rows[m:], self._cols[m:], self._damping[m:])
         return self._damping
+
+    def _koiter_triplets(self, x, values, loss_time=None) -> None:
+        """The Koiter bending's Hessian over the positions at ``x`` and the stage's directors into ``values`` (rows
+        and columns into ``self._rows``/``_cols`` after the membrane's): the position block ``H_xx`` (the directors
+        held; a modified-Newton matrix: the condensed Hessian ``H_xx - H_xt H_tt^-1 H_tx`` is softer, which changes
+        the convergence rate only). With ``loss_time`` (nt,) [s]: the Kelvin-Voigt damping matrix's likewise, the
+        Gauss-Newton part with tau-scaled bending forms about the current shape."""
+        k, n = self._koiter, self._pos.shape[0]
+        m = 81 * len(k.triangles)
+        ne = len(k.edges)
+        psi, grad, hess = np.empty(ne), np.empty((ne, 4, 3)), np.empty((ne, 12, 12))
+        KK.edge_angle_derivatives(x, k.edges, k.edge_kind, k.edge_ghost, psi, grad, hess, True)
+        directors = self._stage.directors
+        form, rest = k.tri_bending_form, k.tri_rest_phi
+        if loss_time is not None:
+            form = np.ascontiguousarray(form * loss_time[:, None, None])
+            rest = np.empty_like(rest)
+            KK.triangle_curvatures(psi, directors, k.edge_psi_weight, k.edge_director_weight, k.tri_edges,
+                                   k.tri_edge_sign, k.curvature_code, rest)
+        rows, cols = self._rows[m:], self._cols[m:]
+        KK.koiter_hessian_triplets(psi, grad, hess, directors, k.edges, k.edge_kind, k.edge_psi_weight,
+                                   k.edge_director_weight, k.tri_edges, k.tri_edge_sign, form, rest, k.curvature_code,
+                                   n, rows, cols, values)
+        unused = (rows < 0) | (rows >= 3 * n) | (cols >= 3 * n)  # unused slots and the directors' rows, columns
+        rows[unused], cols[unused], values[unused] = 0, 0, 0.0
 
     def _shell_matrix_values(self, h: float) -> np.ndarray:
         """Triplet values of the shell's part of the Newton matrix at the stage arrays, theta h C + theta^2 h^2 K."""
@@ -263,8 +296,11 @@ class Implicit(Stepper):
         m = 81 * len(triangles)
         rows, cols = self._rows, self._cols
         membrane_hessian_triplets(x, triangles, tri_rest_sq, tri_stiffness, rows[:m], cols[:m], self._elastic[:m])
-        bending_hessian_triplets(x, hinges, hinge_stiffness, hinge_rest_phi, curvature, rows[m:], cols[m:],
-                                 self._elastic[m:])
+        if self._koiter is not None:
+            self._koiter_triplets(x, self._elastic[m:])
+        else:
+            bending_hessian_triplets(x, hinges, hinge_stiffness, hinge_rest_phi, curvature, rows[m:], cols[m:],
+                                     self._elastic[m:])
         th = self.theta * h
         return th * th * self._elastic + th * self._damping_triplets(x)
 
@@ -341,7 +377,9 @@ class Implicit(Stepper):
             if status == NON_FINITE:
                 where = first_non_finite(state.position, state.velocity)
             raise step_error(state.time, status, where, h, core.shell.hinges, work.penetration, "the step diverged")
+        self._stage.directors[:] = state.directors  # the Koiter directors' warm start, solved at the stage
         power = self._solve(state, u, u_start, h)
+        state.directors[:] = self._stage.directors
         state.time += h
         self.steps += 1
         n_events, self.contacts = end_step(h, self.theta, u, u_start, power, state.time, arrays, self.unknowns,

@@ -18,10 +18,8 @@ import numpy as np
 from numba import njit
 
 from ...asteroid.fields import anchor_gravity, needs_anchor
-from ...probe.shell_kernels import (add_bending_damping_forces_at, add_bending_forces_with_damping,
-                                    add_membrane_damping_forces, add_membrane_forces_with_damping)
 from ...rotations import rotate_quaternion
-from ..forces import evaluate, place_bound_points, query_contacts
+from ..forces import add_shell_damping_forces, add_shell_forces, evaluate, place_bound_points, query_contacts
 from ..state import DAMPING_WORK, centre_of_mass
 from .base import CLEARANCE_SAFETY, FOLDED, NON_FINITE, OK, PENETRATION_LIMIT, TOO_DEEP
 from .kernels import advance_springs_and_clearance, first_folded_hinge, kick, record_contact_change, recentre
@@ -30,12 +28,16 @@ from .kernels import advance_springs_and_clearance, first_folded_hinge, kick, re
 class Unknowns(NamedTuple):
     """The generalised unknowns (module docstring's layout): their masses ``mass`` (ngen,) [kg, kg m^2], the
     ``free`` points (nf,) (indices), the probe's points (:class:`~flexland_env.dynamics.core.Points`: each bound
-    point's block and offset) and its shell (:class:`~flexland_env.dynamics.core.Shell`)."""
+    point's block and offset), its shell (:class:`~flexland_env.dynamics.core.Shell`), the Koiter bending's arrays
+    (:class:`~flexland_env.probe.koiter_kernels.KoiterArrays`) and the director solves' counts (3,) int64
+    (:func:`~flexland_env.dynamics.forces.add_shell_forces`)."""
 
     mass: np.ndarray
     free: np.ndarray
     points: tuple
     shell: tuple
+    koiter: tuple
+    director_solves: np.ndarray
 
 
 class Start(NamedTuple):
@@ -56,7 +58,8 @@ class Stage(NamedTuple):
     """The implicit stage's arrays: the points' ``position`` and ``velocity`` (np,3), the blocks' centres,
     velocities (B,3), attitudes (B,4), rates (B,3) and ``rotations`` (B,3,3) at the stage (:func:`stage_state`),
     the point forces ``force`` (np,3) [N], their ``generalised`` forces (ngen,) and the hinges' rate
-    ``gradients`` (nh,4,3) [1/m] (:func:`hinge_rate_gradients`, the damped kick's) at the step's start."""
+    ``gradients`` (nh,4,3) [1/m] (:func:`hinge_rate_gradients`, the damped kick's) at the step's start, and the
+    Koiter bending's ``directors`` (ne,) [rad] at the stage (solved in place by each residual)."""
 
     position: np.ndarray
     velocity: np.ndarray
@@ -68,6 +71,7 @@ class Stage(NamedTuple):
     force: np.ndarray
     generalised: np.ndarray
     gradients: np.ndarray
+    directors: np.ndarray
 
 
 @njit(cache=True)
@@ -138,12 +142,10 @@ def internal_residual(u, u_start, theta_h, unknowns, spin, start, stage, residua
     pos, vel, force = stage.position, stage.velocity, stage.force
     stage_state(u, theta_h, start, unknowns, spin, stage, stage.rotations)
     force[:, :] = 0.0
-    w_m, p_m = add_membrane_forces_with_damping(pos, vel, shell.triangles, shell.tri_rest_sq, shell.tri_stiffness,
-                                                shell.tri_loss_time, force, force)
-    w_b, p_b = add_bending_forces_with_damping(pos, vel, shell.hinges, shell.hinge_stiffness, shell.hinge_rest_phi,
-                                               shell.curvature, shell.hinge_loss_time, force, force)
+    w_m, w_b, power = add_shell_forces(pos, vel, shell, unknowns.koiter, stage.directors, force, force,
+                                       unknowns.director_solves)
     stage_residual(u, u_start, theta_h, unknowns, stage, residual)
-    return w_m + w_b, p_m + p_b
+    return w_m + w_b, power
 
 
 @njit(cache=True)
@@ -152,17 +154,16 @@ def damping_residual(u, u_start, h, unknowns, spin, start, stage, residual):
     (:class:`flexland_env.dynamics.steppers.damped_kick.DampedKick`): the Kelvin-Voigt damping force of the shell at
     the start positions moving at the end rate ``u``. Same arguments and stage arrays as
     :func:`internal_residual` (the positions stay those of the start), ``stage.gradients`` the hinges'
-    :func:`hinge_rate_gradients` at the start positions; returns ``(0, dissipated power [W] >= 0)`` at ``u``.
+    :func:`hinge_rate_gradients` at the start positions, ``stage.directors`` the Koiter directors there; returns
+    ``(0, dissipated power [W] >= 0)`` at ``u``.
     """
     shell = unknowns.shell
     pos, vel, force = stage.position, stage.velocity, stage.force
     stage_state(u, 0.0, start, unknowns, spin, stage, stage.rotations)
     force[:, :] = 0.0
-    p_m = add_membrane_damping_forces(pos, vel, shell.triangles, shell.tri_stiffness, shell.tri_loss_time, force)
-    p_b = add_bending_damping_forces_at(stage.gradients, vel, shell.hinges, shell.hinge_stiffness,
-                                        shell.hinge_loss_time, force)
+    power = add_shell_damping_forces(pos, vel, shell, unknowns.koiter, stage.directors, stage.gradients, force)
     stage_residual(u, u_start, h, unknowns, stage, residual)
-    return 0.0, p_m + p_b
+    return 0.0, power
 
 
 @njit(cache=True)

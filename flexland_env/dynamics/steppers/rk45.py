@@ -52,7 +52,7 @@ class ScipyRK45(Stepper):
             velocities[:] = v["velocity"]
             self._clearance[:] = self._accepted_clearance  # the contact kernel writes clearances back
             arrays = StateArrays(state.origin, positions, velocities, v["block_centre"], v["block_velocity"],
-                                 v["block_attitude"], v["block_rate"], v["spring"], v["integrals"])
+                                 v["block_attitude"], v["block_rate"], v["spring"], v["integrals"], state.directors)
             evaluate(arrays, self._clearance, core, work.gravity, work.jets, work.outputs, velocities, 0.0,
                      work.in_contact)
             self.evaluations += 1

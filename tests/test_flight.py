@@ -12,6 +12,7 @@ from flexland_env.config import ConfigError, load_scene
 from flexland_env.dynamics import Simulator
 from flexland_env.dynamics.steppers.fast_flight import (FLIGHT_STEP, ballistic_flight_time, hand_back_gap, lowest_frequency,
                                           point_gaps, relax, rest_fit, ring_down, vibration_amplitude)
+from flexland_env.dynamics.core import empty_shell
 from flexland_env.dynamics.forces import evaluate
 from flexland_env.dynamics.state import contact_centroid
 from flexland_env.dynamics.steppers.base import OK, SimulationError
@@ -304,11 +305,11 @@ def test_refresh_recomputes_the_right_hand_side_of_a_state_it_did_not_write():
 
 
 def full_rhs_without_the_shell(sim) -> tuple:
-    """:func:`evaluate` at copies of the state's arrays with the shell's triangles and hinges left out and no point
+    """:func:`evaluate` at copies of the state's arrays with the shell left out (:func:`empty_shell`) and no point
     queried (the full evaluation that :func:`frozen_rhs` stands in for on the path): the state arrays
     it writes (the bound points placed) and its outputs."""
     s, core = sim.state.copy(), sim.core
-    shell = core.shell._make(a[:0] if isinstance(a, np.ndarray) else a for a in core.shell)
+    shell = empty_shell(core.shell)
     work = Workspace(sim.model)
     evaluate(s.arrays(), np.full(sim.probe.n_points, np.inf), core._replace(shell=shell), sim.work.gravity,
              sim.work.jets, work.outputs, s.velocity, 0.0, work.in_contact)

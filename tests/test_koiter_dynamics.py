@@ -162,3 +162,78 @@ def test_bad_bending_config_values_name_the_field():
     with pytest.raises(ConfigError, match="probe.midedge"):
         ProbeConfig(midedge="mean")
     assert ProbeConfig().bending == "koiter" and ProbeConfig().midedge == "director"
+
+
+# ------------------------------------------------------------------------------------------- steppers
+from flexland_env.config import load_scene  # noqa: E402
+from flexland_env.dynamics import Simulator  # noqa: E402
+from flexland_env.dynamics.forces import DIRECTOR_FAILURES, DIRECTOR_ITERATIONS, DIRECTOR_SOLVES  # noqa: E402
+
+#: a free, spinless, weightless coarse chassis far from any surface.
+FREE = {"probe.edge_length": 0.15, "integrator.fast_flight": False, "asteroid.gravity.model": "uniform",
+        "asteroid.gravity.uniform_acceleration": (0.0, 0.0, 0.0), "asteroid.rotation_period": 1e15,
+        "initial.position": [0.0, 0.0, 400.0], "initial.velocity": [0.0, 0.0, 0.0],
+        "initial.angular_velocity": [0.2, 0.1, 0.3]}
+
+
+def _bent_free_chassis(bending, midedge="director", method="symplectic_euler", damped=False):
+    sim = Simulator(load_scene(None, {**FREE, "probe.bending": bending, "probe.midedge": midedge,
+                                      "integrator.method": method}))
+    if not damped:
+        sim.probe.shell.tri_loss_time[:] = 0.0
+        sim.probe.shell.hinge_loss_time[:] = 0.0
+    x = sim.state.position
+    sim.state.position[:, 2] += 0.01 * (x[:, 0] ** 2 + x[:, 1] ** 2) + 0.005 * x[:, 0] * x[:, 1]
+    sim._refresh()
+    sim.initial_energy = sim.ledger().mechanical
+    return sim
+
+
+@pytest.mark.parametrize("bending, midedge, method", [("koiter", "director", "symplectic_euler"),
+                                                      ("koiter", "average", "symplectic_euler"),
+                                                      ("hinge", "director", "symplectic_euler"),
+                                                      ("koiter", "director", "rk45"), ("hinge", "director", "rk45")])
+def test_the_undamped_free_chassis_keeps_its_energy(bending, midedge, method):
+    sim = _bent_free_chassis(bending, midedge, method)
+    start = sim.ledger()
+    elastic = start.membrane + start.bending
+    assert elastic > 1e-3
+    sim.integrator.advance(sim.state, 0.01)
+    sim._refresh()
+    end = sim.ledger()
+    assert end.material_dissipation == 0.0
+    assert abs(end.balance) < 2e-3 * elastic, (end.balance, elastic)
+    assert abs(end.bending - start.bending) > 1e-3 * start.bending, "the chassis must vibrate"
+    solves = sim.work.director_solves
+    if bending == "koiter" and midedge == "director":
+        assert solves[DIRECTOR_SOLVES] > 0 and solves[DIRECTOR_FAILURES] == 0
+        assert solves[DIRECTOR_ITERATIONS] <= 3 * solves[DIRECTOR_SOLVES]
+        theta = sim.probe.shell.koiter.condense_directors(sim.state.position[:sim.probe.n_vertices])[0]
+        assert np.abs(sim.state.directors - theta).max() < 1e-8  # the state carries the solved directors
+    else:
+        assert not solves.any()
+
+
+@pytest.mark.parametrize("method", ["symplectic_euler", "implicit"])
+def test_the_damped_koiter_chassis_dissipates_and_balances(method):
+    sim = _bent_free_chassis("koiter", method=method, damped=True)
+    start = sim.ledger()
+    sim.integrator.advance(sim.state, 0.01)
+    sim._refresh()
+    end = sim.ledger()
+    assert end.material_dissipation > 0.05 * (start.membrane + start.bending)
+    assert abs(end.balance) < 5e-3 * (start.membrane + start.bending), (end.balance, start.membrane + start.bending)
+    assert sim.work.director_solves[DIRECTOR_FAILURES] == 0
+
+
+def test_the_damped_kick_runs_the_koiter_chassis():
+    sim = _bent_free_chassis("koiter", damped=True)
+    from flexland_env.dynamics.steppers.damped_kick import DampedKick
+    start = sim.ledger()
+    stepper = DampedKick(sim.model, sim.work, 1e-3, 1e-12)
+    stepper.advance(sim.state, 0.01)
+    sim._refresh()
+    end = sim.ledger()
+    assert end.material_dissipation > 0.05 * (start.membrane + start.bending)
+    assert abs(end.balance - sim.state.scheme_dissipation) < 0.1 * (start.membrane + start.bending)
+    assert stepper.newton_iterations > 0

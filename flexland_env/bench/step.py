@@ -2,7 +2,9 @@
 
 Builds the scene (default: the built-in default scene), advances it ``--settle`` seconds, then
 times ``evaluate`` (all forces, energies and powers) in a compiled loop and the integrator's
-kick-drift steps, alternating within each repeat; medians over ``--repeats``. The probe is in
+kick-drift steps, alternating within each repeat; medians over ``--repeats``. ``--bending`` and ``--midedge``
+pick the bending model; the Koiter directors' Newton iterations per evaluation are counted over the runs
+(``evaluate``'s repeated calls at one state find them converged: the kick-drift steps are the figure to read). The probe is in
 flight at the default settle time, so contact queries are skipped by the broad phase.
 """
 
@@ -24,6 +26,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--settle", type=float, default=0.05, help="seconds simulated before timing")
     parser.add_argument("--steps", type=int, default=2000, help="steps per timed repeat (default 2000)")
     parser.add_argument("--repeats", type=int, default=5, help="timed repeats, median reported (default 5)")
+    parser.add_argument("--bending", choices=("koiter", "hinge"), help="probe.bending (default: the scene's)")
+    parser.add_argument("--midedge", choices=("director", "average"), help="probe.midedge (default: the scene's)")
 
 
 @njit(cache=True)
@@ -33,7 +37,10 @@ def _evaluate_repeatedly(n, args):
 
 
 def run(args: argparse.Namespace) -> dict:
-    sim = Simulator(load_scene(args.config, {"integrator.fast_flight": False}))
+    overrides = {"integrator.fast_flight": False}
+    overrides.update({f"probe.{name}": getattr(args, name) for name in ("bending", "midedge")
+                      if getattr(args, name, None) is not None})
+    sim = Simulator(load_scene(args.config, overrides))
     sim.advance(args.settle)
     s, c, w = sim.state, sim.core, sim.work
     velocity = s.velocity.copy()
@@ -41,6 +48,7 @@ def run(args: argparse.Namespace) -> dict:
     rhs_args = (arrays, w.clearance.copy(), c, w.gravity, w.jets, w.outputs, velocity, 0.0, w.in_contact)
     _evaluate_repeatedly(1, rhs_args)
     rhs, step = [], []
+    solves_before = w.director_solves.copy()
     for _ in range(args.repeats):
         start = time.perf_counter()
         _evaluate_repeatedly(args.steps, rhs_args)
@@ -48,12 +56,16 @@ def run(args: argparse.Namespace) -> dict:
         start = time.perf_counter()
         sim.advance(sim.state.time + args.steps * sim.dt)
         step.append((time.perf_counter() - start) / args.steps * 1e6)
+    solves = w.director_solves - solves_before
     return {
         "scene": sim.scene.name,
+        "bending": sim.scene.probe.bending,
+        "midedge": sim.scene.probe.midedge,
         "points": sim.probe.n_points,
         "dt_s": sim.dt,
         "rhs_us": statistics.median(rhs),
         "step_us": statistics.median(step),
         "simulated_seconds_per_wall_second": sim.dt / (statistics.median(step) * 1e-6),
         "repeats": args.repeats,
+        "director_newton_iterations_per_evaluation": (float(solves[1] / solves[0]) if solves[0] else 0.0),
     }

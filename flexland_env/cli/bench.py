@@ -4,7 +4,7 @@
     flexland bench surface [--queries N]
     flexland bench shell
     flexland bench directors [--edge H] [--materials ...]
-    flexland bench step [--config SCENE]
+    flexland bench step [--config SCENE] [--bending koiter|hinge] [--midedge director|average]
     flexland bench env [--episodes N] [--max-steps K] [--num-envs N] [--set FIELD=VALUE]
     flexland bench landing [--rtol R] [--reference CSV] [--skip landing rebound steel]
     flexland bench implicit [--edge H] [--window S] [--silicone-steps ...] [--steel-steps ...]

@@ -126,7 +126,7 @@ def reduced_coordinates(probe: ProbeModel) -> tuple[sp.csr_matrix, sp.csr_matrix
 def stiffness(probe: ProbeModel, t: sp.csr_matrix) -> sp.csr_matrix:
     """K = T^T H T [N/m in q's units], sparse (nq, nq), H the shell's rest Hessian, symmetrised (its
     bending part comes from central differences)."""
-    k = (t.T @ probe.shell.hessian(probe.shell.rest_positions) @ t).tocsr()
+    k = (t.T @ probe.shell.position_hessian(probe.shell.rest_positions) @ t).tocsr()
     return 0.5 * (k + k.T)
 
 

@@ -101,6 +101,13 @@ class Core(NamedTuple):
                    contact=contact_args)
 
 
+def empty_shell(shell: Shell) -> Shell:
+    """``shell`` with no triangles and no hinges (same dtypes) and the hinge bending's code (so the Koiter arrays
+    are not read either): :func:`~flexland_env.dynamics.forces.evaluate` without the shell."""
+    return shell._make(np.ascontiguousarray(a[:0]) if isinstance(a, np.ndarray) else a
+                       for a in shell)._replace(bending=np.int64(BENDING_HINGE))
+
+
 def koiter_arrays(shell) -> KoiterArrays:
     """The Koiter arrays of a :class:`~flexland_env.probe.shell.DiscreteShell` (empty ones, of the same types, for
     the hinge model)."""
@@ -108,4 +115,4 @@ def koiter_arrays(shell) -> KoiterArrays:
         return KoiterArrays(np.zeros((0, 4), np.int64), np.zeros(0, np.int64), np.zeros((0, 3)), np.zeros(0),
                             np.zeros(0), np.zeros((0, 3), np.int64), np.zeros((0, 3)), np.zeros((0, 3, 3)),
                             np.zeros((0, 3)), np.int64(shell.curvature_code))
-    return k.kernel_arrays
+    return shell.koiter.kernel_arrays

@@ -6,7 +6,7 @@ dt < 2 (sqrt(1 + zeta^2) - zeta) / omega (the stability bound of the damped osci
 the same scheme). Three sources are checked:
 
 * the shell: the largest eigenvalue omega^2 of M^-1 K (K the rest Hessian of membrane +
-  bending on the free vertices, M the lumped masses) and the largest eigenvalue c of M^-1 C
+  bending on the free vertices, the Koiter directors condensed out, M the lumped masses) and the largest eigenvalue c of M^-1 C
   (C the Kelvin-Voigt damping matrix, by power iteration on the damping kernels), combined as
   a mode with both: zeta omega = c / 2 (for one material C = tau K and this is omega tau / 2;
   with steel and rubber regions each keeps its own loss time);
@@ -26,7 +26,7 @@ import math
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.linalg import eigsh
+from scipy.sparse.linalg import LinearOperator, eigsh
 
 from ..contact import ContactParameters, hertz_secant_stiffness
 from ..probe.model import ProbeModel
@@ -56,15 +56,26 @@ def damped_kick_limit(omega: float, zeta: float) -> float:
 
 
 def shell_max_eigenvalue(probe: ProbeModel) -> float:
-    """Largest eigenvalue of M^-1 K over the free vertices [1/s^2] (bound vertices clamped)."""
+    """Largest eigenvalue of M^-1 K over the free vertices [1/s^2] (bound vertices clamped); K the rest Hessian of
+    the energy the points see (the Koiter directors condensed out: :meth:`DiscreteShell.condensed_hessian`)."""
     shell = probe.shell
-    hessian = shell.hessian(shell.rest_positions)
     nv = probe.n_vertices
     free = np.flatnonzero(probe.point_block[:nv] < 0)
     dofs = (3 * free[:, None] + np.arange(3)).ravel()
-    k = hessian[dofs][:, dofs]
-    scale = sp.diags(1.0 / np.sqrt(np.repeat(probe.point_mass[free], 3)))
-    a = (scale @ k @ scale).tocsc()
+    if shell.n_directors:
+        hessian = shell.condensed_hessian(shell.rest_positions)
+        scale = 1.0 / np.sqrt(np.repeat(probe.point_mass[free], 3))
+        full = np.zeros(3 * nv)
+
+        def product(v):
+            full[dofs] = scale * v
+            return scale * (hessian @ full)[dofs]
+
+        a = LinearOperator((len(dofs), len(dofs)), matvec=product, dtype=float)
+    else:
+        k = shell.position_hessian(shell.rest_positions)[dofs][:, dofs]
+        scale = sp.diags(1.0 / np.sqrt(np.repeat(probe.point_mass[free], 3)))
+        a = (scale @ k @ scale).tocsc()
     start = np.ones(a.shape[0])  # a fixed start vector: the same step, bit for bit, in every process
     return float(eigsh(a, k=1, which="LA", return_eigenvectors=False, tol=1e-6, v0=start)[0])
 
@@ -171,7 +182,7 @@ def shell_modes(probe: ProbeModel) -> tuple[np.ndarray, np.ndarray]:
     nv = probe.n_vertices
     free = np.flatnonzero(probe.point_block[:nv] < 0)
     dofs = (3 * free[:, None] + np.arange(3)).ravel()
-    k = shell.hessian(shell.rest_positions)[dofs][:, dofs].toarray()
+    k = shell.condensed_hessian(shell.rest_positions, dense=True)[np.ix_(dofs, dofs)]
     inv_sqrt_m = 1.0 / np.sqrt(np.repeat(probe.point_mass[free], 3))
     lam, vec = np.linalg.eigh(inv_sqrt_m[:, None] * k * inv_sqrt_m[None, :])
     shapes = np.zeros((len(lam), nv, 3))

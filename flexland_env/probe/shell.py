@@ -32,6 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
+import scipy.sparse.linalg as spla
 
 from . import koiter_kernels as KK
 from . import shell_kernels as K
@@ -279,6 +280,30 @@ class DiscreteShell:
         """Power dissipated by material damping [W] (>= 0; twice the Rayleigh function at its minimum over the
         directors' rates)."""
         return self._damping(x, v, directors)[1]
+
+    def position_hessian(self, x, directors=None) -> sp.csr_matrix:
+        """The Hessian over the positions alone, (3n, 3n) [N/m], sparse: :meth:`hessian`'s position block, the
+        director angles held at ``directors`` (Koiter director variant). Held directors make the shell stiffer
+        than with them condensed out (:meth:`condensed_hessian`, which the dynamics see)."""
+        n = 3 * self.n_vertices
+        h = self.hessian(x, directors)
+        return h[:n, :n].tocsr() if h.shape[0] > n else h
+
+    def condensed_hessian(self, x, directors=None, dense: bool = False):
+        """The Hessian of the condensed energy ``W*(x) = min_theta W(x, theta)`` [N/m] at positions ``x`` and the
+        director angles at their minimum there (``directors``: given at the minimum, e.g. ``None`` at rest):
+        the Schur complement ``H_xx - H_xt H_tt^-1 H_tx``, as a :class:`scipy.sparse.linalg.LinearOperator`
+        (``H_tt`` factorised once) or, with ``dense``, an array. Without directors: :meth:`position_hessian`."""
+        n = 3 * self.n_vertices
+        h = self.hessian(x, directors).tocsc()
+        if h.shape[0] == n:
+            return h.toarray() if dense else spla.aslinearoperator(h)
+        d = self.koiter.director_dofs + n
+        hxx, hxt, htt = h[:n, :n], h[:n][:, d].tocsc(), h[d][:, d].tocsc()
+        lu = spla.splu(htt)
+        if dense:
+            return hxx.toarray() - hxt @ lu.solve(hxt.T.toarray())
+        return spla.LinearOperator((n, n), matvec=lambda v: hxx @ v - hxt @ lu.solve(hxt.T @ v), dtype=float)
 
     def hessian(self, x, directors=None) -> sp.csr_matrix:
         """Sparse Hessian d^2 W / dq^2, (3n + n_directors) square: positions first (dof 3 * vertex + component)

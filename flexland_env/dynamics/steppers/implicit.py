@@ -56,7 +56,7 @@ from scipy.sparse.linalg import splu
 
 from ...probe import koiter_kernels as KK
 from ...probe.shell_kernels import bending_hessian_triplets, hinge_curvatures, membrane_hessian_triplets
-from ..core import BENDING_HINGE, Shell
+from ..core import empty_shell
 from .implicit_kernels import (Stage, Start, Unknowns, any_within_reach, end_step, frame_turns, internal_residual,
                                scaled_residual_norm, start_step, turn_generalised, vertex_frames)
 from ..stability import fixed_step, implicit_time_step
@@ -82,13 +82,6 @@ def theta_amplification(omega_h: float, theta: float) -> complex:
     """
     w = complex(0.0, omega_h)
     return (1.0 + (1.0 - theta) * w) / (1.0 - theta * w)
-
-
-def _empty_shell(shell: Shell) -> Shell:
-    """The :class:`~flexland_env.dynamics.core.Shell` with no triangles and no hinges (same dtypes) and the hinge
-    bending's code: ``evaluate`` without the shell."""
-    return shell._make(np.ascontiguousarray(a[:0]) if isinstance(a, np.ndarray) else a
-                       for a in shell)._replace(bending=np.int64(BENDING_HINGE))
 
 
 class CorotatedFactors:
@@ -186,7 +179,7 @@ class Implicit(Stepper):
                                     np.concatenate([np.concatenate([np.full(3, m), i])
                                                     for m, i in zip(probe.block_mass, probe.block_inertia)])
                                     if nb else np.zeros(0)])
-        self.external_core = self.core._replace(shell=_empty_shell(self.core.shell))  # the kick's: no shell
+        self.external_core = self.core._replace(shell=empty_shell(self.core.shell))  # the kick's: no shell
         self.unknowns = Unknowns(self.mass, self.free, self.core.points, self.core.shell, self.core.koiter,
                                  work.director_solves)
         self._contact_points = np.flatnonzero(probe.contact_offset >= 0)  # the points that make contact
@@ -248,8 +241,10 @@ class Implicit(Stepper):
         ``self._rows``/``_cols``): the Gauss-Newton part of the elastic Hessians with tau-scaled stiffness,
         taken about the current shape (rest lengths and angles set to the current ones, so the stress terms
         vanish)."""
-        triangles, _, tri_stiffness, tri_loss_time, hinges, hinge_stiffness, _, hinge_loss_time, curvature = \
-            self.core.shell
+        shell = self.core.shell
+        triangles, tri_stiffness, tri_loss_time = shell.triangles, shell.tri_stiffness, shell.tri_loss_time
+        hinges, hinge_stiffness, hinge_loss_time, curvature = (shell.hinges, shell.hinge_stiffness,
+                                                               shell.hinge_loss_time, shell.curvature)
         m = 81 * len(triangles)
         e = x[triangles[:, [2, 0, 1]]] - x[triangles[:, [1, 2, 0]]]
         current_sq = np.ascontiguousarray(np.einsum("tik,tik->ti", e, e))
@@ -290,8 +285,10 @@ class Implicit(Stepper):
 
     def _shell_matrix_values(self, h: float) -> np.ndarray:
         """Triplet values of the shell's part of the Newton matrix at the stage arrays, theta h C + theta^2 h^2 K."""
-        triangles, tri_rest_sq, tri_stiffness, _, hinges, hinge_stiffness, hinge_rest_phi, _, curvature = \
-            self.core.shell
+        shell = self.core.shell
+        triangles, tri_rest_sq, tri_stiffness = shell.triangles, shell.tri_rest_sq, shell.tri_stiffness
+        hinges, hinge_stiffness, hinge_rest_phi, curvature = (shell.hinges, shell.hinge_stiffness,
+                                                              shell.hinge_rest_phi, shell.curvature)
         x = self._pos
         m = 81 * len(triangles)
         rows, cols = self._rows, self._cols

@@ -42,7 +42,7 @@ def _simulator_arrays(sim) -> dict:
     samples = sim.samples()
     out = {"time": np.array([s.time]), "origin": s.origin, "position": s.position, "velocity": s.velocity,
            "block_centre": s.block_centre, "block_velocity": s.block_velocity, "block_attitude": s.block_attitude,
-           "block_rate": s.block_rate, "spring": s.spring, "integrals": s.integrals,
+           "block_rate": s.block_rate, "spring": s.spring, "integrals": s.integrals, "directors": s.directors,
            "ledger": np.array([getattr(ledger, k) for k in LEDGER_TERMS]),
            "metrics": np.array([_number(getattr(metrics, k)) for k in METRIC_TERMS]),
            "events": np.array([np.hstack([np.ravel(part) for part in event]) for event in sim.events],

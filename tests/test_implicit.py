@@ -24,7 +24,8 @@ def test_the_implicit_scheme_stays_stable_where_kick_drift_diverges():
     explicit = Simulator(load_scene(None, {**COARSE, **TUMBLING}))
     limit = explicit.stability["shell"]
     unsafe = Simulator(load_scene(None, {**COARSE, **TUMBLING, "integrator.dt": 1.3 * limit, "integrator.unsafe": True}))
-    with pytest.raises(SimulationError, match=r"non-finite|energy ledger|folded"):
+    # diverged: the state blows up (with the Koiter bending a point may be thrown through the surface first)
+    with pytest.raises(SimulationError, match=r"non-finite|energy ledger|folded|inside the surface"):
         unsafe.run(0.5)
     explicit.run(0.5)
     reference = explicit.ledger()

@@ -20,7 +20,7 @@ OVER_THE_LIMIT = {"probe/koiter_kernels.py:add_koiter_forces",
                   "probe/koiter_kernels.py:koiter_hessian_triplets"}
 #: the names under which the dynamics core's named tuples travel (as a variable, parameter or attribute).
 GROUPS = {"points", "shell", "blocks", "gravity", "surface", "contact", "jets", "outputs", "history", "start", "stage",
-          "poly", "polyhedron", "core", "unknowns", "motion", "around", "shared"}
+          "poly", "polyhedron", "core", "unknowns", "motion", "around", "shared", "koiter"}
 
 
 def _modules():

@@ -238,5 +238,7 @@ def test_bad_input_is_refused():
         shell.bending_energy(v, np.zeros(3))
     with pytest.raises(ValueError, match="hinge bending model has no director"):
         DiscreteShell(v, t, SILICONE, 0.02).bending_energy(v, np.zeros(3))
-    with pytest.raises(NotImplementedError, match="damping"):
-        shell.damping_forces(v, np.zeros_like(v))
+    with pytest.raises(ValueError, match="directors have shape"):
+        shell.damping_forces(v, np.zeros_like(v), np.zeros(3))
+    with pytest.raises(ValueError, match="hinge bending model has no director"):
+        DiscreteShell(v, t, SILICONE, 0.02).damping_forces(v, np.zeros_like(v), np.zeros(3))

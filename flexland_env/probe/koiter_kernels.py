@@ -398,12 +398,20 @@ class KoiterArrays(NamedTuple):
 
 
 #: the director solve is converged when every director's residual over its diagonal stiffness, max |g_k / H_kk|, is
-#: below this [rad] (the director block is well conditioned, condition about 10: the angles are then that close).
-DIRECTOR_TOLERANCE = 1e-10
+#: below this [rad] (the director block is well conditioned, condition about 10: the angles are then that close), or
+#: when below DIRECTOR_FLOOR it no longer halves in an iteration (round-off). So tight that the force's error from
+#: the solve stays below the implicit scheme's Newton tolerance on a steel chassis.
+DIRECTOR_TOLERANCE = 1e-15
+#: the scaled residual [rad] below which a Newton iteration that does not halve it ends the director solve.
+DIRECTOR_FLOOR = 1e-13
+#: each Newton system of the director solve is solved to this fraction of the residual (inexact Newton).
+DIRECTOR_FORCING = 1e-6
+#: the directors' rates that minimise the Rayleigh function are solved to this fraction of their start residual.
+DIRECTOR_RATE_RTOL = 1e-10
 #: Newton iterations of the director solve after which it is reported as not converged.
 DIRECTOR_MAX_ITERATIONS = 30
 #: conjugate-gradient iterations of one director (or director-rate) linear solve at most.
-DIRECTOR_MAX_CG = 200
+DIRECTOR_MAX_CG = 2000
 
 
 @njit(cache=True, error_model="numpy")
@@ -507,19 +515,24 @@ def block_cg(tri_edges, blocks, diagonal, rhs, x, scratch, tolerance):
 def solve_directors(psi, directors, koiter, gradient, blocks, diagonal, step, scratch):
     """Minimise the bending energy over the director angles at fixed edge angles ``psi``: Newton from the given
     ``directors`` (ne,) [rad] (updated in place), each Newton system by :func:`block_cg`, until
-    ``max |dW/dtheta_k / H_kk| <= DIRECTOR_TOLERANCE`` [rad]. ``gradient``, ``diagonal``, ``step`` (ne,),
+    ``max |dW/dtheta_k / H_kk| <= DIRECTOR_TOLERANCE`` [rad] (or its round-off floor, :data:`DIRECTOR_FLOOR`).
+    ``gradient``, ``diagonal``, ``step`` (ne,),
     ``blocks`` (nt,3,3) and ``scratch`` (4,ne) are workspace. Returns the Newton iterations taken (negative: not
     converged in :data:`DIRECTOR_MAX_ITERATIONS`)."""
+    previous = np.inf
     for it in range(DIRECTOR_MAX_ITERATIONS + 1):
         director_system(psi, directors, koiter, gradient, blocks)
         block_diagonal(koiter.tri_edges, blocks, diagonal)
-        if scaled_residual(gradient, diagonal) <= DIRECTOR_TOLERANCE:
+        residual = scaled_residual(gradient, diagonal)
+        if residual <= DIRECTOR_TOLERANCE or (residual < DIRECTOR_FLOOR and residual > 0.5 * previous):
             return it
+        previous = residual
         if it == DIRECTOR_MAX_ITERATIONS:
             break
         for k in range(gradient.shape[0]):
             gradient[k] = -gradient[k]
-        block_cg(koiter.tri_edges, blocks, diagonal, gradient, step, scratch, 0.1 * DIRECTOR_TOLERANCE)
+        block_cg(koiter.tri_edges, blocks, diagonal, gradient, step, scratch,
+                 max(DIRECTOR_FORCING * residual, 0.1 * DIRECTOR_TOLERANCE))
         for k in range(directors.shape[0]):
             directors[k] += step[k]
     return -DIRECTOR_MAX_ITERATIONS
@@ -646,11 +659,12 @@ def _add_koiter_damping(v, directors, koiter, loss_time, scratch, f_damping):
     _rate_conjugates(s.psi_rate, s.director_rate, koiter, s.slopes, loss_time, s.dw_dpsi, s.dw_dtheta)
     _rate_blocks(koiter, s.slopes, loss_time, s.blocks)
     block_diagonal(koiter.tri_edges, s.blocks, s.diagonal)
-    if scaled_residual(s.dw_dtheta, s.diagonal) > 0.0:  # the directors' rates minimise R
+    start = scaled_residual(s.dw_dtheta, s.diagonal)
+    if start > 0.0:  # the directors' rates minimise R
         for k in range(s.dw_dtheta.shape[0]):
             s.dw_dtheta[k] = -s.dw_dtheta[k]
         iterations = block_cg(koiter.tri_edges, s.blocks, s.diagonal, s.dw_dtheta, s.director_rate, s.cg,
-                              DIRECTOR_TOLERANCE)
+                              DIRECTOR_RATE_RTOL * start)
         _rate_conjugates(s.psi_rate, s.director_rate, koiter, s.slopes, loss_time, s.dw_dpsi, s.dw_dtheta)
     before = 0.0
     for k in range(koiter.edges.shape[0]):

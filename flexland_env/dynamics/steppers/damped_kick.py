@@ -119,6 +119,9 @@ class DampedKick(Implicit):
     """
 
     name = "damped_kick"
+    #: the preconditioner is the damping matrix with the Koiter directors' rates held (its band Cholesky covers the
+    #: generalised unknowns alone): the conjugate gradients converge to the condensed damping all the same.
+    CONDENSE_DIRECTORS = False
 
     @classmethod
     def ring_down_of(cls, model, work, kick_drift) -> "DampedKick | None":

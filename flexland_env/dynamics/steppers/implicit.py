@@ -128,6 +128,20 @@ class CorotatedFactors:
         return z
 
 
+class CondensedFactors:
+    """The factors ``lu`` (with ``solve``) of an augmented matrix ``[[A, B], [B^T, D]]`` over ``n`` unknowns and
+    the Koiter directors after them: :meth:`solve` applies ``(A - B D^-1 B^T)^-1``, the directors condensed out."""
+
+    def __init__(self, lu, n: int):
+        self.lu, self.n = lu, n
+        self._padded = np.zeros(lu.shape[0])
+
+    def solve(self, r: np.ndarray) -> np.ndarray:
+        self._padded[:self.n] = r
+        self._padded[self.n:] = 0.0
+        return self.lu.solve(self._padded)[:self.n]
+
+
 def frame_neighbours(triangles: np.ndarray, n_points: int) -> np.ndarray:
     """For each point, a vertex it shares a triangle with (the direction of its frame's tangent:
     :func:`vertex_frames`; 0 for the points in no triangle)."""
@@ -147,6 +161,8 @@ class Implicit(Stepper):
     """
 
     name = "implicit"
+    #: the Newton matrix condenses the Koiter directors out (:meth:`_factorise`).
+    CONDENSE_DIRECTORS = True
 
     @classmethod
     def from_scene(cls, model, work) -> "Implicit":
@@ -186,6 +202,8 @@ class Implicit(Stepper):
         s = probe.shell
         n, nt, nh = probe.n_points, len(s.triangles), len(s.hinges)
         self._koiter = s.koiter  # the Koiter bending (None: the hinges)
+        self._condensed = self.CONDENSE_DIRECTORS and s.n_directors > 0
+        self._n_condensed = len(s.koiter.edges) if self._condensed else 0  # directors in the Newton matrix
         bending_slots = KK.HESSIAN_SLOTS**2 * nt if s.koiter is not None else 144 * nh
         self._rows = np.empty(81 * nt + bending_slots, dtype=np.int64)
         self._cols = np.empty_like(self._rows)
@@ -259,11 +277,11 @@ class Implicit(Stepper):
         return self._damping
 
     def _koiter_triplets(self, x, values, loss_time=None) -> None:
-        """The Koiter bending's Hessian over the positions at ``x`` and the stage's directors into ``values`` (rows
-        and columns into ``self._rows``/``_cols`` after the membrane's): the position block ``H_xx`` (the directors
-        held; a modified-Newton matrix: the condensed Hessian ``H_xx - H_xt H_tt^-1 H_tx`` is softer, which changes
-        the convergence rate only). With ``loss_time`` (nt,) [s]: the Kelvin-Voigt damping matrix's likewise, the
-        Gauss-Newton part with tau-scaled bending forms about the current shape."""
+        """The Koiter bending's Hessian at ``x`` and the stage's directors into ``values`` (rows and columns into
+        ``self._rows``/``_cols`` after the membrane's; with :attr:`CONDENSE_DIRECTORS` over the positions and the
+        directors, dofs ``3 np + edge``, else the position block ``H_xx`` alone, the directors held). With
+        ``loss_time`` (nt,) [s]: the Kelvin-Voigt damping matrix's likewise, the Gauss-Newton part with tau-scaled
+        bending forms about the current shape."""
         k, n = self._koiter, self._pos.shape[0]
         m = 81 * len(k.triangles)
         ne = len(k.edges)
@@ -280,7 +298,9 @@ class Implicit(Stepper):
         KK.koiter_hessian_triplets(psi, grad, hess, directors, k.edges, k.edge_kind, k.edge_psi_weight,
                                    k.edge_director_weight, k.tri_edges, k.tri_edge_sign, form, rest, k.curvature_code,
                                    n, rows, cols, values)
-        unused = (rows < 0) | (rows >= 3 * n) | (cols >= 3 * n)  # unused slots and the directors' rows, columns
+        unused = rows < 0
+        if not self._condensed:
+            unused |= (rows >= 3 * n) | (cols >= 3 * n)  # the directors' rows and columns
         rows[unused], cols[unused], values[unused] = 0, 0, 0.0
 
     def _shell_matrix_values(self, h: float) -> np.ndarray:
@@ -306,15 +326,24 @@ class Implicit(Stepper):
         that error times the stiffness (the matrix' diagonal beyond the mass); a stiff shell cannot be solved
         below it."""
         th = self.theta * h
-        stiffness = (matrix.diagonal() - self.mass) / (th * th)
+        stiffness = (matrix.diagonal()[:self.n_gen] - self.mass) / (th * th)
         return ROUNDOFF_FACTOR * np.finfo(float).eps * np.abs(self._pos).max() * th * np.abs(stiffness) / self.mass
 
     def _factorise(self, h: float) -> None:
-        """Factorise M + J^T A J at the current stage arrays, A the shell's part (:meth:`_shell_matrix_values`)."""
-        n = 3 * self._pos.shape[0]
+        """Factorise M + J^T A J at the current stage arrays, A the shell's part (:meth:`_shell_matrix_values`).
+
+        With the Koiter directors (:attr:`CONDENSE_DIRECTORS`) the matrix is the augmented one over the generalised
+        unknowns and the directors, ``[[M + J^T A_xx J, J^T A_xt], [A_tx J, A_tt]]``, whose solve with a zero
+        director part applies the inverse of its Schur complement, the condensed matrix
+        ``M + J^T (A_xx - A_xt A_tt^-1 A_tx) J`` (:class:`CondensedFactors`)."""
+        n = 3 * self._pos.shape[0] + self._n_condensed
         a = sp.coo_matrix((self._shell_matrix_values(h), (self._rows, self._cols)), shape=(n, n)).tocsr()
         jac = self._jacobian()
-        matrix = (sp.diags(self.mass) + jac.T @ a @ jac).tocsc()
+        mass = self.mass
+        if self._n_condensed:
+            jac = sp.block_diag((jac, sp.identity(self._n_condensed)), format="csr")
+            mass = np.concatenate([self.mass, np.zeros(self._n_condensed)])
+        matrix = (sp.diags(mass) + jac.T @ a @ jac).tocsc()
         self._tolerance = np.maximum(self.newton_tol, self._roundoff_floor(matrix, h))
         self.matrix = matrix  # the last factorised Newton matrix and (below) its factors, for diagnostics
         self.factors = CorotatedFactors(self._factors_of(matrix), self._pos, self._rot, self.core.shell.triangles,
@@ -326,8 +355,10 @@ class Implicit(Stepper):
         self.factorisations += 1
 
     def _factors_of(self, matrix: sp.csc_matrix):
-        """Factors of the Newton matrix, with a ``solve(r)`` method: SuperLU's LU."""
-        return splu(matrix, permc_spec="MMD_AT_PLUS_A")  # symmetric: the least fill-in of SuperLU's orderings
+        """Factors of the Newton matrix, with a ``solve(r)`` method: SuperLU's LU (of the augmented matrix with the
+        Koiter directors, solved through :class:`CondensedFactors`)."""
+        lu = splu(matrix, permc_spec="MMD_AT_PLUS_A")  # symmetric: the least fill-in of SuperLU's orderings
+        return CondensedFactors(lu, self.n_gen) if self._n_condensed else lu
 
     # ------------------------------------------------------------------ stepping
     def reset(self) -> None:

@@ -14,8 +14,11 @@ from flexland_env.dynamics.compliance import point_compliance, reduced_coordinat
 from flexland_env.dynamics.steppers.fast_flight import rest_fit
 from flexland_env.dynamics.steppers.rigid import RigidProbe
 
-#: a coarse chassis far from any surface, in free space (no gravity) and without the fast path
-FREE = {"probe.edge_length": 0.15, "initial.position": [0.0, 0.0, 300.0], "initial.velocity": [0.0, 0.0, 0.0],
+#: a coarse chassis far from any surface, in free space (no gravity) and without the fast path; the hinge bending,
+#: whose Hessian the compliance takes exactly (with the Koiter directors it takes the directors-held one, stiffer
+#: than the condensed Hessian the dynamics see)
+FREE = {"probe.bending": "hinge", "probe.edge_length": 0.15, "initial.position": [0.0, 0.0, 300.0],
+        "initial.velocity": [0.0, 0.0, 0.0],
         "initial.angular_velocity": [0.0, 0.0, 0.0], "asteroid.gravity.model": "uniform",
         "asteroid.gravity.uniform_acceleration": [0.0, 0.0, 0.0], "integrator.fast_flight": False}
 
@@ -24,7 +27,7 @@ def modes(probe):
     """Elastic modes of the linearised chassis by a dense generalised eigen-decomposition (not the saddle-point
     solve of the module): omega^2 (nk,), mode shapes in q (nq, nk) mass-normalised, and the map T."""
     t, mass = (m.toarray() for m in reduced_coordinates(probe)[:2])
-    k = t.T @ probe.shell.hessian(probe.shell.rest_positions).toarray() @ t
+    k = t.T @ probe.shell.position_hessian(probe.shell.rest_positions).toarray() @ t
     lam, phi = scipy.linalg.eigh(0.5 * (k + k.T), mass)
     assert lam[5] < 1e-6 * lam[6], "six rigid-body modes first"
     return lam[6:], phi[:, 6:], t

@@ -54,8 +54,9 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import splu
 
+from ...probe import koiter_kernels as KK
 from ...probe.shell_kernels import bending_hessian_triplets, hinge_curvatures, membrane_hessian_triplets
-from ..core import Shell
+from ..core import empty_shell
 from .implicit_kernels import (Stage, Start, Unknowns, any_within_reach, end_step, frame_turns, internal_residual,
                                scaled_residual_norm, start_step, turn_generalised, vertex_frames)
 from ..stability import fixed_step, implicit_time_step
@@ -81,12 +82,6 @@ def theta_amplification(omega_h: float, theta: float) -> complex:
     """
     w = complex(0.0, omega_h)
     return (1.0 + (1.0 - theta) * w) / (1.0 - theta * w)
-
-
-def _empty_shell(shell: Shell) -> Shell:
-    """The :class:`~flexland_env.dynamics.core.Shell` with no triangles and no hinges (same dtypes): ``evaluate``
-    without the shell."""
-    return shell._make(np.ascontiguousarray(a[:0]) if isinstance(a, np.ndarray) else a for a in shell)
 
 
 class CorotatedFactors:
@@ -133,6 +128,20 @@ class CorotatedFactors:
         return z
 
 
+class CondensedFactors:
+    """The factors ``lu`` (with ``solve``) of an augmented matrix ``[[A, B], [B^T, D]]`` over ``n`` unknowns and
+    the Koiter directors after them: :meth:`solve` applies ``(A - B D^-1 B^T)^-1``, the directors condensed out."""
+
+    def __init__(self, lu, n: int):
+        self.lu, self.n = lu, n
+        self._padded = np.zeros(lu.shape[0])
+
+    def solve(self, r: np.ndarray) -> np.ndarray:
+        self._padded[:self.n] = r
+        self._padded[self.n:] = 0.0
+        return self.lu.solve(self._padded)[:self.n]
+
+
 def frame_neighbours(triangles: np.ndarray, n_points: int) -> np.ndarray:
     """For each point, a vertex it shares a triangle with (the direction of its frame's tangent:
     :func:`vertex_frames`; 0 for the points in no triangle)."""
@@ -152,6 +161,8 @@ class Implicit(Stepper):
     """
 
     name = "implicit"
+    #: the Newton matrix condenses the Koiter directors out (:meth:`_factorise`).
+    CONDENSE_DIRECTORS = True
 
     @classmethod
     def from_scene(cls, model, work) -> "Implicit":
@@ -184,12 +195,17 @@ class Implicit(Stepper):
                                     np.concatenate([np.concatenate([np.full(3, m), i])
                                                     for m, i in zip(probe.block_mass, probe.block_inertia)])
                                     if nb else np.zeros(0)])
-        self.external_core = self.core._replace(shell=_empty_shell(self.core.shell))  # the kick's: no shell
-        self.unknowns = Unknowns(self.mass, self.free, self.core.points, self.core.shell)
+        self.external_core = self.core._replace(shell=empty_shell(self.core.shell))  # the kick's: no shell
+        self.unknowns = Unknowns(self.mass, self.free, self.core.points, self.core.shell, self.core.koiter,
+                                 work.director_solves)
         self._contact_points = np.flatnonzero(probe.contact_offset >= 0)  # the points that make contact
         s = probe.shell
         n, nt, nh = probe.n_points, len(s.triangles), len(s.hinges)
-        self._rows = np.empty(81 * nt + 144 * nh, dtype=np.int64)
+        self._koiter = s.koiter  # the Koiter bending (None: the hinges)
+        self._condensed = self.CONDENSE_DIRECTORS and s.n_directors > 0
+        self._n_condensed = len(s.koiter.edges) if self._condensed else 0  # directors in the Newton matrix
+        bending_slots = KK.HESSIAN_SLOTS**2 * nt if s.koiter is not None else 144 * nh
+        self._rows = np.empty(81 * nt + bending_slots, dtype=np.int64)
         self._cols = np.empty_like(self._rows)
         self._elastic = np.empty(len(self._rows))
         self._damping = np.empty(len(self._rows))
@@ -205,7 +221,7 @@ class Implicit(Stepper):
         self._generalised, self._residual = np.zeros(self.n_gen), np.zeros(self.n_gen)
         self._gradients = np.zeros((nh, 4, 3))  # the hinges' dPhi/dx [1/m] (the damped kick's)
         self._stage = Stage(self._pos, self._vel, self._bc, self._bv, self._bq, self._bw, self._rot, self._force,
-                            self._generalised, self._gradients)
+                            self._generalised, self._gradients, np.zeros(len(model.core.koiter.edges)))
         self._start = Start(np.zeros((n, 3)), np.zeros((nb, 3)), np.zeros((nb, 4)), np.zeros((nb, 3, 3)), np.zeros(3),
                             np.zeros((n, 3)), np.zeros(3))
         self._u_start, self._u = np.zeros(self.n_gen), np.zeros(self.n_gen)  # after the kick; the stage rate
@@ -243,28 +259,65 @@ class Implicit(Stepper):
         ``self._rows``/``_cols``): the Gauss-Newton part of the elastic Hessians with tau-scaled stiffness,
         taken about the current shape (rest lengths and angles set to the current ones, so the stress terms
         vanish)."""
-        triangles, _, tri_stiffness, tri_loss_time, hinges, hinge_stiffness, _, hinge_loss_time, curvature = \
-            self.core.shell
+        shell = self.core.shell
+        triangles, tri_stiffness, tri_loss_time = shell.triangles, shell.tri_stiffness, shell.tri_loss_time
+        hinges, hinge_stiffness, hinge_loss_time, curvature = (shell.hinges, shell.hinge_stiffness,
+                                                               shell.hinge_loss_time, shell.curvature)
         m = 81 * len(triangles)
         e = x[triangles[:, [2, 0, 1]]] - x[triangles[:, [1, 2, 0]]]
         current_sq = np.ascontiguousarray(np.einsum("tik,tik->ti", e, e))
         tri_damping = np.ascontiguousarray(tri_stiffness * tri_loss_time[:, None, None])
         membrane_hessian_triplets(x, triangles, current_sq, tri_damping, self._rows[:m], self._cols[:m],
                                   self._damping[:m])
+        if self._koiter is not None:
+            self._koiter_triplets(x, self._damping[m:], tri_loss_time)
+            return self._damping
         bending_hessian_triplets(x, hinges, hinge_stiffness * hinge_loss_time, hinge_curvatures(x, hinges, curvature),
                                  curvature, self._rows[m:], self._cols[m:], self._damping[m:])
         return self._damping
 
+    def _koiter_triplets(self, x, values, loss_time=None) -> None:
+        """The Koiter bending's Hessian at ``x`` and the stage's directors into ``values`` (rows and columns into
+        ``self._rows``/``_cols`` after the membrane's; with :attr:`CONDENSE_DIRECTORS` over the positions and the
+        directors, dofs ``3 np + edge``, else the position block ``H_xx`` alone, the directors held). With
+        ``loss_time`` (nt,) [s]: the Kelvin-Voigt damping matrix's likewise, the Gauss-Newton part with tau-scaled
+        bending forms about the current shape."""
+        k, n = self._koiter, self._pos.shape[0]
+        m = 81 * len(k.triangles)
+        ne = len(k.edges)
+        psi, grad, hess = np.empty(ne), np.empty((ne, 4, 3)), np.empty((ne, 12, 12))
+        KK.edge_angle_derivatives(x, k.edges, k.edge_kind, k.edge_ghost, psi, grad, hess, True)
+        directors = self._stage.directors
+        form, rest = k.tri_bending_form, k.tri_rest_phi
+        if loss_time is not None:
+            form = np.ascontiguousarray(form * loss_time[:, None, None])
+            rest = np.empty_like(rest)
+            KK.triangle_curvatures(psi, directors, k.edge_psi_weight, k.edge_director_weight, k.tri_edges,
+                                   k.tri_edge_sign, k.curvature_code, rest)
+        rows, cols = self._rows[m:], self._cols[m:]
+        KK.koiter_hessian_triplets(psi, grad, hess, directors, k.edges, k.edge_kind, k.edge_psi_weight,
+                                   k.edge_director_weight, k.tri_edges, k.tri_edge_sign, form, rest, k.curvature_code,
+                                   n, rows, cols, values)
+        unused = rows < 0
+        if not self._condensed:
+            unused |= (rows >= 3 * n) | (cols >= 3 * n)  # the directors' rows and columns
+        rows[unused], cols[unused], values[unused] = 0, 0, 0.0
+
     def _shell_matrix_values(self, h: float) -> np.ndarray:
         """Triplet values of the shell's part of the Newton matrix at the stage arrays, theta h C + theta^2 h^2 K."""
-        triangles, tri_rest_sq, tri_stiffness, _, hinges, hinge_stiffness, hinge_rest_phi, _, curvature = \
-            self.core.shell
+        shell = self.core.shell
+        triangles, tri_rest_sq, tri_stiffness = shell.triangles, shell.tri_rest_sq, shell.tri_stiffness
+        hinges, hinge_stiffness, hinge_rest_phi, curvature = (shell.hinges, shell.hinge_stiffness,
+                                                              shell.hinge_rest_phi, shell.curvature)
         x = self._pos
         m = 81 * len(triangles)
         rows, cols = self._rows, self._cols
         membrane_hessian_triplets(x, triangles, tri_rest_sq, tri_stiffness, rows[:m], cols[:m], self._elastic[:m])
-        bending_hessian_triplets(x, hinges, hinge_stiffness, hinge_rest_phi, curvature, rows[m:], cols[m:],
-                                 self._elastic[m:])
+        if self._koiter is not None:
+            self._koiter_triplets(x, self._elastic[m:])
+        else:
+            bending_hessian_triplets(x, hinges, hinge_stiffness, hinge_rest_phi, curvature, rows[m:], cols[m:],
+                                     self._elastic[m:])
         th = self.theta * h
         return th * th * self._elastic + th * self._damping_triplets(x)
 
@@ -273,15 +326,24 @@ class Implicit(Stepper):
         that error times the stiffness (the matrix' diagonal beyond the mass); a stiff shell cannot be solved
         below it."""
         th = self.theta * h
-        stiffness = (matrix.diagonal() - self.mass) / (th * th)
+        stiffness = (matrix.diagonal()[:self.n_gen] - self.mass) / (th * th)
         return ROUNDOFF_FACTOR * np.finfo(float).eps * np.abs(self._pos).max() * th * np.abs(stiffness) / self.mass
 
     def _factorise(self, h: float) -> None:
-        """Factorise M + J^T A J at the current stage arrays, A the shell's part (:meth:`_shell_matrix_values`)."""
-        n = 3 * self._pos.shape[0]
+        """Factorise M + J^T A J at the current stage arrays, A the shell's part (:meth:`_shell_matrix_values`).
+
+        With the Koiter directors (:attr:`CONDENSE_DIRECTORS`) the matrix is the augmented one over the generalised
+        unknowns and the directors, ``[[M + J^T A_xx J, J^T A_xt], [A_tx J, A_tt]]``, whose solve with a zero
+        director part applies the inverse of its Schur complement, the condensed matrix
+        ``M + J^T (A_xx - A_xt A_tt^-1 A_tx) J`` (:class:`CondensedFactors`)."""
+        n = 3 * self._pos.shape[0] + self._n_condensed
         a = sp.coo_matrix((self._shell_matrix_values(h), (self._rows, self._cols)), shape=(n, n)).tocsr()
         jac = self._jacobian()
-        matrix = (sp.diags(self.mass) + jac.T @ a @ jac).tocsc()
+        mass = self.mass
+        if self._n_condensed:
+            jac = sp.block_diag((jac, sp.identity(self._n_condensed)), format="csr")
+            mass = np.concatenate([self.mass, np.zeros(self._n_condensed)])
+        matrix = (sp.diags(mass) + jac.T @ a @ jac).tocsc()
         self._tolerance = np.maximum(self.newton_tol, self._roundoff_floor(matrix, h))
         self.matrix = matrix  # the last factorised Newton matrix and (below) its factors, for diagnostics
         self.factors = CorotatedFactors(self._factors_of(matrix), self._pos, self._rot, self.core.shell.triangles,
@@ -293,8 +355,10 @@ class Implicit(Stepper):
         self.factorisations += 1
 
     def _factors_of(self, matrix: sp.csc_matrix):
-        """Factors of the Newton matrix, with a ``solve(r)`` method: SuperLU's LU."""
-        return splu(matrix, permc_spec="MMD_AT_PLUS_A")  # symmetric: the least fill-in of SuperLU's orderings
+        """Factors of the Newton matrix, with a ``solve(r)`` method: SuperLU's LU (of the augmented matrix with the
+        Koiter directors, solved through :class:`CondensedFactors`)."""
+        lu = splu(matrix, permc_spec="MMD_AT_PLUS_A")  # symmetric: the least fill-in of SuperLU's orderings
+        return CondensedFactors(lu, self.n_gen) if self._n_condensed else lu
 
     # ------------------------------------------------------------------ stepping
     def reset(self) -> None:
@@ -341,7 +405,9 @@ class Implicit(Stepper):
             if status == NON_FINITE:
                 where = first_non_finite(state.position, state.velocity)
             raise step_error(state.time, status, where, h, core.shell.hinges, work.penetration, "the step diverged")
+        self._stage.directors[:] = state.directors  # the Koiter directors' warm start, solved at the stage
         power = self._solve(state, u, u_start, h)
+        state.directors[:] = self._stage.directors
         state.time += h
         self.steps += 1
         n_events, self.contacts = end_step(h, self.theta, u, u_start, power, state.time, arrays, self.unknowns,

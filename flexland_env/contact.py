@@ -29,6 +29,35 @@ current tangent plane each step) gives f = -(K_t s + C_t v_t) while |K_t s + C_t
 (elastic-perfectly-plastic, as in Cundall & Strack 1979, written as a rate so the spring is an
 ordinary state variable for every integrator, RK45 included). The spring is reset when the
 contact ends.
+
+Contact law over the chassis (``law``). A mass point stands for a piece of the chassis surface: its lumped
+vertex area a_i [m^2] (a third of its triangles' areas; on a block's footprint, whose contact is the block's
+flat bottom, the bottom's area pi r_b^2 shared over the footprint's vertices by their lumped areas, the rest
+of the mesh's area over the other vertices, :func:`flexland_env.probe.model.contact_areas`). With ``law: per_point`` every contact point has the
+Hertz spring of the 0.02 m point, K_i = K_n, so a patch of n points touching has n K_n: the patch's stiffness,
+damping and friction grow with the number of points the mesh puts in it. With ``law: area`` (the default) the
+contact is a pressure law p = kappa d (plus its dashpot) over the chassis surface, each point weighted by its
+area share::
+
+    K_i = kappa a_i,   kappa = K_n / A_ref   [N/m^3],   K_t,i = ratio K_i,   C_i = 2 zeta sqrt(K_i m_i)
+
+``A_ref`` (``reference_area``) is the chassis area one Hertz point stands for: 9.0e-3 m^2, the mean lumped
+vertex area of the default chassis mesh (pi m^2 over the 347 vertices of the 0.1 m mesh, 9.05e-3 m^2). At
+the default mesh the area law then gives the per-point law's patch stiffness (on a plane, for the silicone
+chassis kappa = 4/3 E* sqrt(R2 d_ref) / A_ref = 7.8e5 N/m^3 with E* = 1.18 MPa; for the steel footprints,
+E* = 107 MPa, 7.1e7 N/m^3), and the per-point law's first rebounds at 0.1 m and finer edges lie close
+together (docs/DYNAMICS.md, contact section), so this is where its mesh-converged answers lie; on every other
+mesh a patch keeps the same stiffness kappa sum a_i (a block's footprint kappa pi r_b^2 on every mesh).
+The damper's mass m_i is proportional to the point's mass share (its own lumped mass, which on one material
+is proportional to a_i; for the footprint of a rigid block the block's mass shared in proportion to a_i), so
+each patch keeps the damping ratio zeta and rebounds with the set restitution whatever its mesh. The tangential springs K_t,i = ratio K_i and the Coulomb caps mu N_i follow
+the normal forces, so a patch's friction does not depend on its mesh either.
+
+Damper mass (``damping_mass``): ``shared`` (the default) lets a rigid block's footprint points' dampers act
+on the block's mass shared over the footprint (and the rigid rung share the whole probe's mass over the points
+pressed, in proportion to their stiffness), so that a landing on a block rebounds with the set restitution;
+``point`` takes each contact point's own lumped mass, the chassis' plus its share of the block lumped on the
+footprint vertices (the paper's Eq. 14 literally, m the mass point's mass).
 """
 
 from __future__ import annotations
@@ -39,6 +68,11 @@ from dataclasses import dataclass
 
 from numba import njit
 from scipy.optimize import brentq
+
+#: the contact laws over the chassis (module docstring): per unit area (a pressure law) or per mass point.
+CONTACT_LAWS = ("area", "per_point")
+#: the masses the contact dampers act on (module docstring): the block's or probe's shared, or each point's own.
+DAMPING_MASSES = ("shared", "point")
 
 
 @dataclass(frozen=True)
@@ -58,6 +92,9 @@ class ContactParameters:
     * ``reference_penetration`` 1e-3 m: where the Hertz secant stiffness is taken.
     * ``tangential_stiffness_ratio`` K_t / K_n = 2 (1 - nu) / (2 - nu) (Mindlin 1949) for
       nu = 0.25, about 0.857; ``tangential_damping_ratio`` C_t / C_n, 1.
+    * ``law`` ``area`` (one of :data:`CONTACT_LAWS`): each point's springs and dashpot weighted by its share of
+      the chassis surface, ``reference_area`` 9.0e-3 m^2 the area one Hertz point stands for (module docstring).
+    * ``damping_mass`` ``shared`` (one of :data:`DAMPING_MASSES`): the mass the dampers act on (module docstring).
     """
 
     regolith_young_modulus: float = 1.0e8
@@ -68,8 +105,15 @@ class ContactParameters:
     reference_penetration: float = 1.0e-3
     tangential_stiffness_ratio: float = 2.0 * (1.0 - 0.25) / (2.0 - 0.25)
     tangential_damping_ratio: float = 1.0
+    law: str = "area"
+    reference_area: float = 9.0e-3
+    damping_mass: str = "shared"
 
     def __post_init__(self) -> None:
+        for name, choices in (("law", CONTACT_LAWS), ("damping_mass", DAMPING_MASSES)):
+            value = getattr(self, name)
+            if value not in choices:
+                raise ValueError(f"contact.{name}={value!r}: must be one of {', '.join(choices)}")
         checks = {
             "regolith_young_modulus": (self.regolith_young_modulus > 0, "> 0"),
             "regolith_poisson_ratio": (-1.0 < self.regolith_poisson_ratio < 0.5, "in (-1, 0.5)"),
@@ -79,6 +123,7 @@ class ContactParameters:
             "reference_penetration": (self.reference_penetration > 0, "> 0"),
             "tangential_stiffness_ratio": (self.tangential_stiffness_ratio > 0, "> 0"),
             "tangential_damping_ratio": (self.tangential_damping_ratio >= 0, ">= 0"),
+            "reference_area": (self.reference_area > 0, "> 0 m^2"),
         }
         for name, (ok, allowed) in checks.items():
             value = getattr(self, name)
@@ -227,7 +272,9 @@ def paper_damping_ratio(restitution: float) -> float:
 
 
 __all__ = [
+    "CONTACT_LAWS",
     "ContactParameters",
+    "DAMPING_MASSES",
     "clipped_restitution",
     "damping_ratio_for_restitution",
     "effective_modulus",

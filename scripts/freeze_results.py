@@ -7,8 +7,9 @@ A refactoring must leave these numbers unchanged; a change of the physics or of 
 anew with ``--write`` and says why in ``docs/CHANGELOG.md``. Each case runs one method of the dynamics
 core (kick-drift through a contact, RK45, the implicit scheme, the damped kick and the fast path of the
 default landing, the rigid rung, the batched landers of the env and of its native vector form, the
-flexible env, a committed policy) and returns named arrays: final states, sampled trajectories, ledger
-terms, metrics, observations, rewards. ``tests/test_frozen_results.py`` runs ``--check``.
+flexible env, a committed policy; three of them also under the per-point contact law) and returns named
+arrays: final states, sampled trajectories, ledger terms, metrics, observations, rewards.
+``tests/test_frozen_results.py`` runs ``--check``.
 """
 
 from __future__ import annotations
@@ -28,6 +29,8 @@ LEDGER_TERMS = ("kinetic", "membrane", "bending", "gravitational", "centrifugal"
                 "material_dissipation", "collision_dissipation", "jet_work", "flight_freeze", "scheme_dissipation",
                 "balance")
 METRIC_TERMS = ("first_contact_time", "rebound_kinetic_energy", "escape_energy", "rest_time", "drift")
+#: the per-point contact law (the model's law before the area law became the default), kept to the last bit.
+PER_POINT = {"contact.law": "per_point"}
 
 
 def _number(value) -> float:
@@ -66,9 +69,9 @@ def case_default_landing() -> dict:
     return _land(str(CONFIGS / "paper_silicone.yaml"), {})
 
 
-def case_steel_rigid() -> dict:
+def case_steel_rigid(overrides: dict | None = None) -> dict:
     """The steel probe on the rigid rung over 40 s (the rigid contact stepper)."""
-    return _land(str(CONFIGS / "paper_steel.yaml"), {"probe.model": "rigid"}, 40.0)
+    return _land(str(CONFIGS / "paper_steel.yaml"), {"probe.model": "rigid", **(overrides or {})}, 40.0)
 
 
 def _drop(base: dict, until: float) -> dict:
@@ -77,9 +80,19 @@ def _drop(base: dict, until: float) -> dict:
     return _land(None, {**base, **flat_drop(base, 0.05, 0.3, 0.05)}, until)
 
 
-def case_kick_drift_contact() -> dict:
+def case_kick_drift_contact(overrides: dict | None = None) -> dict:
     """Kick-drift through a contact: the coarse silicone chassis dropped onto a plane."""
-    return _drop({"probe.edge_length": 0.15, "integrator.fast_flight": False}, 0.4)
+    return _drop({"probe.edge_length": 0.15, "integrator.fast_flight": False, **(overrides or {})}, 0.4)
+
+
+def case_per_point_kick_drift_contact() -> dict:
+    """:func:`case_kick_drift_contact` under the per-point contact law."""
+    return case_kick_drift_contact(PER_POINT)
+
+
+def case_per_point_steel_rigid() -> dict:
+    """:func:`case_steel_rigid` under the per-point contact law."""
+    return case_steel_rigid(PER_POINT)
 
 
 def case_rk45_flight() -> dict:
@@ -114,14 +127,19 @@ def _env_rollout(env, seed: int, steps: int, action_seed: int) -> dict:
             "flags": np.asarray(flags, dtype=float), "reward_terms": np.asarray(landing, dtype=float)}
 
 
-def case_env_rigid() -> dict:
+def case_env_rigid(overrides: dict | None = None) -> dict:
     """The env's default (rigid rung), random throttles, short episodes so that resets happen."""
     import gymnasium as gym
 
     import flexland_env  # noqa: F401
 
-    env = gym.make("FlexProbeLanding-v0", overrides={"time_limit": 30.0})
+    env = gym.make("FlexProbeLanding-v0", overrides={"time_limit": 30.0, **(overrides or {})})
     return _env_rollout(env, 3, 150, 11)
+
+
+def case_per_point_env_rigid() -> dict:
+    """:func:`case_env_rigid` (the env's batched landers) under the per-point contact law."""
+    return case_env_rigid({f"scene.{key}": value for key, value in PER_POINT.items()})
 
 
 def case_env_flexible() -> dict:

@@ -19,7 +19,8 @@ class Points(NamedTuple):
     """Per mass point (np,): ``mass`` [kg], ``block`` (index of the rigid block it is bound to, -1 free),
     ``offset`` (np,3) [m] its place in its block's frame, ``contact_offset`` [m] its contact radius (negative: not
     a contact point), ``contact_mass`` [kg] the mass its contact damper acts on, ``e_star`` [Pa] its contact
-    modulus."""
+    modulus, ``contact_weight`` the factor on its Hertz spring (the contact law's area share,
+    :mod:`flexland_env.contact`)."""
 
     mass: np.ndarray
     block: np.ndarray
@@ -27,6 +28,7 @@ class Points(NamedTuple):
     contact_offset: np.ndarray
     contact_mass: np.ndarray
     e_star: np.ndarray
+    contact_weight: np.ndarray
 
 
 class Shell(NamedTuple):
@@ -55,7 +57,8 @@ class Blocks(NamedTuple):
 
 class Contact(NamedTuple):
     """The contact law's constants (:class:`flexland_env.contact.ContactParameters`): damping ratio, tangential
-    stiffness and damping ratios, friction coefficient, ``point_radius`` [m] and ``reference_penetration`` [m]."""
+    stiffness and damping ratios, friction coefficient, ``point_radius`` [m], ``reference_penetration`` [m] and
+    ``share_mass``: the rigid rung shares the probe's mass over the points pressed (``damping_mass: shared``)."""
 
     zeta: float
     tangential_stiffness_ratio: float
@@ -63,6 +66,7 @@ class Contact(NamedTuple):
     friction: float
     point_radius: float
     reference_penetration: float
+    share_mass: bool
 
 
 class Core(NamedTuple):
@@ -80,12 +84,12 @@ class Core(NamedTuple):
     def build(cls, probe: ProbeModel, asteroid: Asteroid, contact: ContactParameters) -> "Core":
         s = probe.shell
         points = Points(probe.point_mass, probe.point_block, probe.point_offset, probe.contact_offset,
-                        probe.contact_mass, probe.e_star)
+                        probe.contact_mass, probe.e_star, probe.contact_weight)
         shell = Shell(s.triangles, s.tri_rest_sq, s.tri_stiffness, s.tri_loss_time, s.hinges, s.hinge_stiffness,
                       s.hinge_rest_phi, s.hinge_loss_time, np.int64(s.curvature_code))
         contact_args = Contact(contact.damping_ratio, contact.tangential_stiffness_ratio,
                                contact.tangential_damping_ratio, contact.friction, contact.point_radius,
-                               contact.reference_penetration)
+                               contact.reference_penetration, contact.damping_mass == "shared")
         return cls(spin=float(asteroid.spin_rate), points=points, shell=shell,
                    blocks=Blocks(probe.block_mass, probe.block_inertia), surface=surface_bundle(asteroid.surface),
                    contact=contact_args)

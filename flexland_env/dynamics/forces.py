@@ -151,13 +151,16 @@ def contact_forces(vel, springs, points, contact, depth, normals, radii, force, 
     plane, ``spring_rate`` their rates, ``in_contact`` 1 or 0, ``penetration`` d [m] (0 out of
     contact).
 
+    Each point's Hertz spring is weighted by its ``contact_weight`` (the contact law's area share), its dashpot
+    is 2 zeta sqrt(K m) on its ``contact_mass``.
+
     ``onset_dt`` [s] > 0 is kick-drift's step, whose kick applies these forces for ``onset_dt``:
     a point in contact now but not at the previous step's evaluation (``touching`` 0) is then
     corrected for its onset within that step (:func:`onset_time`), which would otherwise make
     a first-order error of the dashpots' impulse. 0 (every other caller): no correction,
     ``touching`` unread.
     """
-    contact_mass, e_star = points.contact_mass, points.e_star
+    contact_mass, e_star, weight_of = points.contact_mass, points.e_star, points.contact_weight
     zeta, kt_ratio, ct_ratio, mu = (contact.zeta, contact.tangential_stiffness_ratio, contact.tangential_damping_ratio,
                                     contact.friction)
     point_radius, reference = contact.point_radius, contact.reference_penetration
@@ -175,7 +178,7 @@ def contact_forces(vel, springs, points, contact, depth, normals, radii, force, 
             continue
         for k in range(3):
             normal[k] = normals[i, k]
-        stiffness = hertz_secant_stiffness(e_star[i], radii[i], point_radius, reference)
+        stiffness = hertz_secant_stiffness(e_star[i], radii[i], point_radius, reference) * weight_of[i]
         damping = 2.0 * zeta * math.sqrt(stiffness * contact_mass[i])
         vn = vel[i, 0] * normal[0] + vel[i, 1] * normal[1] + vel[i, 2] * normal[2]
         n_force = normal_force(d, -vn, stiffness, damping)

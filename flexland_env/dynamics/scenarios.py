@@ -62,11 +62,12 @@ def levelled(sim: Simulator) -> list:
 
 
 def lander_flat_drop(safety: float, restitution: float = 0.3, shift: float | None = None, level: bool = False,
-                     speed: float = 0.3, duration: float = 1.0, interval: float = 0.05) -> dict:
+                     speed: float = 0.3, duration: float = 1.0, interval: float = 0.05,
+                     overrides: dict | None = None) -> dict:
     """One of the environment's landers (:class:`flexland_env.dynamics.steppers.landers.Landers`) dropped flat onto the plane
     at the site at ``speed`` [m/s] from 10 cm, without gravity (``LANDER_DROP``), its step ``safety`` times its
     stable contact step, advanced in calls of ``interval`` [s] (each call's last step shortened to land on it)
-    for ``duration`` [s].
+    for ``duration`` [s]; ``overrides`` (dotted scene fields, e.g. ``{"contact.law": "per_point"}``) on top.
 
     ``shift`` None: the landers' own steps (flight steps shrinking towards the surface, as in the env); a number:
     every step the contact step, the time grid (and the calls) first moved by ``shift`` steps. ``level``: the
@@ -74,7 +75,7 @@ def lander_flat_drop(safety: float, restitution: float = 0.3, shift: float | Non
     the bounce over ``speed`` times ``restitution``), the events' kinds, ``dt`` [s] and ``fraction``, the step
     over the translational contact period of the footprint (:func:`footprint`) pressed alone.
     """
-    base = {**LANDER_DROP, "integrator.safety": safety, "contact.restitution": restitution}
+    base = {**LANDER_DROP, "integrator.safety": safety, "contact.restitution": restitution, **(overrides or {})}
     overrides = {**base, **flat_drop(base, 0.1, speed)}
     sim = Simulator(load_scene(None, overrides))
     if level:

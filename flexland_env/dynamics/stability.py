@@ -93,11 +93,18 @@ def damping_max_rate(probe: ProbeModel, iterations: int = 200, seed: int = 0) ->
     return rate
 
 
+def plane_contact_stiffness(probe: ProbeModel, contact: ContactParameters, is_contact: np.ndarray) -> np.ndarray:
+    """The normal contact springs K_n [N/m] on a plane (the stiffest surface) of the points ``is_contact`` (a
+    mask): the Hertz secant stiffness weighted by each point's ``contact_weight`` (the contact law's)."""
+    hertz = np.array([hertz_secant_stiffness(e, math.inf, contact.point_radius, contact.reference_penetration)
+                      for e in probe.e_star[is_contact]])
+    return hertz * probe.contact_weight[is_contact]
+
+
 def contact_max_frequency(probe: ProbeModel, contact: ContactParameters) -> float:
     """sqrt(K_n / m) [rad/s] of the stiffest contact spring on the lightest contact mass (a plane: the stiffest)."""
     is_contact = probe.contact_offset >= 0
-    k_contact = np.array([hertz_secant_stiffness(e, math.inf, contact.point_radius, contact.reference_penetration)
-                          for e in probe.e_star[is_contact]])
+    k_contact = plane_contact_stiffness(probe, contact, is_contact)
     return math.sqrt(float(np.max(k_contact / probe.contact_mass[is_contact])))
 
 
@@ -132,8 +139,7 @@ def rigid_time_step(probe: ProbeModel, contact: ContactParameters, subset: np.nd
     is_contact = probe.contact_offset >= 0
     if subset is not None:
         is_contact &= np.isin(np.arange(probe.n_points), subset)
-    stiffness = np.array([hertz_secant_stiffness(e, math.inf, contact.point_radius, contact.reference_penetration)
-                          for e in probe.e_star[is_contact]])
+    stiffness = plane_contact_stiffness(probe, contact, is_contact)
     damping = 2.0 * contact.damping_ratio * np.sqrt(stiffness * probe.contact_mass[is_contact])
     mass = probe.total_mass
     rest = probe.rest_position

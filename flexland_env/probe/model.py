@@ -16,9 +16,12 @@ triangles are steel shell and the block masses are lumped on the footprint verti
 Contact: every chassis vertex is a contact point whose contact surface lies
 ``contact_offset`` below it along the surface normal: half the chassis thickness for chassis
 vertices, down to the block's bottom (it protrudes below the chassis) for footprint vertices.
-``contact_mass`` is the mass a point's normal damper acts on (its own mass; for a footprint
-point of a rigid block, the block's mass shared over its footprint points), ``e_star`` the
-Hertz modulus against the regolith.
+``contact_mass`` is the mass a point's normal damper acts on (``contact.damping_mass: shared``: its own mass;
+for a footprint point of a rigid block, the block's mass shared over its footprint points, equally under
+``contact.law: per_point``, by vertex area under ``area``; ``point``: its own lumped mass, the chassis' plus
+the block's lumped on the footprint vertices), ``e_star`` the Hertz modulus against the regolith,
+``contact_weight`` the factor on its Hertz spring (``per_point``: 1; ``area``: its lumped vertex area over
+``contact.reference_area``, :mod:`flexland_env.contact`).
 """
 
 from __future__ import annotations
@@ -59,6 +62,7 @@ class ProbeModel:
     contact_offset: np.ndarray  # (np,) m, < 0: not a contact point
     contact_mass: np.ndarray  # (np,) kg
     e_star: np.ndarray  # (np,) Pa
+    contact_weight: np.ndarray  # (np,) dimensionless, the factor on each point's Hertz spring
     block_mass: np.ndarray  # (B,) kg
     block_inertia: np.ndarray  # (B, 3) kg m^2, principal moments
     block_rest_centre: np.ndarray  # (B, 3) m, probe frame
@@ -91,6 +95,22 @@ def _steel_footprint_materials(chassis: Chassis, chassis_mat: Material) -> list[
     return mats
 
 
+def contact_areas(shell: DiscreteShell, chassis: Chassis) -> np.ndarray:
+    """The chassis surface [m^2] each vertex stands for in contact (n,), summing to the mesh's area: on a block's
+    footprint, whose contact is the block's flat bottom, the bottom's area pi r_b^2 shared over the footprint's
+    vertices by their lumped areas (a third of their triangles' rest areas); the rest of the mesh's area over
+    the other vertices by theirs."""
+    nv = len(chassis.vertices)
+    area = np.bincount(shell.triangles.ravel(), np.repeat(shell.rest_areas / 3.0, 3), minlength=nv)
+    bottom = math.pi * chassis.block_radius**2
+    rest = np.ones(nv, dtype=bool)
+    rest[np.concatenate(chassis.block_vertices)] = False
+    area[rest] *= (area.sum() - bottom * len(chassis.block_vertices)) / area[rest].sum()
+    for footprint in chassis.block_vertices:
+        area[footprint] *= bottom / area[footprint].sum()
+    return area
+
+
 def build_probe_model(config: ProbeConfig, contact: ContactParameters) -> ProbeModel:
     """Build the probe's arrays from its scene section and the contact constants."""
     chassis = make_chassis(edge_length=config.edge_length, dome_height=config.dome_height or 0.0)
@@ -116,16 +136,20 @@ def build_probe_model(config: ProbeConfig, contact: ContactParameters) -> ProbeM
     for footprint in chassis.block_vertices:
         contact_offset[footprint] = 0.5 * h + protrusion
         e_star[footprint] = e_steel
+    area_law = contact.law == "area"
+    vertex_area = contact_areas(shell, chassis)
+    contact_weight = vertex_area / contact.reference_area if area_law else np.ones(nv)
+    lumped_mass = chassis.chassis_masses + chassis.block_vertex_masses  # the paper's mass points
 
     if not rigid:
-        masses = chassis.chassis_masses + chassis.block_vertex_masses
         jet_point = np.array([np.asarray(f) for f in _equal_width(chassis.block_vertices)])
-        jet_weight = _row_weights(jet_point, masses)
+        jet_weight = _row_weights(jet_point, lumped_mass)
         return ProbeModel(
-            config=config, chassis=chassis, shell=shell, material=chassis_mat, point_mass=masses,
+            config=config, chassis=chassis, shell=shell, material=chassis_mat, point_mass=lumped_mass,
             point_block=np.full(nv, -1, dtype=np.int64), rest_position=chassis.vertices.copy(),
             point_offset=chassis.vertices.copy(),
-            contact_offset=contact_offset, contact_mass=masses.copy(), e_star=e_star,
+            contact_offset=contact_offset, contact_mass=lumped_mass.copy(), e_star=e_star,
+            contact_weight=contact_weight,
             block_mass=np.zeros(0), block_inertia=np.zeros((0, 3)), block_rest_centre=np.zeros((0, 3)),
             block_rest_attitude=np.zeros((0, 4)), jet_point=jet_point, jet_weight=jet_weight,
         )
@@ -137,7 +161,9 @@ def build_probe_model(config: ProbeConfig, contact: ContactParameters) -> ProbeM
     point_offset = rest.copy()
     contact_offset = np.concatenate([contact_offset, np.full(n_blocks, -1.0)])
     e_star = np.concatenate([e_star, np.zeros(n_blocks)])
-    contact_mass = point_mass.copy()
+    contact_weight = np.concatenate([contact_weight, np.zeros(n_blocks)])
+    shared = contact.damping_mass == "shared"
+    contact_mass = point_mass.copy() if shared else np.concatenate([lumped_mass, chassis.block_masses])
     block_mass = np.empty(n_blocks)
     block_inertia = np.empty((n_blocks, 3))
     block_centre = np.empty((n_blocks, 3))
@@ -158,11 +184,13 @@ def build_probe_model(config: ProbeConfig, contact: ContactParameters) -> ProbeM
         block_mass[b], block_inertia[b], block_centre[b] = mass, moments, centre
         block_attitude[b] = quaternion_from_matrix(axes)  # block frame -> probe frame
         point_offset[members] = d @ axes  # offsets in the block's principal frame
-        contact_mass[footprint] = mass / len(footprint)
+        if shared:
+            area = vertex_area[footprint]
+            contact_mass[footprint] = mass * area / area.sum() if area_law else mass / len(footprint)
     return ProbeModel(
         config=config, chassis=chassis, shell=shell, material=chassis_mat, point_mass=point_mass,
         point_block=point_block, rest_position=rest, point_offset=point_offset, contact_offset=contact_offset,
-        contact_mass=contact_mass, e_star=e_star, block_mass=block_mass, block_inertia=block_inertia,
+        contact_mass=contact_mass, e_star=e_star, contact_weight=contact_weight, block_mass=block_mass, block_inertia=block_inertia,
         block_rest_centre=block_centre, block_rest_attitude=block_attitude,
         jet_point=np.arange(nv, nv + n_blocks, dtype=np.int64)[:, None], jet_weight=np.ones((n_blocks, 1)),
     )

@@ -227,7 +227,8 @@ def advance_landers(order, until, active, dt, dt_flight, arrays):
         mine = RigidScratch(pos[i].copy(), vel[i].copy(), force[i].copy(), spring_out[i].copy(),
                             spring_rate[i].copy(), in_contact[i].copy(), penetration[i].copy(), depth[i].copy(),
                             normals[i].copy(), radii[i].copy(), placed[i].copy(), touching[i].copy(), led[i].copy())
-        points = Points(p.mass, p.block, p.offset, p.contact_offset, contact_mass[i].copy(), p.e_star)
+        points = Points(p.mass, p.block, p.offset, p.contact_offset, contact_mass[i].copy(), p.e_star,
+                        p.contact_weight)
         around = Surroundings(shared.spin, points, shared.surface, shared.contact,
                               Gravity(g.code, g.polyhedron, rows.fields[i]), rows.jet_force[i])
         s, t, n, c, w, k = advance_lander(until[i], dt, dt_flight, time[i], body, motion, around, mine,
@@ -355,7 +356,7 @@ class Landers:
         rest = self._start(identity)
         body = RigidProbe(model, rest, self._work)  # rest shape in the probe frame, about the centre of mass
         self._body = body  # its hand_back_to writes a probe's pose into a simulator (write_pose)
-        mass, block, offset, contact_offset, contact_mass, e_star = core.points
+        mass, block, offset, contact_offset, contact_mass, e_star, contact_weight = core.points
         keep = contact_candidates(body.points, contact_offset, margin)
         self.candidates = keep
         # the contact limit of these points alone (the scene's integrator.dt / safety / unsafe apply)
@@ -364,7 +365,7 @@ class Landers:
                                    "the rigid probe's stable contact step on its hull points"))
         self.shape = np.ascontiguousarray(body.points[keep])
         self.contact_arrays = tuple(np.ascontiguousarray(a[keep]) for a in (mass, block, offset, contact_offset,
-                                                                             e_star))
+                                                                             e_star, contact_weight))
         self.mass, self.inertia, self.inverse_inertia = body.mass, body.inertia, body.inverse_inertia
         self.radius = float(np.max(np.linalg.norm(self.shape, axis=1)) + contact_offset[keep].max())
         self.jet_arms = body.jet_arms()
@@ -380,7 +381,7 @@ class Landers:
         self.integrals = np.zeros((n, 3))
         self.fields = np.tile(self._work.field, (n, 1))  # each probe anchors its own gravity field
         self.jet_force = np.zeros((n, model.probe.n_blocks, 3))
-        self.contact_mass = np.zeros((n, nc))
+        self.contact_mass = np.tile(contact_mass[keep], (n, 1))  # rewritten by share_mass (damping_mass: shared)
         self.work = rigid_scratch(nc, (n,))
         self.events = np.zeros((n, EVENT_CAPACITY, 6))
         self.n_events = np.zeros(n, dtype=np.int64)
@@ -480,10 +481,10 @@ class Landers:
         """What acts on every probe alike: the spin, the contact points' arrays (each probe's own contact mass is
         in its rows), the surface, the contact law and the gravity rung (each probe's own field in its rows)."""
         core = self.model.core
-        mass_c, block_c, offset_c, contact_offset_c, e_star_c = self.contact_arrays
+        mass_c, block_c, offset_c, contact_offset_c, e_star_c, weight_c = self.contact_arrays
         gravity = self._work.gravity
         return Surroundings(self.spin, Points(mass_c, block_c, offset_c, contact_offset_c, self.contact_mass[0],
-                                              e_star_c), core.surface, core.contact,
+                                              e_star_c, weight_c), core.surface, core.contact,
                             Gravity(gravity.code, gravity.polyhedron, self.fields[0]), self.jet_force[0])
 
     def _rows(self) -> LanderRows:

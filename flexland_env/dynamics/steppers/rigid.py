@@ -242,19 +242,22 @@ def rigid_scratch(n: int, batch: tuple = ()) -> RigidScratch:
 
 
 @njit(cache=True)
-def share_mass(mass, in_contact, contact_offset, e_star, contact_mass):
-    """Share the body's ``mass`` over the points in contact in proportion to their stiffness.
+def share_mass(mass, in_contact, points):
+    """Share the body's ``mass`` [kg] over the points in contact in proportion to their stiffness, into
+    ``points.contact_mass``.
 
-    A point's damper acts on M K_i / sum K (K_i proportional to E*_i), so that a landing on any
-    set of points pressed alike rebounds with exactly the configured restitution.
+    A point's damper acts on M K_i / sum K (K_i proportional to E*_i times its ``contact_weight``), so that a
+    landing on any set of points pressed alike rebounds with exactly the configured restitution.
     """
+    contact_offset, e_star, weight, contact_mass = (points.contact_offset, points.e_star, points.contact_weight,
+                                                    points.contact_mass)
     total = 0.0
     for i in range(in_contact.shape[0]):
         if in_contact[i]:
-            total += e_star[i]
+            total += e_star[i] * weight[i]
     for i in range(contact_mass.shape[0]):
         if contact_offset[i] >= 0.0:
-            contact_mass[i] = mass * e_star[i] / total if total > 0.0 else mass
+            contact_mass[i] = mass * (e_star[i] * weight[i]) / total if total > 0.0 else mass
 
 
 @njit(cache=True)
@@ -298,7 +301,6 @@ def rigid_step(dt, body, motion, around, work, rotation, scratch):
                                               scratch[5], scratch[7])
     w_old, w_new, new_velocity, led_centre, w_led = scratch[8], scratch[9], scratch[10], scratch[11], scratch[12]
     n_points = shape.shape[0]
-    contact_offset, contact_mass, e_star = points.contact_offset, points.contact_mass, points.e_star
     quaternion_to_matrix(attitude, rotation)
     for k in range(3):
         x[k] = origin[k] + centre[k]
@@ -342,7 +344,8 @@ def rigid_step(dt, body, motion, around, work, rotation, scratch):
         for i in range(n_points):
             touching[i] = in_contact[i]  # the last step's contacts: a point not among them may have just touched
             in_contact[i] = 1 if depth[i] > 0.0 else 0
-        share_mass(mass, in_contact, contact_offset, e_star, contact_mass)
+        if contact.share_mass:
+            share_mass(mass, in_contact, points)
         force[:, :] = 0.0
         contact_forces(led, springs, points, contact, depth, normals, radii, force, spring_out, spring_rate,
                        in_contact, penetration, dt, touching)

@@ -3,6 +3,7 @@
 
     python scripts/contact_convergence.py [--edges 0.15 0.1 0.07 0.05] [--laws area per_point]
                                           [--speed 0.5] [--duration 2] [--damping-mass shared]
+                                          [--restitution 0.3] [--output docs/figures/contact_convergence]
 
 Scene: the default scene (silicone chassis, rigid blocks, kick-drift) over the site's tangent plane with the
 site's uniform gravity (:func:`flexland_env.dynamics.scenarios.flat_drop`), the chassis mid-surface 6 cm above
@@ -10,7 +11,8 @@ the plane (the blocks' bottoms 2.5 cm), falling at ``--speed`` [m/s], run ``--du
 law (``contact.law``) and chassis edge length (``probe.edge_length``): the first-rebound kinetic energy, the
 total normal stiffness and damping of the patch a flat drop lands on (the three blocks' footprints, on a
 plane: sum K_i and sum 2 zeta sqrt(K_i m_i)), the whole chassis' stiffness, the collision and material
-(Kelvin-Voigt) dissipation at the end, the step and the wall time. Writes ``docs/figures/contact_convergence.csv``
+(Kelvin-Voigt) dissipation at the end and the material dissipation at the first lift-off, the step and the
+wall time. Writes ``docs/figures/contact_convergence.csv``
 and ``.png`` and prints the table.
 """
 
@@ -27,6 +29,7 @@ from tqdm import tqdm
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from flexland_env.config import load_scene  # noqa: E402
 from flexland_env.dynamics import Simulator  # noqa: E402
+from flexland_env.dynamics.metrics import contact_spells  # noqa: E402
 from flexland_env.dynamics.scenarios import flat_drop  # noqa: E402
 from flexland_env.dynamics.stability import plane_contact_stiffness  # noqa: E402
 from flexland_env.plotting import print_table, pyplot, write_csv  # noqa: E402
@@ -51,21 +54,26 @@ def patch(sim: Simulator) -> dict:
             "patch_damping_ns_per_m": float(damping.sum()), "chassis_stiffness_n_per_m": float(every.sum())}
 
 
-def drop(law: str, edge: float, speed: float, duration: float, damping_mass: str) -> dict:
+def drop(law: str, edge: float, speed: float, duration: float, damping_mass: str, restitution: float) -> dict:
     """One drop (see the module docstring)."""
-    base = {"probe.edge_length": edge, "contact.law": law, "contact.damping_mass": damping_mass}
+    base = {"probe.edge_length": edge, "contact.law": law, "contact.damping_mass": damping_mass,
+            "contact.restitution": restitution}
     sim = Simulator(load_scene(None, {**base, **flat_drop(base, HEIGHT, speed)}))
     start_kinetic = sim.ledger().kinetic
     start = time.perf_counter()
     sim.run(duration)
     wall = time.perf_counter() - start
-    ledger, metrics = sim.ledger(), sim.metrics()
+    ledger, metrics, samples = sim.ledger(), sim.metrics(), sim.samples()
+    spells = contact_spells(sim.events)
+    lift_off = spells[0][1] if spells and spells[0][1] is not None else float("nan")
     return {"law": law, "edge_m": edge, "points": sim.probe.n_vertices, **patch(sim), "dt_s": sim.integrator.dt,
             "impact_kinetic_j": start_kinetic,
             "rebound_kinetic_j": float("nan") if metrics.rebound_kinetic_energy is None
             else metrics.rebound_kinetic_energy,
             "collision_dissipation_j": ledger.collision_dissipation,
-            "material_dissipation_j": ledger.material_dissipation, "balance_j": ledger.balance, "wall_s": wall}
+            "material_dissipation_j": ledger.material_dissipation,
+            "material_at_lift_off_j": float(np.interp(lift_off, samples["time"], samples["material_dissipation"])),
+            "lift_off_s": lift_off, "balance_j": ledger.balance, "wall_s": wall}
 
 
 def plot(rows: list[dict], path: Path) -> None:
@@ -100,11 +108,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--speed", type=float, default=0.5, help="impact speed [m/s] (default 0.5)")
     parser.add_argument("--duration", type=float, default=2.0, help="simulated time [s] (default 2)")
     parser.add_argument("--damping-mass", default="shared", help="contact.damping_mass (default shared)")
+    parser.add_argument("--restitution", type=float, default=0.3, help="contact.restitution (default 0.3)")
     parser.add_argument("--output", type=Path, default=FIGURES / "contact_convergence",
                         help="CSV and PNG path without suffix (default docs/figures/contact_convergence)")
     args = parser.parse_args(argv)
     cases = [(law, edge) for law in args.laws for edge in args.edges]
-    rows = [drop(law, edge, args.speed, args.duration, args.damping_mass)
+    rows = [drop(law, edge, args.speed, args.duration, args.damping_mass, args.restitution)
             for law, edge in tqdm(cases, desc="drops", unit="drop")]
     write_csv(rows, args.output.with_suffix(".csv"))
     plot(rows, args.output.with_suffix(".png"))
@@ -115,7 +124,8 @@ def main(argv: list[str] | None = None) -> int:
                        ("chassis K [N/m]", "chassis_stiffness_n_per_m", ".3e"), ("dt [s]", "dt_s", ".2e"),
                        ("rebound KE [J]", "rebound_kinetic_j", ".3f"),
                        ("collision [J]", "collision_dissipation_j", ".3f"),
-                       ("material [J]", "material_dissipation_j", ".3f"), ("wall [s]", "wall_s", ".0f")])
+                       ("material [J]", "material_dissipation_j", ".3f"),
+                       ("material at lift-off [J]", "material_at_lift_off_j", ".3f"), ("wall [s]", "wall_s", ".0f")])
     return 0
 
 

@@ -33,25 +33,27 @@ contact ends.
 Contact law over the chassis (``law``). A mass point stands for a piece of the chassis surface: its lumped
 vertex area a_i [m^2] (a third of its triangles' areas; on a block's footprint, whose contact is the block's
 flat bottom, the bottom's area pi r_b^2 shared over the footprint's vertices by their lumped areas, the rest
-of the mesh's area over the other vertices, :func:`flexland_env.probe.model.contact_areas`). With ``law: per_point`` every contact point has the
-Hertz spring of the 0.02 m point, K_i = K_n, so a patch of n points touching has n K_n: the patch's stiffness,
-damping and friction grow with the number of points the mesh puts in it. With ``law: area`` (the default) the
-contact is a pressure law p = kappa d (plus its dashpot) over the chassis surface, each point weighted by its
-area share::
+of the mesh's area over the other vertices, :func:`flexland_env.probe.model.contact_areas`). With ``law:
+per_point`` every contact point has the Hertz spring of the 0.02 m point, K_i = K_n, so a patch of n points
+touching has n K_n: the patch's stiffness, damping and friction grow with the number of points the mesh puts
+in it. With ``law: area`` (the default) the contact is a pressure law p = kappa d (plus its dashpot) over the
+chassis surface, each point weighted by its area share::
 
     K_i = kappa a_i,   kappa = K_n / A_ref   [N/m^3],   K_t,i = ratio K_i,   C_i = 2 zeta sqrt(K_i m_i)
 
 ``A_ref`` (``reference_area``) is the chassis area one Hertz point stands for: 9.0e-3 m^2, the mean lumped
-vertex area of the default chassis mesh (pi m^2 over the 347 vertices of the 0.1 m mesh, 9.05e-3 m^2). At
-the default mesh the area law then gives the per-point law's patch stiffness (on a plane, for the silicone
-chassis kappa = 4/3 E* sqrt(R2 d_ref) / A_ref = 7.8e5 N/m^3 with E* = 1.18 MPa; for the steel footprints,
-E* = 107 MPa, 7.1e7 N/m^3), and the per-point law's first rebounds at 0.1 m and finer edges lie close
-together (docs/DYNAMICS.md, contact section), so this is where its mesh-converged answers lie; on every other
-mesh a patch keeps the same stiffness kappa sum a_i (a block's footprint kappa pi r_b^2 on every mesh).
-The damper's mass m_i is proportional to the point's mass share (its own lumped mass, which on one material
-is proportional to a_i; for the footprint of a rigid block the block's mass shared in proportion to a_i), so
-each patch keeps the damping ratio zeta and rebounds with the set restitution whatever its mesh. The tangential springs K_t,i = ratio K_i and the Coulomb caps mu N_i follow
-the normal forces, so a patch's friction does not depend on its mesh either.
+vertex area of the default chassis mesh (pi m^2 over the 347 vertices of the 0.1 m mesh, 9.05e-3 m^2), so that
+at the default mesh the area law gives the per-point law's patch stiffness and the default scene's answers
+stay where they were (on a plane, for the silicone chassis kappa = 4/3 E* sqrt(R2 d_ref) / A_ref = 7.8e5 N/m^3
+with E* = 1.18 MPa; for the steel footprints, E* = 107 MPa, 7.1e7 N/m^3). The per-point law has no
+mesh-converged answer to match (its patches stiffen with the mesh); the area law's answers converge from
+there: a flat drop's first rebound 0.509 J at 0.1 m edges (per point 0.506 J), 0.481 J at 0.07 m, 0.475 J at
+0.05 m (docs/DYNAMICS.md, contact section). On every mesh a patch keeps the stiffness kappa sum a_i (a block's
+footprint kappa pi r_b^2). The damper's mass m_i is proportional to the point's mass share (its own lumped
+mass, which on one material is proportional to a_i; for the footprint of a rigid block the block's mass shared
+in proportion to a_i), so each patch keeps the damping ratio zeta and rebounds with the set restitution
+whatever its mesh. The tangential springs K_t,i = ratio K_i and the Coulomb caps mu N_i follow the normal
+forces, so a patch's friction does not depend on its mesh either.
 
 Damper mass (``damping_mass``): ``shared`` (the default) lets a rigid block's footprint points' dampers act
 on the block's mass shared over the footprint (and the rigid rung share the whole probe's mass over the points

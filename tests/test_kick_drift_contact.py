@@ -32,22 +32,32 @@ def _end_state(overrides: dict, shift: float = 0.0) -> tuple[float, np.ndarray]:
     return sim.ledger().kinetic, sim.centre_of_mass()[0]
 
 
-def test_a_flat_drops_error_neither_depends_on_where_the_time_grid_falls_nor_stays_first_order():
-    # Against RK45 at 1e-9. Without the onset correction the end energy's error at safety 0.5 moves between -1.0e-2
-    # and -3.3e-2 as the grid moves by quarter steps (the dashpots switch on mid-step); with it alone it is -1.7e-2
-    # wherever the grid falls and halves with the step (the dashpots lag half a step); with both it is -1.4e-3 to
-    # -1.9e-3 and falls 3.6 times for a halved step. The centre of mass' error is first order: 24 um, then 12 um.
-    energy, centre = _end_state({"integrator.method": "rk45", "integrator.rtol": 1e-9, "integrator.atol": 1e-12})
+#: the bound [m] on 0.6 times the centre of mass' error at safety 0.5, per contact law (the error measured: 24 um
+#: per point, 37 um by area: on this mesh the footprints' patch by area is 2.1 times the per-point law's 11
+#: springs, so the shell's step, the same under both, is a larger part of the shorter contact).
+POSITION_BOUND = {"per_point": 2e-5, "area": 3e-5}
+
+
+@pytest.mark.parametrize("law", ["per_point", "area"])
+def test_a_flat_drops_error_neither_depends_on_where_the_time_grid_falls_nor_stays_first_order(law):
+    # Against RK45 at 1e-9, per-point law. Without the onset correction the end energy's error at safety 0.5 moves
+    # between -1.0e-2 and -3.3e-2 as the grid moves by quarter steps (the dashpots switch on mid-step); with it alone
+    # it is -1.7e-2 wherever the grid falls and halves with the step (the dashpots lag half a step); with both it is
+    # -1.4e-3 to -1.9e-3 and falls 3.6 times for a halved step. The centre of mass' error is first order: 24 um, then
+    # 12 um (by area 37 um, then 18 um).
+    energy, centre = _end_state({"integrator.method": "rk45", "integrator.rtol": 1e-9, "integrator.atol": 1e-12,
+                                 "contact.law": law})
     errors, positions = {}, {}
     for safety in (0.5, 0.25):
-        runs = [_end_state({"integrator.safety": safety}, shift) for shift in (0.0, 0.25, 0.5, 0.75)]
+        runs = [_end_state({"integrator.safety": safety, "contact.law": law}, shift)
+                for shift in (0.0, 0.25, 0.5, 0.75)]
         errors[safety] = np.array([(e - energy) / energy for e, _ in runs])
         positions[safety] = max(float(np.linalg.norm(c - centre)) for _, c in runs)
     for safety, error in errors.items():
         assert np.ptp(error) < 0.5 * np.abs(error).mean(), (safety, error)
     assert np.abs(errors[0.25]).max() < 0.4 * np.abs(errors[0.5]).min(), errors
     assert np.abs(errors[0.5]).max() < 5e-3, errors  # a tenth of the uncorrected scheme's worst
-    assert positions[0.25] < 0.6 * positions[0.5] < 2e-5, positions
+    assert positions[0.25] < 0.6 * positions[0.5] < POSITION_BOUND[law], positions
 
 
 def _spectral_radius_of_run(omega_h: float, zeta: float, steps: int = 4000) -> float:

@@ -190,7 +190,8 @@ def build_probe_model(config: ProbeConfig, contact: ContactParameters) -> ProbeM
     return ProbeModel(
         config=config, chassis=chassis, shell=shell, material=chassis_mat, point_mass=point_mass,
         point_block=point_block, rest_position=rest, point_offset=point_offset, contact_offset=contact_offset,
-        contact_mass=contact_mass, e_star=e_star, contact_weight=contact_weight, block_mass=block_mass, block_inertia=block_inertia,
+        contact_mass=contact_mass, e_star=e_star, contact_weight=contact_weight, block_mass=block_mass,
+        block_inertia=block_inertia,
         block_rest_centre=block_centre, block_rest_attitude=block_attitude,
         jet_point=np.arange(nv, nv + n_blocks, dtype=np.int64)[:, None], jet_weight=np.ones((n_blocks, 1)),
     )

@@ -111,8 +111,11 @@ def test_near_the_surface_the_steps_are_kick_drifts_and_the_drop_rebounds_as_wit
     # a damped step, through the contact spells and for SETTLE_LOSS_TIMES loss times after each, damped kicks
     # again then. The damped kicks in flight may add to the lift-off times no more than 1 ms and to the energies at
     # the events no more than 1%, converging with their step. The end energy: kick-drift's own step error (safety
-    # 0.5 against 0.25) is 0.08% of it, the damped kicks' 1.2% at 5 ms and 0.17% at 1 ms (first order in their step)
-    scene = {**COARSE, **flat_drop(COARSE, 0.04, 0.3, 0.05)}
+    # 0.5 against 0.25) is 0.08% of it, the damped kicks' 1.2% at 5 ms and 0.17% at 1 ms (first order in their step).
+    # Under the per-point contact law, whose drop on this mesh makes two contact spells within the 0.25 s (the area
+    # law's stiffer footprints on this mesh make three).
+    base = {**COARSE, "contact.law": "per_point"}
+    scene = {**base, **flat_drop(base, 0.04, 0.3, 0.05)}
     reference = Simulator(load_scene(None, scene))
     reference.run(0.25)
     finer = Simulator(load_scene(None, {**scene, "integrator.safety": 0.25}))

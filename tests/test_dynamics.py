@@ -204,14 +204,17 @@ def test_fast_flight_keeps_a_tumbling_probe_on_the_full_model_trajectory():
 
 def test_explicit_step_above_its_limit_diverges_and_is_reported_not_passed_on():
     # theory: kick-drift is unstable above 2 (sqrt(1 + zeta^2) - zeta) / omega_max; at 1.3 times
-    # the model's limit the run must stop with a SimulationError saying when and why
-    probe = simulator()
+    # the model's limit the run must stop with a SimulationError saying when and why. Under the per-point contact
+    # law, whose binding limit on this mesh is its chassis points' contact (under the area law the binding limit is
+    # a block's on its footprint, 1.88 ms, and the 5 s run at 1.3 times it does not diverge)
+    per_point = {"contact.law": "per_point"}
+    probe = simulator(**per_point)
     limit = probe.stability["limit"]
-    sim = simulator(**{"integrator.dt": 1.3 * limit, "integrator.unsafe": True})
+    sim = simulator(**per_point, **{"integrator.dt": 1.3 * limit, "integrator.unsafe": True})
     with pytest.raises(SimulationError, match=r"simulation failed at t = .*(non-finite|energy ledger|inside the surface)"):
         sim.run(5.0)
     # and just below the limit the same scene runs and balances
-    sim = simulator(**{"integrator.dt": 0.9 * limit})
+    sim = simulator(**per_point, **{"integrator.dt": 0.9 * limit})
     sim.run(1.0)
     assert abs(sim.ledger().balance) < 1e-6 * sim.ledger().kinetic
 

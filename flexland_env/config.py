@@ -528,7 +528,7 @@ def auto_edge_length(scene: SceneConfig) -> float:
 
     modulus = chassis_material(scene.probe).young_modulus
     # the bending model and the contact law of a scene without those fields: the hinge model, the per-point law
-    bending, law = getattr(scene.probe, "bending", "hinge"), getattr(scene.contact, "law", "per_point")
+    bending, law = scene.probe.bending, scene.contact.law
     try:
         choice = pick_edge_length(modulus, bending, law, scene.probe.tolerance)
     except EdgeLengthError as error:

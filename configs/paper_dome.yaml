@@ -5,6 +5,7 @@
 # The chassis centre (initial.position) is the centre of the rim circle.
 name: paper_dome
 asteroid:
+  shape: bennu-radar              # the radar model (Nolan et al. 2013), shipped with the package
   gm: 4.892
   rotation_period: 15465.8052     # 4.296057 h
   gravity: {model: anchored, anchor_radius: 5.0}

@@ -5,6 +5,7 @@
 # explicit at half the per-point contact limit (0.23 ms here), the same step clear of the surface.
 name: paper_polyurethane
 asteroid:
+  shape: bennu-radar              # the radar model (Nolan et al. 2013), shipped with the package
   gm: 4.892
   rotation_period: 15465.8052     # 4.296057 h
   gravity: {model: anchored, anchor_radius: 5.0}

@@ -1,11 +1,12 @@
 # The paper's successful landing (Sec. IV.B): silicone-rubber chassis (1 MPa, Poisson 0.4, 44 kg),
 # three steel blocks (74 kg), chassis centre released at [0, 0, 260] m with [0.1, 0.1, -0.5] m/s,
 # chassis parallel to the equator, 360 s.
-# Asteroid: the built-in synthetic Bennu-like body. For the real radar model add
-#   asteroid: {shape_file: path/to/Bennu-Radar.obj, units: km}
-# or pass --shape path/to/Bennu-Radar.obj to scripts/land.py.
+# Asteroid: the Bennu radar model (built in). The synthetic Bennu-like body instead:
+#   asteroid: {shape: synthetic-bennu-top}   (or --shape synthetic-bennu-top to scripts/land.py);
+# another shape model: asteroid: {shape_file: path/to/model.obj, units: km}   (or --shape path/to/model.obj).
 name: paper_silicone
 asteroid:
+  shape: bennu-radar              # the radar model (Nolan et al. 2013), shipped with the package
   gm: 4.892
   rotation_period: 15465.8052     # 4.296057 h
   gravity: {model: anchored, anchor_radius: 5.0}

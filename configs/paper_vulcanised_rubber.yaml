@@ -3,6 +3,7 @@
 # The explicit step is 5.8 us (Kelvin-Voigt-limited, docs/DYNAMICS.md section 4).
 name: paper_vulcanised_rubber
 asteroid:
+  shape: bennu-radar              # the radar model (Nolan et al. 2013), shipped with the package
   gm: 4.892
   rotation_period: 15465.8052     # 4.296057 h
   gravity: {model: anchored, anchor_radius: 5.0}

@@ -25,7 +25,7 @@ from typing import Any
 
 import yaml
 
-from .constants import BENNU_GM, BENNU_ROTATION_PERIOD
+from .constants import BENNU_GM, BENNU_ROTATION_PERIOD, BUILTIN_SHAPES, DEFAULT_BUILTIN_SHAPE
 from .contact import ContactParameters
 from .resources import builtin_folder
 
@@ -122,14 +122,17 @@ class SurfaceConfig:
 class AsteroidConfig:
     """The body: shape, mass, spin, gravity and surface models.
 
+    shape: a built-in body by name: "bennu-radar" (the Bennu radar model of Nolan et al. 2013, shipped
+    with the package) or "synthetic-bennu-top" (the synthetic Bennu-like body);
     shape_file: path to a ``.obj`` / ``.tab`` shape model (relative paths are taken from the
-    scene file's folder); ``None`` selects the built-in synthetic Bennu-like body.
-    units: unit of the file's coordinates, "km" or "m".
+    scene file's folder). Give at most one of the two; with neither, the synthetic body.
+    units: unit of the shape file's coordinates, "km" or "m".
     gm [m^3/s^2] or density [kg/m^3]: give at most one; the other follows from the
     polyhedron's volume. Default: Bennu's GM, 4.892 m^3/s^2.
     rotation_period [s]: sidereal period of the uniform spin about +z (Bennu: 15465.8 s).
     """
 
+    shape: str | None = None
     shape_file: str | None = None
     units: str = "km"
     gm: float | None = None
@@ -147,8 +150,17 @@ class AsteroidConfig:
         if self.density is not None:
             require_positive("asteroid.density", self.density)
         require_positive("asteroid.rotation_period", self.rotation_period)
+        if self.shape is not None:
+            require_choice("asteroid.shape", self.shape, BUILTIN_SHAPES)
+            require(self.shape_file is None, "asteroid.shape_file", self.shape_file,
+                    f"left out when asteroid.shape is given (asteroid.shape={self.shape!r} names a built-in body)")
         if self.shape_file is not None:
             require(Path(self.shape_file).is_file(), "asteroid.shape_file", self.shape_file, "an existing file")
+
+    @property
+    def body(self) -> str:
+        """What :func:`flexland_env.asteroid.load_shape` loads: the shape file, else the built-in body's name."""
+        return self.shape_file if self.shape_file is not None else self.shape or DEFAULT_BUILTIN_SHAPE
 
     @property
     def spin_rate(self) -> float:
@@ -514,7 +526,7 @@ def apply_overrides(data: dict, overrides: dict) -> dict:
 def load_scene(path: str | Path | None = None, overrides: dict | None = None) -> SceneConfig:
     """Load and validate a scene file (``None``: the built-in default scene), then apply
     ``overrides`` of dotted field names (relative shape paths in overrides are taken from the
-    current folder)."""
+    current folder; an override of one of ``asteroid.shape`` and ``asteroid.shape_file`` clears the other)."""
     where = str(path) if path is not None else "default scene"
     data = read_yaml(path) if path is not None else {}
     try:
@@ -522,6 +534,9 @@ def load_scene(path: str | Path | None = None, overrides: dict | None = None) ->
             overrides = dict(overrides)
             if isinstance(overrides.get("asteroid.shape_file"), str):
                 overrides["asteroid.shape_file"] = str(Path(overrides["asteroid.shape_file"]).expanduser().resolve())
+            for given, other in (("asteroid.shape", "asteroid.shape_file"), ("asteroid.shape_file", "asteroid.shape")):
+                if overrides.get(given) is not None and other not in overrides:
+                    overrides[other] = None
             apply_overrides(data, overrides)
         return build(SceneConfig, data)
     except ConfigError as exc:

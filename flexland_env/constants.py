@@ -24,3 +24,8 @@ BENNU_SPIN_RATE = 2.0 * math.pi / BENNU_ROTATION_PERIOD
 BENNU_VOLUME = BENNU_GM / (G * BENNU_DENSITY)
 #: sha256 of the OSIRIS-REx radar shape model file "Bennu-Radar.obj" (Nolan et al. 2013).
 BENNU_RADAR_SHA256 = "0aa41b9ce4c366bb72120e872f5a604ce5766063e6744e76bd4a68ed0f1d4f75"
+#: names of the built-in shape models (flexland_env.asteroid.builtin): the Bennu radar model (Nolan et al.
+#: 2013, packaged with flexland) and the synthetic Bennu-like body.
+BUILTIN_SHAPES = ("bennu-radar", "synthetic-bennu-top")
+#: the built-in body of a scene that names neither a built-in shape nor a shape file.
+DEFAULT_BUILTIN_SHAPE = "synthetic-bennu-top"

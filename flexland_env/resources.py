@@ -35,7 +35,3 @@ def builtin_policies() -> list[str]:
     """The names of the committed policies."""
     return sorted(p.parent.name for p in builtin_folder("policies").glob("*/model.zip"))
 
-
-#: the Bennu radar shape model (km) where a checkout finds it: the data folder beside the repository
-#: (``../shared/data``, as the tests read it); None of the tools needs it (they fall back to the built-in body).
-RADAR_MODEL = PACKAGE.parents[1] / "shared" / "data" / "bennu" / "bennu_radar_nolan2013.obj"

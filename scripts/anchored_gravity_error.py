@@ -22,13 +22,14 @@ from flexland_env.asteroid.gravity import AnchoredGravity, PolyhedronGravity
 from flexland_env.constants import BENNU_DENSITY, G
 
 REPO = Path(__file__).resolve().parents[1]
-DEFAULT_SHAPE = REPO.parent / "shared" / "data" / "bennu" / "bennu_radar_nolan2013.obj"
+DEFAULT_SHAPE = "bennu-radar"
 COLUMNS = ("distance_m", "median_rel_error", "max_rel_error", "samples")
 
 
 def parse_args(argv=None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--shape", type=Path, default=DEFAULT_SHAPE, help="shape file in km (default: Bennu radar model)")
+    parser.add_argument("--shape", default=DEFAULT_SHAPE, metavar="NAME|FILE",
+                        help="a built-in body or a shape file in km (default: bennu-radar, the Bennu radar model)")
     parser.add_argument("--density", type=float, default=BENNU_DENSITY, help="density [kg/m^3] (default Bennu's)")
     parser.add_argument("--altitude", type=float, default=5.0, help="anchor height above a vertex [m] (default 5)")
     parser.add_argument("--sites", type=int, default=16, help="number of anchor sites (default 16)")
@@ -107,8 +108,6 @@ def write_outputs(rows: list[dict], out: Path, title: str) -> None:
 
 def main(argv=None) -> int:
     args = parse_args(argv)
-    if not args.shape.exists():
-        raise SystemExit(f"shape file {args.shape} not found")
     if not 0.0 < args.min_distance < args.max_distance:
         raise SystemExit(f"need 0 < --min-distance < --max-distance, got {args.min_distance}, {args.max_distance}")
     rng = np.random.default_rng(args.seed)

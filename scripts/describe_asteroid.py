@@ -1,10 +1,8 @@
 #!/usr/bin/env python
 """Describe the asteroid of a scene: shape checks, mass, spin, gravity and surface at the site.
 
-    python scripts/describe_asteroid.py                        # the built-in default scene
-    python scripts/describe_asteroid.py --config configs/bennu_radar.yaml --json
-
-Until the landing simulator exists this is the project's main job on the default scene.
+    python scripts/describe_asteroid.py                        # the built-in default scene (synthetic body)
+    python scripts/describe_asteroid.py --config paper_silicone --json   # the paper scenes' body: bennu-radar
 """
 
 from __future__ import annotations
@@ -56,7 +54,7 @@ def describe(config_path: str | None) -> dict:
 def print_table(info: dict) -> None:
     shape = info["shape"]
     rows = [
-        ("shape", f"{shape['name']} ({'SYNTHETIC built-in body' if shape['synthetic'] else shape['source']})"),
+        ("shape", shape["label"]),
         ("mesh", f"{shape['vertices']} vertices, {shape['faces']} faces, {shape['edges']} edges, "
                  f"star-shaped: {shape['star_shaped']} ({shape['non_star_directions']} of "
                  f"{shape['star_directions_tested']} rays fail)"),

@@ -3,7 +3,7 @@
 
     python scripts/fidelity.py [--duration 360] [--rungs anchored_20m point_mass grid ...]
 
-Scene: ``configs/paper_silicone.yaml`` (built-in body unless ``--shape``). The top rung is the
+Scene: ``configs/paper_silicone.yaml`` (on the Bennu radar model unless ``--shape``). The top rung is the
 scene with gravity anchored every 1 m (median acceleration error 4e-5 at 1 m, docs/GRAVITY.md;
 the per-point polyhedron costs 35 ms a step) and the other defaults; each rung changes one
 piece (docs/DESIGN.md section 3). For each: wall time (after short compiling runs of the rung: numba compiles each
@@ -22,6 +22,7 @@ import numpy as np
 from tqdm import tqdm
 
 from flexland_env.bench.landing import warm_simulator
+from flexland_env.constants import BUILTIN_SHAPES
 from flexland_env.plotting import print_table, pyplot, write_csv
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -43,7 +44,7 @@ RUNGS = {
 def run_rung(overrides: dict, duration: float, shape: str | None) -> dict:
     scene = {**TOP, **overrides}
     if shape:
-        scene["asteroid.shape_file"] = shape
+        scene["asteroid.shape" if shape in BUILTIN_SHAPES else "asteroid.shape_file"] = shape
     sim = warm_simulator(str(ROOT / "configs" / "paper_silicone.yaml"), scene)  # this rung's kernels compiled
     start = time.perf_counter()
     sim.run(duration)
@@ -57,7 +58,8 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--duration", type=float, default=360.0, help="simulated seconds (default %(default)s)")
     parser.add_argument("--rungs", nargs="+", default=list(RUNGS), choices=list(RUNGS), help="rungs to run")
-    parser.add_argument("--shape", help="shape model file (km) instead of the built-in body")
+    parser.add_argument("--shape", metavar="NAME|FILE", help="a built-in body or a shape-model file (km) instead of "
+                        "the scene's body (bennu-radar)")
     parser.add_argument("--out", type=Path, default=ROOT / "docs" / "figures", help="folder for CSV and PNG")
     args = parser.parse_args(argv)
 

@@ -35,7 +35,8 @@ COLUMNS = ["model", "degree", "coefficients", "fit_directions", "rms_radial_erro
 
 def parse_args(argv=None):
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--shape", type=Path, default=DEFAULT_SHAPE, help="shape file in km (default: Bennu radar)")
+    parser.add_argument("--shape", default=DEFAULT_SHAPE, metavar="NAME|FILE",
+                        help="a built-in body or a shape file in km (default: bennu-radar, the Bennu radar model)")
     parser.add_argument("--degrees", type=int, nargs="+", default=[4, 8, 12, 16, 20, 30])
     parser.add_argument("--grid-degree", type=int, default=16, help="degree tabulated by the grid row (default 16)")
     parser.add_argument("--oversampling", type=float, default=4.0,
@@ -59,8 +60,6 @@ def surface_errors(surface, directions, mesh_radius, mesh_normal):
 
 def main(argv=None) -> int:
     args = parse_args(argv)
-    if not args.shape.exists():
-        raise SystemExit(f"--shape {args.shape} does not exist")
     shape = load_shape(args.shape, units="km")
     rng = np.random.default_rng(args.seed)
     test_dirs = rng.normal(size=(args.test_directions, 3))
@@ -94,7 +93,7 @@ def main(argv=None) -> int:
     edges = np.unique(np.sort(np.concatenate([shape.faces[:, [0, 1]], shape.faces[:, [1, 2]],
                                               shape.faces[:, [2, 0]]]), axis=1), axis=0)
     edge_length = np.linalg.norm(shape.vertices[edges[:, 0]] - shape.vertices[edges[:, 1]], axis=1).mean()
-    print(f"shape: {args.shape.name} ({len(shape.faces)} faces, mean edge {edge_length:.1f} m, degree-0 "
+    print(f"shape: {shape.name} ({len(shape.faces)} faces, mean edge {edge_length:.1f} m, degree-0 "
           f"radius C00 {fits[min(fits)].coef_c[0, 0]:.1f} m); {args.test_directions} independent test "
           f"directions; cost: compiled batch kernel, 1 thread, median of {args.repeats}\n")
     print("| model | degree | coefficients | fit directions | RMS radial error (m) | max radial error (m) "

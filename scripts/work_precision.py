@@ -5,9 +5,10 @@
     python scripts/work_precision.py --moduli 1e6 --out wp   # one modulus
     python scripts/work_precision.py --plot a.csv b.csv    # redraw (and merge) charts from CSVs
 
-Scene: the paper's silicone landing (``configs/paper_silicone.yaml``) with only the chassis'
-Young's modulus changed to each ``--moduli`` value (density, Poisson ratio and loss time stay
-the silicone's; the chassis mass is 44 kg in every case), through its first contact and
+Scene: the paper's silicone landing (``configs/paper_silicone.yaml``) on the synthetic body (``BODY``,
+``flexland_env.bench.landing.REFERENCE_BODY``: ``flexland bench landing`` measures against this chart's
+reference) with only the chassis' Young's modulus changed to each ``--moduli`` value (density, Poisson
+ratio and loss time stay the silicone's; the chassis mass is 44 kg in every case), through its first contact and
 rebound. To keep the stiff chassis affordable, every method starts from one common
 pre-contact state: the rigid rung (``probe.model: rigid``, kick-drift at 0.31 ms, no contact
 yet) carries the probe from release to ``--start`` s (the probe's lowest point is then about
@@ -45,6 +46,7 @@ import numpy as np
 from flexland_env.plotting import print_table, pyplot, write_csv
 from tqdm import tqdm
 
+from flexland_env.bench.landing import REFERENCE_BODY
 from flexland_env.config import InitialConfig, load_scene
 from flexland_env.dynamics import Simulator
 from flexland_env.dynamics import SimulationError
@@ -53,6 +55,8 @@ from flexland_env.rotations import quaternion_from_matrix
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENE = ROOT / "configs" / "paper_silicone.yaml"
+#: the body of every run (the synthetic body; the paper scene's own is the radar model).
+BODY = REFERENCE_BODY
 METHODS = ("kick-drift", "rk45", "implicit", "rigid", "default")
 #: RK45 right-hand sides per accepted step (six stages plus the refresh), in kick-drift steps.
 RK45_STEP_COST = 6.0
@@ -90,7 +94,7 @@ def pre_contact_state(base: dict, start: float) -> InitialConfig:
     The rung moves the rest shape rigidly, so its points fit one rotation and one angular
     velocity exactly; the fit is checked against the rung's state (1e-9 m, 1e-9 m/s).
     """
-    sim = Simulator(load_scene(SCENE, {**base, "probe.model": "rigid"}))
+    sim = Simulator(load_scene(SCENE, {**BODY, **base, "probe.model": "rigid"}))
     sim.run(start)
     if sim.events:
         raise ValueError(f"--start {start} s is after the first contact ({sim.events[0][1]:.4f} s)")
@@ -108,7 +112,7 @@ def pre_contact_state(base: dict, start: float) -> InitialConfig:
     velocity = s.velocity.mean(axis=0) - np.cross(omega, x.mean(axis=0) - centre)
     initial = InitialConfig(position=tuple(centre), velocity=tuple(velocity),
                             attitude=tuple(quaternion_from_matrix(rotation)), angular_velocity=tuple(omega))
-    check = Simulator(load_scene(SCENE, {**base, "probe.model": "rigid", **initial_overrides(initial)})).state
+    check = Simulator(load_scene(SCENE, {**BODY, **base, "probe.model": "rigid", **initial_overrides(initial)})).state
     position_gap = np.abs(check.origin + check.position - x).max()
     velocity_gap = np.abs(check.velocity - s.velocity).max()
     if position_gap > 1e-9 or velocity_gap > 1e-9:
@@ -126,7 +130,7 @@ def estimated_steps(method: str, setting: float, base: dict, explicit_time: floa
     """Kick-drift steps' worth of work an explicit run needs over ``explicit_time`` [s] (0 for others)."""
     if method not in ("kick-drift", "rk45", "default"):
         return 0.0
-    scene = load_scene(SCENE, {**base, "integrator.fast_flight": False})
+    scene = load_scene(SCENE, {**BODY, **base, "integrator.fast_flight": False})
     limit = Simulator(scene).stability["limit"]
     if method == "rk45":
         return RK45_STEP_COST * explicit_time / limit
@@ -136,7 +140,7 @@ def estimated_steps(method: str, setting: float, base: dict, explicit_time: floa
 
 def run_once(overrides: dict, until: float) -> dict:
     """Run a scene to ``until`` [s] after a compiling warm-up; CPU time, rebound energy, end centre of mass."""
-    scene = load_scene(SCENE, overrides)
+    scene = load_scene(SCENE, {**BODY, **overrides})
     Simulator(scene).advance(1e-3)
     sim = Simulator(scene)
     start = time.process_time()

@@ -3,6 +3,7 @@ nothing, the campaign forwarding, and the thin wrappers (``scripts/*.py``, ``pyt
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -111,3 +112,14 @@ def test_rerun_serve_streams_a_landing_live(tmp_path):
     assert done.returncode == 0, done.stderr[-2000:]
     assert "serving the recording at rerun+http://" in done.stdout
     assert sorted(p.name for p in tmp_path.iterdir()) == ["land.json"]  # streamed, no file
+
+
+@pytest.mark.parametrize(("shape", "asteroid", "synthetic"), [(None, "bennu-radar", False),
+                                                               ("synthetic-bennu-top", "synthetic-bennu-top", True)])
+def test_land_says_which_body_it_lands_on(shape, asteroid, synthetic, capsys):
+    """The main job lands on the Bennu radar model unless --shape names another body; the JSON names it."""
+    argv = ["land", "--until", "0.2", "--no-progress", "--json", "-"] + (["--shape", shape] if shape else [])
+    assert main(argv) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert (report["asteroid"], report["asteroid_synthetic"], report["asteroid_source"]) == (asteroid, synthetic,
+                                                                                            "builtin")

@@ -125,8 +125,10 @@ def test_a_chassis_with_a_mechanism_beside_the_rigid_modes_is_refused(chassis, m
 def test_the_chassis_after_the_paper_lift_off_swings_within_the_bound():
     """The full model (geometrically nonlinear shell, rigid blocks) just after the paper landing's lift-off
     (0.67 J of vibration, the rim bent by more than the chassis' thickness): for 1.5 s every vertex stays
-    within sqrt(2 E c_i) of the rest shape best fitted to its pose, E the vibration energy at the start."""
-    sim = Simulator(load_scene("configs/paper_silicone.yaml", {"integrator.ring_down": False}))
+    within sqrt(2 E c_i) of the rest shape best fitted to its pose, E the vibration energy at the start. On the
+    synthetic body, whose lift-off leaves that much vibration (the radar model's 0.28 J)."""
+    sim = Simulator(load_scene("configs/paper_silicone.yaml", {"integrator.ring_down": False,
+                                                               "asteroid.shape": "synthetic-bennu-top"}))
     sim.run(10.0)
     assert len(sim.events) == 6 and not sim.work.in_contact.any(), "off the surface after the first contact spell"
     s, nv = sim.state, sim.probe.n_vertices

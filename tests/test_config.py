@@ -13,7 +13,8 @@ def write(tmp_path, text):
 
 def test_default_scene_is_the_builtin_body_with_bennu_numbers():
     scene = load_scene()
-    assert scene.asteroid.shape_file is None
+    assert scene.asteroid.shape_file is None and scene.asteroid.shape is None
+    assert scene.asteroid.body == "synthetic-bennu-top"
     assert scene.asteroid.effective_gm == pytest.approx(4.892)
     assert scene.asteroid.spin_rate == pytest.approx(4.0626e-4, rel=1e-4)
 
@@ -32,6 +33,9 @@ def test_relative_shape_file_is_taken_from_the_scene_folder(tmp_path, bennu_rada
         ("asteroid:\n  gm: 4.9\n  density: 1190\n", r"asteroid.density=1190: must be left out"),
         ("asteroid:\n  surface:\n    degree: 99\n", r"asteroid.surface.degree=99: must be an integer in \[0, 60\]"),
         ("asteroid:\n  shape_file: missing.obj\n", r"asteroid.shape_file=.*missing.obj'?: must be an existing file"),
+        ("asteroid:\n  shape: bennu\n", r"asteroid.shape='bennu': must be one of \['bennu-radar', 'synthetic-bennu-top'\]"),
+        ("asteroid:\n  shape: bennu-radar\n  shape_file: scene.yaml\n",
+         r"asteroid.shape_file=.*scene.yaml'?: must be left out when asteroid.shape is given"),
         ("asteroid:\n  spin: 3\n", r"asteroid: unknown field 'spin'; allowed"),
         ("astroid: {}\n", r"scene: unknown field 'astroid' \(did you mean 'asteroid'\?\)"),
         ("asteroid: [1, 2]\n", r"asteroid: expected a mapping"),
@@ -41,6 +45,18 @@ def test_relative_shape_file_is_taken_from_the_scene_folder(tmp_path, bennu_rada
 def test_bad_scene_fails_at_load_naming_the_field(tmp_path, text, message):
     with pytest.raises(ConfigError, match=message):
         load_scene(write(tmp_path, text))
+
+
+def test_the_paper_scenes_land_on_the_radar_model_and_the_body_can_be_swapped(tmp_path, bennu_radar_path):
+    for name in ("paper_silicone", "paper_vulcanised_rubber", "paper_polyurethane", "paper_steel", "paper_dome"):
+        assert load_scene(name).asteroid.body == "bennu-radar", name
+    # an override of one of shape and shape_file clears the other
+    synthetic = load_scene("paper_silicone", {"asteroid.shape": "synthetic-bennu-top"}).asteroid
+    assert (synthetic.shape, synthetic.body) == ("synthetic-bennu-top", "synthetic-bennu-top")
+    from_file = load_scene("paper_silicone", {"asteroid.shape_file": str(bennu_radar_path)}).asteroid
+    assert from_file.shape is None and from_file.body == str(bennu_radar_path.resolve())
+    with pytest.raises(ConfigError, match="must be left out when asteroid.shape is given"):
+        load_scene("paper_silicone", {"asteroid.shape": "bennu-radar", "asteroid.shape_file": str(bennu_radar_path)})
 
 
 def test_missing_scene_file():

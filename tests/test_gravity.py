@@ -25,11 +25,11 @@ from flexland_env.asteroid.gravity_kernels import polyhedron_point
 from flexland_env.asteroid.mass_properties import inertia_tensor
 from flexland_env.constants import BENNU_DENSITY, BENNU_GM, G
 
-from conftest import DATA
+from conftest import BENNU_RADAR, DATA
 
 BODIES = {
     # name: (file, density [kg/m^3])
-    "bennu": (DATA / "bennu" / "bennu_radar_nolan2013.obj", BENNU_DENSITY),
+    "bennu": (BENNU_RADAR, BENNU_DENSITY),
     "eros": (DATA / "eros" / "eros001708.tab", 2670.0),
 }
 REL_TOL = 1e-9

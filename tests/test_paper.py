@@ -121,11 +121,11 @@ def test_every_figure_has_its_csv_and_the_summary_states_the_body(quick, tmp_pat
     assert (tmp_path / "paper_quick_summary.json").is_file()
 
 
-def test_an_absent_radar_model_falls_back_to_the_builtin_body_and_says_so(monkeypatch, tmp_path):
-    monkeypatch.setattr(paper, "RADAR_MODEL", tmp_path / "absent.obj")
+def test_the_body_is_the_scenes_radar_model_unless_another_is_named(tmp_path):
     overrides, label = paper.resolve_body(None)
-    assert overrides == {}
-    assert "SYNTHETIC" in label and "absent.obj" in label
+    assert overrides == {} and label.startswith("bennu-radar (") and "Nolan" in label
+    overrides, label = paper.resolve_body("synthetic-bennu-top")
+    assert overrides == {"asteroid.shape": "synthetic-bennu-top"} and "SYNTHETIC" in label
     with pytest.raises(SystemExit, match="nope.obj"):
         paper.resolve_body(str(tmp_path / "nope.obj"))
 

@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from flexland_env.asteroid import MeshError, ShapeFileError, load_shape
-from flexland_env.asteroid.builtin import icosphere
+from flexland_env.asteroid import MeshError, ShapeFileError, builtin, load_shape
+from flexland_env.asteroid.builtin import BUILTIN_BODIES, icosphere
 from flexland_env.asteroid.mass_properties import centre_of_mass, inertia_tensor, signed_volume
-from flexland_env.constants import BENNU_RADAR_SHA256, BENNU_VOLUME
+from flexland_env.constants import BENNU_RADAR_SHA256, BENNU_VOLUME, BUILTIN_SHAPES, DEFAULT_BUILTIN_SHAPE
 
 
 def write_obj(path, vertices, faces):
@@ -64,6 +64,38 @@ def test_bennu_radar_model_loads_in_metres_in_its_body_frame(bennu_radar_path):
     rotation, _ = shape.file_to_body
     assert np.linalg.det(rotation) == pytest.approx(1.0)
     assert rotation[2, 2] > 0.999, "the radar model's spin axis is its file z axis"
+
+
+def test_the_builtin_radar_model_is_the_packaged_file_checked_like_any_shape(bennu_radar_path):
+    """``load_shape("bennu-radar")``: the packaged file, in the same body frame as when read as a file, the
+    mesh checks run (closed, outward, star-shaped), its sha256 that of the OSIRIS-REx distribution."""
+    shape = load_shape("bennu-radar")
+    assert (shape.name, shape.source, shape.synthetic, shape.sha256) == ("bennu-radar", "builtin", False,
+                                                                          BENNU_RADAR_SHA256)
+    assert shape.is_bennu_radar_model and "Nolan et al. 2013" in shape.label
+    assert shape.report.errors == [] and shape.report.star_shaped and shape.report.star_directions_tested == 4096
+    as_file = load_shape(bennu_radar_path, units="km")
+    np.testing.assert_array_equal(shape.vertices, as_file.vertices)
+    np.testing.assert_array_equal(shape.faces, as_file.faces)
+
+
+def test_a_damaged_packaged_radar_model_is_refused_naming_the_hashes(monkeypatch, tmp_path, bennu_radar_path):
+    damaged = tmp_path / "bennu_radar_nolan2013.obj"
+    text = bennu_radar_path.read_bytes()
+    damaged.write_bytes(text.replace(b"v 0.000000 0.000000 0.253214", b"v 0.000000 0.000000 0.253215"))
+    monkeypatch.setattr(builtin, "BENNU_RADAR_FILE", damaged)
+    with pytest.raises(ShapeFileError, match=f"sha256 [0-9a-f]{{64}} is not the Bennu radar model's {BENNU_RADAR_SHA256}"):
+        load_shape("bennu-radar")
+    monkeypatch.setattr(builtin, "BENNU_RADAR_FILE", tmp_path / "absent.obj")
+    with pytest.raises(ShapeFileError, match="the packaged Bennu radar model is missing"):
+        load_shape("bennu-radar")
+
+
+def test_the_builtin_bodies_are_the_names_the_schema_knows():
+    assert tuple(BUILTIN_BODIES) == BUILTIN_SHAPES and DEFAULT_BUILTIN_SHAPE in BUILTIN_SHAPES
+    assert load_shape(star_directions=0).name == DEFAULT_BUILTIN_SHAPE
+    with pytest.raises(FileNotFoundError, match="'bennu' is neither a shape-model file nor a built-in body"):
+        load_shape("bennu")
 
 
 def test_units_scale_the_model(bennu_radar_path, tmp_path):

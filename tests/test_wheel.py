@@ -61,6 +61,7 @@ def test_land_from_an_empty_folder(venv, empty):
     run([venv / "bin" / "flexland", "land", "--until", "1", "--no-progress", "--json", "land.json"], empty)
     report = json.loads((empty / "land.json").read_text())
     assert report["scene"] == "paper_silicone" and report["metrics"]["first_contact_time"] is None
+    assert report["asteroid"] == "bennu-radar", "the packaged radar model is in the wheel"
     assert abs(report["ledger"]["balance"]) < 1e-3
 
 

@@ -27,9 +27,9 @@ def test_the_pre_contact_state_puts_the_flexible_chassis_where_the_rigid_rung_fl
     base = {"probe.material": 1e6, "probe.edge_length": 0.15}
     start = 2.0
     initial = wp.pre_contact_state(base, start)
-    rung = Simulator(load_scene(wp.SCENE, {**base, "probe.model": "rigid"}))
+    rung = Simulator(load_scene(wp.SCENE, {**wp.BODY, **base, "probe.model": "rigid"}))
     rung.run(start)
-    flexible = Simulator(load_scene(wp.SCENE, {**base, **wp.initial_overrides(initial)}))
+    flexible = Simulator(load_scene(wp.SCENE, {**wp.BODY, **base, **wp.initial_overrides(initial)}))
     x_rung = rung.state.origin + rung.state.position
     x_flex = flexible.state.origin + flexible.state.position
     assert np.abs(x_flex - x_rung).max() < 1e-9
@@ -37,7 +37,7 @@ def test_the_pre_contact_state_puts_the_flexible_chassis_where_the_rigid_rung_fl
     assert np.abs(flexible.state.block_centre + flexible.state.origin
                   - rung.state.block_centre - rung.state.origin).max() < 1e-9
     # it has flown: about 1 m down at 0.5 m/s, not the release state
-    assert np.linalg.norm(flexible.centre_of_mass()[0] - Simulator(load_scene(wp.SCENE, base)).centre_of_mass()[0]) > 0.9
+    assert np.linalg.norm(flexible.centre_of_mass()[0] - Simulator(load_scene(wp.SCENE, {**wp.BODY, **base})).centre_of_mass()[0]) > 0.9
     ledger = flexible.ledger()
     assert ledger.membrane + ledger.bending < 1e-12
 

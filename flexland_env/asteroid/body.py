@@ -1,6 +1,6 @@
 """The asteroid as a scene uses it: shape, gravity rung, surface model and spin, built from a scene's
-``asteroid`` section (any object with the fields of :class:`flexland_env.config.AsteroidConfig`: the asteroid
-room imports no configuration code)."""
+``asteroid`` section (any object with the fields and the ``body`` of :class:`flexland_env.config.AsteroidConfig`:
+the asteroid room imports no configuration code)."""
 
 from __future__ import annotations
 
@@ -48,7 +48,7 @@ class Asteroid:
     @classmethod
     def build(cls, config: AsteroidConfig, site_direction) -> "Asteroid":
         """Build the body a scene describes (uncached; see :meth:`from_config`)."""
-        shape = load_shape(config.shape_file, units=config.units)
+        shape = load_shape(config.body, units=config.units)
         mass = {"gm": config.effective_gm} if config.effective_gm is not None else {"density": config.density}
         exact = make_gravity("polyhedron", shape, **mass)
         harmonics = make_surface("spherical_harmonics", shape, degree=config.surface.degree)

@@ -1,26 +1,41 @@
-"""The built-in default body: a deterministic, SYNTHETIC Bennu-like "spinning top".
+"""The built-in bodies: the Bennu radar model (packaged) and a SYNTHETIC Bennu-like "spinning top".
 
-It is not Bennu. It is a smooth star-shaped solid with Bennu's bulk numbers, so that every
-scene runs without a data file: extents 565 x 535 x 508 m (Bennu's radar model: 566.5 x
-535.9 x 508.8 m), an equatorial ridge, the volume GM / (G rho) = 6.159e7 m^3 that Bennu's
-GM (4.892 m^3/s^2) and bulk density (1190 kg/m^3) imply, and (in the scenes) Bennu's spin.
+``bennu-radar`` is the radar shape model of (101955) Bennu (Nolan et al. 2013, "Shape model and surface
+properties of the OSIRIS-REx target asteroid (101955) Bennu from radar and lightcurve observations",
+Icarus 226, 629-640; NASA PDS data set EAR-A-I0037-5-BENNUSHAPE-V1.0), the OSIRIS-REx distribution
+``Bennu-Radar.obj`` byte for byte: 1348 vertices, 2692 facets, kilometres. It ships with the package
+(``flexland_env/asteroid/data/bennu_radar_nolan2013.obj``, provenance in
+``flexland_env/asteroid/data/PROVENANCE.md``); its sha256 is checked every
+time it is read.
 
-Construction (all deterministic): an icosphere (level 4: 2562 vertices, 5120 faces, about
-22 m edges at this size) is mapped radially onto the "top" (x/a)^2 + (y/b)^2 + |z/c|^p = 1
-with the target semi-axes, modulated by two small low-degree bumps that break the symmetry.
-With p near 1 the meridian has nearly straight flanks meeting in an equatorial ridge (a
-spinning top) while the poles stay smooth (the paper lands on the pole). The exponent p is
-solved so that the solid with the target extents has the target volume (Bennu fills about
-40% of its bounding box; an ellipsoid fills 52%).
+``synthetic-bennu-top`` is not Bennu. It is a smooth star-shaped solid with Bennu's bulk numbers: extents
+565 x 535 x 508 m (Bennu's radar model: 566.5 x 535.9 x 508.8 m), an equatorial ridge, the volume
+GM / (G rho) = 6.159e7 m^3 that Bennu's GM (4.892 m^3/s^2) and bulk density (1190 kg/m^3) imply, and (in
+the scenes) Bennu's spin.
+
+Construction of the synthetic body (all deterministic): an icosphere (level 4: 2562 vertices, 5120 faces,
+about 22 m edges at this size) is mapped radially onto the "top" (x/a)^2 + (y/b)^2 + |z/c|^p = 1 with the
+target semi-axes, modulated by two small low-degree bumps that break the symmetry. With p near 1 the
+meridian has nearly straight flanks meeting in an equatorial ridge (a spinning top) while the poles stay
+smooth (the paper lands on the pole). The exponent p is solved so that the solid with the target extents
+has the target volume (Bennu fills about 40% of its bounding box; an ellipsoid fills 52%).
 """
 
 from __future__ import annotations
 
+import hashlib
+from pathlib import Path
+from typing import Callable, NamedTuple
+
 import numpy as np
 from scipy.optimize import brentq
 
-from ..constants import BENNU_VOLUME
+from ..constants import BENNU_RADAR_SHA256, BENNU_VOLUME
 from .mass_properties import signed_volume
+from .shape_io import ShapeFileError, read_shape_file
+
+#: the packaged Bennu radar model (km), the OSIRIS-REx ``Bennu-Radar.obj``.
+BENNU_RADAR_FILE = Path(__file__).resolve().parent / "data" / "bennu_radar_nolan2013.obj"
 
 #: target full extents of the synthetic body along x, y, z [m].
 SYNTHETIC_EXTENTS = (565.0, 535.0, 508.0)
@@ -98,3 +113,40 @@ def synthetic_bennu() -> tuple[np.ndarray, np.ndarray]:
 
     exponent = brentq(volume_error, 1.0, 2.0, xtol=1e-12)
     return _surface(directions, exponent), faces
+
+
+def bennu_radar() -> tuple[np.ndarray, np.ndarray]:
+    """Vertices [m] and faces of the packaged Bennu radar model (file frame), its sha256 checked first.
+
+    Raises :class:`ShapeFileError` when the file is missing or is not the OSIRIS-REx ``Bennu-Radar.obj``.
+    """
+    if not BENNU_RADAR_FILE.is_file():
+        raise ShapeFileError(f"the packaged Bennu radar model is missing: {BENNU_RADAR_FILE}; reinstall flexland-env")
+    found = hashlib.sha256(BENNU_RADAR_FILE.read_bytes()).hexdigest()
+    if found != BENNU_RADAR_SHA256:
+        raise ShapeFileError(f"{BENNU_RADAR_FILE}: sha256 {found} is not the Bennu radar model's "
+                             f"{BENNU_RADAR_SHA256}; the packaged file is damaged or replaced: reinstall flexland-env")
+    return read_shape_file(BENNU_RADAR_FILE, units="km")
+
+
+class BuiltinBody(NamedTuple):
+    """A built-in body: how to make its mesh ([m], file frame), its packaged file (None: made here), whether it
+    is synthetic, and what it is in words."""
+
+    mesh: Callable[[], tuple[np.ndarray, np.ndarray]]
+    file: Path | None
+    synthetic: bool
+    description: str
+
+
+#: the built-in bodies by name (the names are ``flexland_env.constants.BUILTIN_SHAPES``).
+BUILTIN_BODIES = {
+    "bennu-radar": BuiltinBody(bennu_radar, BENNU_RADAR_FILE, False,
+                               "the Bennu radar shape model, Nolan et al. 2013"),
+    "synthetic-bennu-top": BuiltinBody(synthetic_bennu, None, True, "SYNTHETIC Bennu-like body, not Bennu"),
+}
+
+
+def builtin_label(name: str) -> str:
+    """A built-in body in words: its name and what it is."""
+    return f"{name} ({BUILTIN_BODIES[name].description})"

@@ -3,8 +3,9 @@
 The body frame (docs/DESIGN.md section 2): origin at the centre of mass of the uniform-density
 polyhedron, x along the axis of minimum inertia, z along the axis of maximum inertia (the
 spin axis), right-handed; axis signs as in :func:`mass_properties.principal_frame`.
-Coordinates are metres. ``load_shape`` reads a file (or builds the synthetic default body),
-checks it and moves it into that frame; ``file_to_body`` records the move.
+Coordinates are metres. ``load_shape`` reads a file or a built-in body (``bennu-radar``, the packaged
+radar model; ``synthetic-bennu-top``, the synthetic default), checks it and moves it into that frame;
+``file_to_body`` records the move.
 """
 
 from __future__ import annotations
@@ -16,16 +17,14 @@ from pathlib import Path
 
 import numpy as np
 
-from ..constants import BENNU_RADAR_SHA256
-from .builtin import synthetic_bennu
+from ..constants import BENNU_RADAR_SHA256, BUILTIN_SHAPES, DEFAULT_BUILTIN_SHAPE
+from .builtin import BUILTIN_BODIES, builtin_label
 from .mass_properties import centre_of_mass, inertia_tensor, principal_frame, signed_volume
 from .mesh_checks import MeshError, MeshReport, check_star_shaped, heal_mesh, unique_edges, verify_mesh
 from .shape_io import read_shape_file
 
 #: accepted values of ``check``: raise on problems, repair what can be repaired, or skip.
 CHECK_MODES = ("verify", "heal", "disable")
-#: name of the built-in synthetic body.
-BUILTIN_NAME = "synthetic-bennu-top"
 
 
 @dataclass(frozen=True, eq=False)
@@ -33,8 +32,9 @@ class ShapeModel:
     """A closed triangle mesh in the body frame.
 
     Attributes: ``vertices`` (n,3) float64 [m]; ``faces`` (m,3) int64, 0-based, counter-
-    clockwise seen from outside; ``name``; ``source`` (file path, or ``"builtin"``);
-    ``synthetic`` (True for the built-in body); ``sha256`` of the file (None if built in);
+    clockwise seen from outside; ``name`` (the built-in body's name, else the file's stem); ``source``
+    (file path, or ``"builtin"``); ``synthetic`` (True for the synthetic body); ``sha256`` of the file
+    (None for the synthetic body);
     ``file_to_body`` as ``(rotation (3,3), origin (3,))`` with
     ``body = rotation @ (file_metres - origin)``; ``report`` of the load-time checks.
     """
@@ -84,6 +84,13 @@ class ShapeModel:
         return self.vertices.max(axis=0) - self.vertices.min(axis=0)
 
     @property
+    def label(self) -> str:
+        """The body in words: a built-in body's name and what it is, or a file's name and path."""
+        if self.source == "builtin":
+            return builtin_label(self.name)
+        return f"{self.name} (shape file {self.source})"
+
+    @property
     def is_bennu_radar_model(self) -> bool:
         """True when the file is byte-identical to the OSIRIS-REx ``Bennu-Radar.obj``."""
         return self.sha256 == BENNU_RADAR_SHA256
@@ -94,6 +101,7 @@ class ShapeModel:
         return {
             "name": self.name,
             "source": self.source,
+            "label": self.label,
             "synthetic": self.synthetic,
             "sha256": self.sha256,
             "vertices": len(self.vertices),
@@ -134,11 +142,14 @@ def load_shape(
     check: str = "verify",
     star_directions: int = 4096,
 ) -> ShapeModel:
-    """Load a shape model (or the built-in synthetic body) in metres in the body frame.
+    """Load a shape model (a file or a built-in body) in metres in the body frame.
 
     Args:
-        path: ``.obj`` (1-based Wavefront) or ``.tab`` (PDS plate table, 0-based) file;
-            ``None`` gives the built-in synthetic Bennu-like body (``units`` is ignored).
+        path: ``.obj`` (1-based Wavefront) or ``.tab`` (PDS plate table, 0-based) file, or the name of
+            a built-in body (``flexland_env.constants.BUILTIN_SHAPES``; ``units`` is then ignored):
+            ``"bennu-radar"``, the packaged Bennu radar model (Nolan et al. 2013, its sha256 checked:
+            :func:`flexland_env.asteroid.builtin.bennu_radar`), or ``"synthetic-bennu-top"``, the
+            synthetic Bennu-like body; ``None`` gives ``DEFAULT_BUILTIN_SHAPE`` (the synthetic body).
         units: unit of the file's coordinates, ``"km"`` or ``"m"``.
         check: ``"verify"`` raises :class:`MeshError` naming every problem (non-manifold
             edges or vertices, inconsistent or inward winding, degenerate or duplicate
@@ -153,10 +164,17 @@ def load_shape(
     if star_directions < 0:
         raise ValueError(f"star_directions={star_directions} must be >= 0")
     if path is None:
-        vertices, faces = synthetic_bennu()
-        name, source, synthetic, digest = BUILTIN_NAME, "builtin", True, None
+        path = DEFAULT_BUILTIN_SHAPE
+    if isinstance(path, str) and path in BUILTIN_SHAPES:
+        builtin = BUILTIN_BODIES[path]
+        vertices, faces = builtin.mesh()
+        name, source, synthetic = path, "builtin", builtin.synthetic
+        digest = None if builtin.file is None else _sha256(builtin.file)
     else:
         file = Path(path)
+        if not file.suffix and not file.is_file():
+            raise FileNotFoundError(f"{str(path)!r} is neither a shape-model file nor a built-in body "
+                                    f"(built-in bodies: {', '.join(BUILTIN_SHAPES)})")
         vertices, faces = read_shape_file(file, units)
         name, source, synthetic, digest = file.stem, str(file), False, _sha256(file)
 

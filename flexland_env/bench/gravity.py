@@ -15,7 +15,6 @@ from __future__ import annotations
 import argparse
 import statistics
 import time
-from pathlib import Path
 
 import numba
 import numpy as np
@@ -23,16 +22,15 @@ import numpy as np
 from flexland_env.asteroid import load_shape
 from flexland_env.asteroid.gravity import PolyhedronGravity, make_gravity
 from flexland_env.constants import BENNU_DENSITY
-from flexland_env.resources import RADAR_MODEL
-
-DEFAULT_SHAPE = RADAR_MODEL
+#: the body benchmarked unless --shape names another: the packaged Bennu radar model.
+DEFAULT_SHAPE = "bennu-radar"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--points", type=int, default=200, help="query points per repeat (default 200)")
     parser.add_argument("--repeats", type=int, default=5, help="timed repeats, median reported (default 5)")
-    parser.add_argument("--shape", type=Path, default=None,
-                        help="shape file in km (default: the Bennu radar model if present, else the built-in body)")
+    parser.add_argument("--shape", default=None, metavar="NAME|FILE",
+                        help="a built-in body or a shape file in km (default: bennu-radar, the Bennu radar model)")
     parser.add_argument("--density", type=float, default=BENNU_DENSITY, help="density [kg/m^3] (default Bennu's)")
     parser.add_argument("--check-points", type=int, default=50,
                         help="points per region (outside, inside, surface) for the agreement check (default 50)")
@@ -140,7 +138,7 @@ def _reference_calls(shape, density: float):
 
 
 def run(args: argparse.Namespace) -> dict:
-    path = args.shape if args.shape is not None else (DEFAULT_SHAPE if DEFAULT_SHAPE.exists() else None)
+    path = args.shape if args.shape is not None else DEFAULT_SHAPE
     shape = load_shape(path, star_directions=0)
     points = _query_points(shape.vertices, args.points, args.seed)
     serial = PolyhedronGravity(shape, args.density, parallel=False)

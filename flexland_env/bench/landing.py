@@ -1,6 +1,7 @@
 """The landing benchmarks, ratios measured in one run.
 
-* ``landing``: the paper's silicone landing at the default fidelity (fast path on), CPU time
+* ``landing``: the paper's silicone landing at the default fidelity (fast path on), on the scene's own body
+  (the Bennu radar model), CPU time
   for ``--duration`` simulated seconds, the real-time factor, and where the full model's
   time went (the simulated spans off the fast path);
 * ``rebound``: release through the first rebound (``--window`` s) with the default
@@ -13,6 +14,8 @@
   reference's end time;
 * ``steel``: the steel-chassis probe over the same window, on the rigid rung and on the
   flexible chassis with the implicit scheme at ``--steel-step``, their real-time factors.
+``rebound`` and ``steel`` run on the body of the work-precision chart and its reference
+(``REFERENCE_BODY``, the synthetic body), whatever the scene's own.
 Each run is preceded by a short warm-up so compilation is not timed (the landing by one untimed landing: kernels
 first called late in it, the damped kick's and the ring-down's, would otherwise load inside the timing); times are CPU seconds
 (``time.process_time``) with the wall seconds beside them.
@@ -32,6 +35,9 @@ from flexland_env.dynamics import Simulator
 from flexland_env.resources import PACKAGE
 
 SCENE = "paper_silicone"
+#: the body of the work-precision chart (``scripts/work_precision.py``) and so of its reference, which the
+#: ``rebound`` runs are measured against (and of the ``steel`` runs beside them).
+REFERENCE_BODY = {"asteroid.shape": "synthetic-bennu-top"}
 REFERENCE = PACKAGE.parent / "docs" / "figures" / "work_precision.csv"  # in a checkout
 
 
@@ -130,10 +136,12 @@ def run(args: argparse.Namespace) -> dict:
     if "rebound" not in args.skip:
         reference = _reference(args.reference)
         off = {"integrator.fast_flight": False}
-        runs = {"default": _rebound_run(args.config, {}, args.window, reference),
-                "kick_drift_fast_path_off": _rebound_run(args.config, off, args.window, reference),
-                "rk45": _rebound_run(args.config, {**off, "integrator.method": "rk45", "integrator.rtol": args.rtol,
-                                                   "integrator.atol": args.rtol * 1e-3}, args.window, reference)}
+        body = REFERENCE_BODY
+        runs = {"default": _rebound_run(args.config, body, args.window, reference),
+                "kick_drift_fast_path_off": _rebound_run(args.config, {**body, **off}, args.window, reference),
+                "rk45": _rebound_run(args.config, {**body, **off, "integrator.method": "rk45",
+                                                   "integrator.rtol": args.rtol, "integrator.atol": args.rtol * 1e-3},
+                                     args.window, reference)}
         rk45 = runs["rk45"]
         out["rebound"] = {
             "window_s": args.window, "rk45_rtol": args.rtol, "reference": reference["setting"],
@@ -149,7 +157,7 @@ def run(args: argparse.Namespace) -> dict:
         for name, overrides in (("rigid", {"probe.model": "rigid"}),
                                 ("implicit", {"integrator.method": "implicit", "integrator.contact_dt": args.steel_step,
                                               "integrator.unsafe": True})):
-            sim = warm_simulator(args.config, {"probe.material": "steel", **overrides})
+            sim = warm_simulator(args.config, {**REFERENCE_BODY, "probe.material": "steel", **overrides})
             cpu, wall = _timed(sim, args.window)
             out["steel"][name] = {"window_s": args.window, "cpu_s": cpu, "wall_s": wall,
                                   "real_time_factor": args.window / cpu, "dt": sim.dt, "steps": sim.integrator.steps,

@@ -13,16 +13,14 @@ from __future__ import annotations
 import argparse
 import statistics
 import time
-from pathlib import Path
 
 import numpy as np
 
 from flexland_env.asteroid import load_shape
 from flexland_env.asteroid.raycast import cast_from_origin, fibonacci_directions
 from flexland_env.asteroid.surface import GridSurface, MeshSurface, PlaneSurface, SphericalHarmonicSurface
-from flexland_env.resources import RADAR_MODEL
-
-DEFAULT_SHAPE = RADAR_MODEL
+#: the body benchmarked unless --shape names another: the packaged Bennu radar model.
+DEFAULT_SHAPE = "bennu-radar"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -31,8 +29,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--degrees", type=int, nargs="+", default=[4, 8, 16, 30],
                         help="spherical-harmonic degrees to time (default 4 8 16 30)")
     parser.add_argument("--grid-degree", type=int, default=16, help="degree tabulated by the grid (default 16)")
-    parser.add_argument("--shape", type=Path, default=None,
-                        help="shape file in km (default: the Bennu radar model if present, else the built-in body)")
+    parser.add_argument("--shape", default=None, metavar="NAME|FILE",
+                        help="a built-in body or a shape file in km (default: bennu-radar, the Bennu radar model)")
     parser.add_argument("--rays", type=int, default=4000, help="rays timed for the ray caster (default 4000)")
     parser.add_argument("--seed", type=int, default=0, help="random seed of the query points")
 
@@ -72,7 +70,7 @@ def median_seconds(call, repeats: int) -> float:
 
 
 def run(args: argparse.Namespace) -> dict:
-    path = args.shape if args.shape is not None else (DEFAULT_SHAPE if DEFAULT_SHAPE.exists() else None)
+    path = args.shape if args.shape is not None else DEFAULT_SHAPE
     shape = load_shape(path, units="km")
     points = near_surface_points(shape, args.queries, args.seed)
     models = {}
@@ -89,7 +87,7 @@ def run(args: argparse.Namespace) -> dict:
     models["mesh"] = MeshSurface(shape)
     models["plane"] = PlaneSurface([0.0, 0.0, 250.0], [0.0, 0.0, 1.0])
     return {
-        "shape": str(path) if path is not None else "built-in",
+        "shape": str(path),
         "faces": int(len(shape.faces)),
         "queries": args.queries,
         "repeats": args.repeats,

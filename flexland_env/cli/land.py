@@ -1,7 +1,8 @@
 """Run a landing scene and print its landing metrics.
 
     flexland land [--config paper_silicone] [--until SECONDS] [--set FIELD=VALUE ...] [--json [FILE]]
-    flexland land --shape Bennu-Radar.obj                 # the real radar model (km)
+    flexland land --shape synthetic-bennu-top             # a built-in body instead of the scene's (bennu-radar)
+    flexland land --shape model.obj                       # a shape-model file (km)
     flexland land --until 12 --rerun landing.rrd          # then: flexland view landing.rrd
 
 Metrics (definitions in flexland_env/dynamics/metrics.py): first contact time and point, later
@@ -16,6 +17,7 @@ import argparse
 import sys
 import time
 
+from ..constants import BUILTIN_SHAPES
 from . import common
 
 HELP = "run a landing scene and print its landing metrics"
@@ -24,7 +26,9 @@ HELP = "run a landing scene and print its landing metrics"
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     common.add_config(parser, "scene", "paper_silicone")
     parser.add_argument("--until", type=float, help="simulated seconds (default: the scene's duration)")
-    parser.add_argument("--shape", help="shape model file for the asteroid (km), e.g. Bennu-Radar.obj")
+    parser.add_argument("--shape", metavar="NAME|FILE", help="the asteroid: a built-in body "
+                        f"({', '.join(BUILTIN_SHAPES)}) or a shape-model file (km) (default: the scene's; "
+                        "the paper scenes: bennu-radar)")
     common.add_set(parser, "scene", "probe.material=steel")
     common.add_json(parser)
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -53,7 +57,7 @@ def plot_landing(sim, path: str) -> None:
     for start in [e[1] for e in sim.events if e[0] > 0]:
         for ax in axes:
             ax.axvline(start, color="0.8", lw=0.5, zorder=0)
-    body = sim.asteroid.shape.name + (" (synthetic)" if sim.asteroid.shape.synthetic else "")
+    body = sim.asteroid.shape.label
     fig.suptitle(f"{sim.scene.name}: {sim.probe.material.name} chassis on {body}")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
@@ -70,7 +74,7 @@ def run(args: argparse.Namespace) -> int:
         raise common.UsageError(f"--until {args.until}: must be a positive number of seconds")
     overrides = common.overrides(args.set)
     if args.shape:
-        overrides["asteroid.shape_file"] = args.shape
+        overrides["asteroid.shape" if args.shape in BUILTIN_SHAPES else "asteroid.shape_file"] = args.shape
     scene = load_scene(args.config, overrides)
     common.check_output(args.json, "--json")
     common.check_matplotlib(args.plot, "--plot")
@@ -98,7 +102,9 @@ def run(args: argparse.Namespace) -> int:
     free = getattr(sim.integrator, "free", None)  # kick-drift's damped kicks clear of the surface
     report = {
         "scene": scene.name,
-        "asteroid": sim.asteroid.shape.name + (" (SYNTHETIC built-in body)" if sim.asteroid.shape.synthetic else ""),
+        "asteroid": sim.asteroid.shape.name,
+        "asteroid_source": sim.asteroid.shape.source,
+        "asteroid_synthetic": sim.asteroid.shape.synthetic,
         "material": sim.probe.material.name,
         "integrator": sim.integrator.name,
         "dt": sim.dt,
@@ -116,7 +122,7 @@ def run(args: argparse.Namespace) -> int:
     common.emit_json(report, args.json)
     if not printing_json:
         step = "adaptive" if sim.dt is None else f"{sim.dt:.3g} s"
-        print(f"scene {report['scene']} on {report['asteroid']}, chassis {report['material']}, "
+        print(f"scene {report['scene']} on {sim.asteroid.shape.label}, chassis {report['material']}, "
               f"{report['integrator']} dt={step}, {report['steps']} steps"
               + (f" and {report['free_steps']} damped kicks of {report['free_dt']:.3g} s" if free else "")
               + f", fast path {report['fast_path_s']:.1f} s, in {report['run_seconds']:.1f} s")

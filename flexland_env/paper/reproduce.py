@@ -1,6 +1,6 @@
 """Reproduce the paper's Sec. IV results and its Fig. 11: Figs. 11-16 and the landing table.
 
-    flexland reproduce-paper [--out docs/figures] [--quick] [--shape FILE.obj | --shape builtin]
+    flexland reproduce-paper [--out docs/figures] [--quick] [--shape NAME | --shape FILE.obj]
 
 * Fig. 12: rebound kinetic energy after the first contact against the chassis Young's
   modulus (1 MPa .. 300 GPa), with the escape energy at the first contact site.
@@ -32,8 +32,9 @@ contact. The landing runs the silicone scene from release for 360 s.
 Every run is cached (one summary row in ``<cache>/runs.csv`` and its time series in
 ``<cache>/<run id>.csv``); a rerun computes only what is missing. ``--quick`` uses the coarse
 chassis (``probe.edge_length: 0.15``), three moduli and the dome; its outputs are named
-``paper_quick_*``. The radar shape model is used when present; otherwise the built-in body,
-said in the output, the JSON and every figure title.
+``paper_quick_*``. The body is the scenes' own, the Bennu radar model (``bennu-radar``), unless
+``--shape`` names another built-in body or a shape file; the output, the JSON and every figure
+title say which.
 """
 
 from __future__ import annotations
@@ -59,7 +60,8 @@ from ..dynamics.metrics import SPELL_GAP, contact_spells
 from ..dynamics.steppers.rigid import RigidProbe
 from ..probe.chassis import BLOCKS_MASS, CHASSIS_MASS
 from ..recording.geometry import fit_rotation
-from ..resources import RADAR_MODEL
+from ..asteroid.builtin import builtin_label
+from ..constants import BUILTIN_SHAPES
 
 #: every run keeps kick-drift's step throughout (the scenes' damped kick clear of the surface off): the figures
 #: in docs/PAPER.md were made so, and the damped kick's energy error on the paper landing (1.5e-3 of the energy
@@ -107,15 +109,18 @@ PAPER = {"first_contact_s": 6.0, "later_contacts_s": [185.0, 235.0, 270.0, 310.0
 
 # ---------------------------------------------------------------------------------------- body
 def resolve_body(shape: str | None) -> tuple[dict, str]:
-    """Scene overrides for the body and a label saying which body it is."""
-    if shape == "builtin":
-        return {}, "built-in synthetic Bennu-like body (asked for)"
-    path = Path(shape) if shape else RADAR_MODEL
-    if path.is_file():
-        return {"asteroid.shape_file": str(path), "asteroid.units": "km"}, f"{path.name} (km)"
-    if shape:
-        raise SystemExit(f"--shape {shape}: no such file")
-    return {}, f"SYNTHETIC built-in body: the radar model {path} is absent"
+    """Scene overrides for the body and a label saying which body it is.
+
+    ``shape``: None (the scenes' own body), a built-in body's name or a shape-model file (km).
+    """
+    if shape is None:
+        return {}, builtin_label(load_scene(scene_path(MATERIALS["silicone_rubber"][0])).asteroid.body)
+    if shape in BUILTIN_SHAPES:
+        return {"asteroid.shape": shape}, builtin_label(shape)
+    path = Path(shape)
+    if not path.is_file():
+        raise SystemExit(f"--shape {shape}: neither a built-in body ({', '.join(BUILTIN_SHAPES)}) nor a file")
+    return {"asteroid.shape_file": str(path.resolve()), "asteroid.units": "km"}, f"{path.name} (shape file, km)"
 
 
 # ---------------------------------------------------------------------------------------- runs
@@ -645,8 +650,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, default=Path("docs") / "figures", help="folder for PNG, CSV, JSON")
     parser.add_argument("--quick", action="store_true", help=f"coarse chassis ({QUICK_EDGE} m), moduli "
                         f"{', '.join(f'{e:.3g}' for e in SWEEP_QUICK)} Pa; outputs named paper_quick_*")
-    parser.add_argument("--shape", help="shape model (km) or 'builtin' (default: the radar model "
-                        f"{RADAR_MODEL.name} when present, else the built-in body)")
+    parser.add_argument("--shape", metavar="NAME|FILE", help="the asteroid: a built-in body "
+                        f"({', '.join(BUILTIN_SHAPES)}) or a shape-model file (km) (default: the scenes' own, "
+                        "bennu-radar)")
     parser.add_argument("--cache", type=Path, default=Path("runs") / "reproduce_paper", help="folder of cached runs")
     parser.add_argument("--fresh", action="store_true", help="ignore the cache and run everything again")
     parser.add_argument("--only-cached", action="store_true", help="run nothing: draw what the cache holds and "

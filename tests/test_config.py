@@ -59,6 +59,14 @@ def test_the_paper_scenes_land_on_the_radar_model_and_the_body_can_be_swapped(tm
         load_scene("paper_silicone", {"asteroid.shape": "bennu-radar", "asteroid.shape_file": str(bennu_radar_path)})
 
 
+def test_the_paper_literal_scene_is_the_silicone_landing_with_the_papers_integrator():
+    literal, silicone = load_scene("paper_literal"), load_scene("paper_silicone")
+    assert literal.integrator.method == "rk45" and literal.asteroid.body == "bennu-radar"
+    assert (literal.asteroid, literal.initial, literal.simulation) == (silicone.asteroid, silicone.initial,
+                                                                      silicone.simulation)
+    assert literal.probe.material == silicone.probe.material == "silicone_rubber"
+
+
 def test_missing_scene_file():
     with pytest.raises(ConfigError, match="scene file not found: nowhere.yaml"):
         load_scene("nowhere.yaml")

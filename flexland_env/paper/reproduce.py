@@ -13,7 +13,9 @@
   spherical-cap chassis) from 0.1 m above the surface until its rebound is clear: snapshots,
   its deformation and energies against time, and a rerun recording (``paper_fig11_dome.rrd``,
   in the cache folder unless ``--recording`` says otherwise: 2.3 MB, kept out of git).
-* a table and ``paper_summary.json`` side by side with the paper's numbers (DESIGN.md section 2).
+* a table and ``paper_summary.json`` side by side with the paper's numbers (DESIGN.md section 2), with the
+  landing sequence's calibration (``calibration``: what ``scripts/calibrate_sequence.py`` wrote to the same
+  folder, or null).
 
 How each run is made: the built-in scenes ``configs/paper_<material>.yaml`` (the sweep's other
 moduli override ``probe.material`` of ``paper_silicone.yaml``). Chassis below
@@ -620,6 +622,15 @@ def write_landing(landed: dict, body_label: str, out: Path, prefix: str) -> None
     plot_landing_figures(landed, body_label, out, prefix)
 
 
+def calibration_of(out: Path, quick: bool) -> dict | None:
+    """The landing sequence's calibration on the default scene (``scripts/calibrate_sequence.py``) as written to
+    ``out``, or None when it has not been run there (it is not run here: it takes minutes)."""
+    from .calibrate import SCENE, output_prefix
+
+    path = out / f"{output_prefix(SCENE, quick)}calibration.json"
+    return json.loads(path.read_text()) if path.is_file() else None
+
+
 def report(sweep: list[dict], series: dict, landed: dict, body_label: str, quick: bool, out: Path,
            missing: list | None = None, dome: dict | None = None) -> dict:
     """Write the figures, their CSVs and ``paper[_quick]_summary.json``; print the tables; return the summary."""
@@ -636,6 +647,7 @@ def report(sweep: list[dict], series: dict, landed: dict, body_label: str, quick
     print_table(table, [("quantity", "quantity", "s"), ("paper", "paper", "s"), ("here", "here", "s")])
     summary = {"asteroid": body_label, "quick": quick, "edge_length_m": QUICK_EDGE if quick else 0.1,
                "missing_runs": missing or [], "paper": PAPER, "claims": claims(sweep, landed), "table": table,
+               "calibration": calibration_of(out, quick),
                "fig12": rows12, "landing": landed.get("summary"), "dome": dome.get("summary") if dome else None,
                "wall_s_total": float(sum(s["wall_s"] for s in sweep) + (landed["summary"]["wall_s"] if landed else 0))}
     with open(out / f"{prefix}summary.json", "w") as handle:

@@ -69,7 +69,7 @@ KNOWN_RESTITUTION = [
      "restitution": "about 0.05", "source": "Colwell, J.E., Taylor, M. (1999), Icarus 138, 241-248"},
     {"what": "laboratory: PRIME (parabolic flights) and COLLIDE, 1-230 cm/s; at 1e-2 g the projectile only embeds, "
              "below 1e-4 g the slowest impacts rebound",
-     "restitution": "0 (embedding) to a few tenths at the lowest energies",
+     "restitution": "0 (embedding); rebounds only at the lowest energies in microgravity",
      "source": "Brisset, J., et al. (2018), Progress in Earth and Planetary Science 5, 73"},
     {"what": "laboratory: a 10 cm sphere into quartz sand at 2-40 cm/s, effective gravity 0.2-1 m/s^2",
      "restitution": "0 (no rebound observed)", "source": "Murdoch, N., et al. (2017), MNRAS; arXiv:1702.05980"},

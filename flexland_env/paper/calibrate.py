@@ -18,8 +18,9 @@ So it is the calibration parameter, and the paper's *first hop only* is the cali
 
 Scene: ``--config``, by default ``paper_silicone`` as it is (the Bennu radar model, the silicone chassis at 0.1 m
 edges, kick-drift with the damped kick clear of the surface and the rigid fast path in flight; ``paper_literal``
-is the paper's own model); ``--quick`` takes the coarse 0.15 m chassis and a looser tolerance on ``e``. Each evaluation of ``T(e)`` stops at the hop's landing (or at ``FIT_HORIZON`` s, a hop
-still longer than the target); metrics as in ``flexland_env/dynamics/metrics.py``. Outputs in ``--out``:
+is the paper's own model); ``--quick`` takes the coarse 0.15 m chassis and a looser tolerance on ``e``. Each
+evaluation of ``T(e)`` stops at the hop's landing, at ``FIT_HORIZON`` s (a hop still longer than the target) or
+once the probe has stayed down ``SETTLED`` s (no hop); metrics as in ``flexland_env/dynamics/metrics.py``. Outputs in ``--out``:
 ``<prefix>calibration.json`` (``<prefix>``: ``paper_``, ``paper_quick_``, and the scene's name after ``paper_``
 for another scene than the default; every evaluation, the fit, the predictions, the paper's numbers, the table),
 ``.csv`` (the evaluations) and ``.png`` (the hop length against ``e``, and the heights of the two landings against
@@ -163,7 +164,8 @@ def fit(config: str, quick: bool, bracket: tuple[float, float], progress: bool =
 
 def landing(config: str, restitution: float | None, quick: bool, label: str, progress: bool = True,
             extra: dict | None = None) -> dict:
-    """The scene ``config`` over its duration at ``restitution`` (None: the scene's own): its metrics, hops and heights."""
+    """The scene ``config`` over its duration at ``restitution`` (None: the scene's own): its metrics, hops and
+    heights above the surface."""
     sim = Simulator(load_scene(config, scene_overrides(quick, restitution, extra)))
     until = sim.scene.simulation.duration
     cpu = time.process_time()
@@ -239,6 +241,7 @@ def plot(result: dict, path: Path) -> None:
         ax2.axvline(t, color="k", ls=":", lw=0.8)
     ax2.axvline(PAPER["rest_s"], color="k", ls="--", lw=0.8, label="paper: contacts (dotted), rest (dashed)")
     ax2.set_yscale("symlog", linthresh=0.1)
+    ax2.set_ylim(bottom=0.0)
     ax2.set_xlabel("time [s]")
     ax2.set_ylabel("centre of mass above the surface [m]")
     ax2.legend(fontsize=8)

@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from pathlib import Path
 
 from ..constants import BUILTIN_SHAPES
 from . import common
@@ -74,6 +75,9 @@ def run(args: argparse.Namespace) -> int:
         raise common.UsageError(f"--until {args.until}: must be a positive number of seconds")
     overrides = common.overrides(args.set)
     if args.shape:
+        if args.shape not in BUILTIN_SHAPES and not Path(args.shape).is_file():
+            raise common.UsageError(f"--shape {args.shape}: neither a built-in body ({', '.join(BUILTIN_SHAPES)}) "
+                                    "nor a file")
         overrides["asteroid.shape" if args.shape in BUILTIN_SHAPES else "asteroid.shape_file"] = args.shape
     scene = load_scene(args.config, overrides)
     common.check_output(args.json, "--json")

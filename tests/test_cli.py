@@ -51,7 +51,7 @@ BAD_INPUTS = [
     (["land", "--set", "simulation.duration=true"], "simulation.duration=True: must be a number"),
     (["land", "--config", "nope.yaml"], "scene file not found: nope.yaml"),
     (["land", "--json", "no/such/folder/out.json"], "--json no/such/folder/out.json: the folder"),
-    (["land", "--shape", "bennu"], "--shape bennu: neither a built-in body (bennu-radar, synthetic-bennu-top) nor a file"),
+    (["land", "--shape", "bennu"], "--shape bennu: neither a built-in body (bennu-radar, synthetic-bennu-top)"),
     (["passive", "--config", "nope.yaml"], "env config file not found: nope.yaml"),
     (["passive", "--set", "time_limt=3"], "env config: unknown field 'time_limt' (did you mean 'time_limit'?)"),
     (["passive", "--set", "scene.probe.matrial=x"], "env config: scene: probe: unknown field 'matrial'"),

@@ -1,6 +1,11 @@
-# The paper's own model, literally (Sec. III-IV), on its silicone landing (configs/paper_silicone.yaml: 1 MPa
-# silicone-rubber chassis, 44 kg, three 74 kg steel blocks, released at [0, 0, 260] m with [0.1, 0.1, -0.5] m/s)
-# where this project's defaults read the paper otherwise:
+# The paper's own model as printed (Sec. III-IV), on its silicone landing (configs/paper_silicone.yaml: 1 MPa
+# silicone-rubber chassis, 44 kg, three 74 kg steel blocks, released at [0, 0, 260] m with [0.1, 0.1, -0.5] m/s).
+# Each switch below sets one place where the paper can be read more than one way to its literal reading
+# (docs/DESIGN.md section 2, docs/PAPER.md):
+# * probe.bending: hinge -- Eq. 9 as printed, one rank-one bending strain per hinge;
+# * contact.law: per_point -- Eqs. 13-15 per mass point as printed, so the contact's total stiffness and
+#   damping grow with the number of points that touch;
+# * contact.damping_mass: point -- each mass point's own mass in Eq. 14's damping;
 # * the paper's integrator, RK45 (scipy's, at the landing benchmark's tolerances: rtol 1e-4, atol 1e-7 m), with
 #   the rigid fast path in flight, whose error is measured in docs/DYNAMICS.md (the paper integrates the flight too).
 name: paper_literal
@@ -16,6 +21,10 @@ probe:
   edge_length: 0.1
   blocks: rigid
   curvature: tan
+  bending: hinge
+contact:
+  law: per_point
+  damping_mass: point
 initial:
   position: [0.0, 0.0, 260.0]
   velocity: [0.1, 0.1, -0.5]

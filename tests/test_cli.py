@@ -3,6 +3,7 @@ nothing, the campaign forwarding, and the thin wrappers (``scripts/*.py``, ``pyt
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -50,6 +51,7 @@ BAD_INPUTS = [
     (["land", "--set", "simulation.duration=true"], "simulation.duration=True: must be a number"),
     (["land", "--config", "nope.yaml"], "scene file not found: nope.yaml"),
     (["land", "--json", "no/such/folder/out.json"], "--json no/such/folder/out.json: the folder"),
+    (["land", "--shape", "bennu"], "--shape bennu: neither a built-in body (bennu-radar, synthetic-bennu-top)"),
     (["passive", "--config", "nope.yaml"], "env config file not found: nope.yaml"),
     (["passive", "--set", "time_limt=3"], "env config: unknown field 'time_limt' (did you mean 'time_limit'?)"),
     (["passive", "--set", "scene.probe.matrial=x"], "env config: scene: probe: unknown field 'matrial'"),
@@ -111,3 +113,14 @@ def test_rerun_serve_streams_a_landing_live(tmp_path):
     assert done.returncode == 0, done.stderr[-2000:]
     assert "serving the recording at rerun+http://" in done.stdout
     assert sorted(p.name for p in tmp_path.iterdir()) == ["land.json"]  # streamed, no file
+
+
+@pytest.mark.parametrize(("shape", "asteroid", "synthetic"), [(None, "bennu-radar", False),
+                                                               ("synthetic-bennu-top", "synthetic-bennu-top", True)])
+def test_land_says_which_body_it_lands_on(shape, asteroid, synthetic, capsys):
+    """The main job lands on the Bennu radar model unless --shape names another body; the JSON names it."""
+    argv = ["land", "--until", "0.2", "--no-progress", "--json", "-"] + (["--shape", shape] if shape else [])
+    assert main(argv) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert (report["asteroid"], report["asteroid_synthetic"], report["asteroid_source"]) == (asteroid, synthetic,
+                                                                                            "builtin")

@@ -1,6 +1,6 @@
 """Reproduce the paper's Sec. IV results and its Fig. 11: Figs. 11-16 and the landing table.
 
-    flexland reproduce-paper [--out docs/figures] [--quick] [--shape FILE.obj | --shape builtin]
+    flexland reproduce-paper [--out docs/figures] [--quick] [--shape NAME | --shape FILE.obj]
 
 * Fig. 12: rebound kinetic energy after the first contact against the chassis Young's
   modulus (1 MPa .. 300 GPa), with the escape energy at the first contact site.
@@ -13,7 +13,9 @@
   spherical-cap chassis) from 0.1 m above the surface until its rebound is clear: snapshots,
   its deformation and energies against time, and a rerun recording (``paper_fig11_dome.rrd``,
   in the cache folder unless ``--recording`` says otherwise: 2.3 MB, kept out of git).
-* a table and ``paper_summary.json`` side by side with the paper's numbers (DESIGN.md section 2).
+* a table and ``paper_summary.json`` side by side with the paper's numbers (DESIGN.md section 2), with the
+  landing sequence's calibration (``calibration``: what ``scripts/calibrate_sequence.py`` wrote to the same
+  folder, or null).
 
 How each run is made: the built-in scenes ``configs/paper_<material>.yaml`` (the sweep's other
 moduli override ``probe.material`` of ``paper_silicone.yaml``). Chassis below
@@ -32,8 +34,9 @@ contact. The landing runs the silicone scene from release for 360 s.
 Every run is cached (one summary row in ``<cache>/runs.csv`` and its time series in
 ``<cache>/<run id>.csv``); a rerun computes only what is missing. ``--quick`` uses the coarse
 chassis (``probe.edge_length: 0.15``), three moduli and the dome; its outputs are named
-``paper_quick_*``. The radar shape model is used when present; otherwise the built-in body,
-said in the output, the JSON and every figure title.
+``paper_quick_*``. The body is the scenes' own, the Bennu radar model (``bennu-radar``), unless
+``--shape`` names another built-in body or a shape file; the output, the JSON and every figure
+title say which.
 """
 
 from __future__ import annotations
@@ -59,7 +62,8 @@ from ..dynamics.metrics import SPELL_GAP, contact_spells
 from ..dynamics.steppers.rigid import RigidProbe
 from ..probe.chassis import BLOCKS_MASS, CHASSIS_MASS
 from ..recording.geometry import fit_rotation
-from ..resources import RADAR_MODEL
+from ..asteroid.builtin import builtin_label
+from ..constants import BUILTIN_SHAPES
 
 #: every run keeps kick-drift's step throughout (the scenes' damped kick clear of the surface off): the figures
 #: in docs/PAPER.md were made so, and the damped kick's energy error on the paper landing (1.5e-3 of the energy
@@ -107,15 +111,18 @@ PAPER = {"first_contact_s": 6.0, "later_contacts_s": [185.0, 235.0, 270.0, 310.0
 
 # ---------------------------------------------------------------------------------------- body
 def resolve_body(shape: str | None) -> tuple[dict, str]:
-    """Scene overrides for the body and a label saying which body it is."""
-    if shape == "builtin":
-        return {}, "built-in synthetic Bennu-like body (asked for)"
-    path = Path(shape) if shape else RADAR_MODEL
-    if path.is_file():
-        return {"asteroid.shape_file": str(path), "asteroid.units": "km"}, f"{path.name} (km)"
-    if shape:
-        raise SystemExit(f"--shape {shape}: no such file")
-    return {}, f"SYNTHETIC built-in body: the radar model {path} is absent"
+    """Scene overrides for the body and a label saying which body it is.
+
+    ``shape``: None (the scenes' own body), a built-in body's name or a shape-model file (km).
+    """
+    if shape is None:
+        return {}, builtin_label(load_scene(scene_path(MATERIALS["silicone_rubber"][0])).asteroid.body)
+    if shape in BUILTIN_SHAPES:
+        return {"asteroid.shape": shape}, builtin_label(shape)
+    path = Path(shape)
+    if not path.is_file():
+        raise SystemExit(f"--shape {shape}: neither a built-in body ({', '.join(BUILTIN_SHAPES)}) nor a file")
+    return {"asteroid.shape_file": str(path.resolve()), "asteroid.units": "km"}, f"{path.name} (shape file, km)"
 
 
 # ---------------------------------------------------------------------------------------- runs
@@ -615,6 +622,15 @@ def write_landing(landed: dict, body_label: str, out: Path, prefix: str) -> None
     plot_landing_figures(landed, body_label, out, prefix)
 
 
+def calibration_of(out: Path, quick: bool) -> dict | None:
+    """The landing sequence's calibration on the default scene (``scripts/calibrate_sequence.py``) as written to
+    ``out``, or None when it has not been run there (it is not run here: it takes minutes)."""
+    from .calibrate import SCENE, output_prefix
+
+    path = out / f"{output_prefix(SCENE, quick)}calibration.json"
+    return json.loads(path.read_text()) if path.is_file() else None
+
+
 def report(sweep: list[dict], series: dict, landed: dict, body_label: str, quick: bool, out: Path,
            missing: list | None = None, dome: dict | None = None) -> dict:
     """Write the figures, their CSVs and ``paper[_quick]_summary.json``; print the tables; return the summary."""
@@ -631,6 +647,7 @@ def report(sweep: list[dict], series: dict, landed: dict, body_label: str, quick
     print_table(table, [("quantity", "quantity", "s"), ("paper", "paper", "s"), ("here", "here", "s")])
     summary = {"asteroid": body_label, "quick": quick, "edge_length_m": QUICK_EDGE if quick else 0.1,
                "missing_runs": missing or [], "paper": PAPER, "claims": claims(sweep, landed), "table": table,
+               "calibration": calibration_of(out, quick),
                "fig12": rows12, "landing": landed.get("summary"), "dome": dome.get("summary") if dome else None,
                "wall_s_total": float(sum(s["wall_s"] for s in sweep) + (landed["summary"]["wall_s"] if landed else 0))}
     with open(out / f"{prefix}summary.json", "w") as handle:
@@ -645,8 +662,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, default=Path("docs") / "figures", help="folder for PNG, CSV, JSON")
     parser.add_argument("--quick", action="store_true", help=f"coarse chassis ({QUICK_EDGE} m), moduli "
                         f"{', '.join(f'{e:.3g}' for e in SWEEP_QUICK)} Pa; outputs named paper_quick_*")
-    parser.add_argument("--shape", help="shape model (km) or 'builtin' (default: the radar model "
-                        f"{RADAR_MODEL.name} when present, else the built-in body)")
+    parser.add_argument("--shape", metavar="NAME|FILE", help="the asteroid: a built-in body "
+                        f"({', '.join(BUILTIN_SHAPES)}) or a shape-model file (km) (default: the scenes' own, "
+                        "bennu-radar)")
     parser.add_argument("--cache", type=Path, default=Path("runs") / "reproduce_paper", help="folder of cached runs")
     parser.add_argument("--fresh", action="store_true", help="ignore the cache and run everything again")
     parser.add_argument("--only-cached", action="store_true", help="run nothing: draw what the cache holds and "

@@ -154,6 +154,26 @@ def test_landing_rows_hold_the_draws_and_consistent_outcomes(campaign, rows):
             assert math.hypot(rows["rest_x"][k], rows["rest_y"][k]) == pytest.approx(rows["distance_from_site"][k])
 
 
+def test_landing_rows_do_not_depend_on_the_blas_threads_the_body_was_built_on(monkeypatch):
+    """The scenes' body is built once per process and shared (Asteroid.from_config): whether a process first built it
+    on two BLAS threads (as the env's simulators do outside a campaign) or on one, the landings' rows are the same
+    bits."""
+    from threadpoolctl import threadpool_limits
+
+    from flexland_env.asteroid import body
+    from flexland_env.dynamics.scene import SceneModel
+
+    campaign = build_campaign(small(landings=2, batch=2, time_limit=20.0))
+    tables = []
+    for threads in (2, 1):
+        monkeypatch.setattr(body, "_BUILT", {})
+        with threadpool_limits(limits=threads, user_api="blas"):
+            SceneModel(campaign.load_scene())  # the body is built here, on this many BLAS threads
+        rows = run_landings(campaign, 0, 2)
+        tables.append({name: column for name, column in rows.items() if name not in RUN_COLUMNS})
+    assert tables[0] == tables[1]
+
+
 def test_a_landing_that_fails_is_a_row_not_a_crash():
     campaign = build_campaign(small(landings=2, batch=2, parameters={
         **SMALL["parameters"], "release.height": {"choice": [0.6, 0.001]}, "attitude.tilt": 20.0}))

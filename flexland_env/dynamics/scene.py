@@ -44,9 +44,13 @@ class SceneModel:
     def __init__(self, scene: SceneConfig):
         self.scene = scene
         start = np.asarray(scene.initial.position, dtype=float)
-        self.asteroid = Asteroid.from_config(scene.asteroid, site_direction=start)
-        self.probe: ProbeModel = build_probe_model(scene.probe, scene.contact)
-        self.core = Core.build(self.probe, self.asteroid, scene.contact)
+        # on one BLAS thread: the sums of the body's least-squares surface fit are ordered by BLAS's thread
+        # count, and the body is built once per process and shared (Asteroid.from_config), so a body built on
+        # more threads would give every later scene of the process other bits than a process that built it on one
+        with one_blas_thread():
+            self.asteroid = Asteroid.from_config(scene.asteroid, site_direction=start)
+            self.probe: ProbeModel = build_probe_model(scene.probe, scene.contact)
+            self.core = Core.build(self.probe, self.asteroid, scene.contact)
         self.gravity = gravity_bundle(self.asteroid.gravity)
 
     @property

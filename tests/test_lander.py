@@ -179,6 +179,34 @@ def test_probes_are_independent_of_each_other_and_of_the_threads(simulator):
         assert np.array_equal(alone.omega[0], together.omega[i])
 
 
+def test_a_probe_reset_with_another_contact_law_lands_as_the_landers_of_that_law(simulator):
+    """Three probes of one landers object, two reset with the contact law of scenes whose regolith, restitution and
+    friction differ: each lands bit for bit as a landers object built on its own scene (its contact step
+    included); a scene that differs in more than its contact section is refused."""
+    laws = [{}, {"contact.restitution": 0.15, "contact.friction": 0.4},
+            {"contact.regolith_young_modulus": 2e7, "contact.restitution": 0.5}]
+    models = [Simulator(load_scene(None, {**LANDING, **law})).model for law in laws]
+    together = Landers(simulator.model, 3, threads=1)
+    for i, model in enumerate(models):
+        together.reset(i, simulator.scene.initial, None if i == 0 else model)
+    for k in range(1, 61):
+        together.advance(0.5 * k)
+    assert len(set(together.contact_dt)) == 3  # the regolith sets the stable step
+    tracks = set()
+    for i, model in enumerate(models):
+        alone = Landers(model, 1, threads=1)
+        alone.reset(0, simulator.scene.initial)
+        for k in range(1, 61):
+            alone.advance(0.5 * k)
+        assert alone.dt == together.contact_dt[i]
+        assert np.array_equal(alone.centre[0], together.centre[i]) and np.array_equal(alone.omega[0], together.omega[i])
+        tracks.add(tuple(alone.centre[0]))
+    assert len(tracks) == 3, "the contact laws should land the probe differently"
+    other = Simulator(load_scene(None, {**LANDING, "integrator.safety": 0.3})).model
+    with pytest.raises(ValueError, match="more than its contact section"):
+        together.reset(0, simulator.scene.initial, other)
+
+
 def test_a_scene_with_a_flexible_probe_is_refused():
     with pytest.raises(ValueError, match="probe.model: rigid"):
         Landers(Simulator(load_scene(None, {"probe.edge_length": 0.15})).model, 2)

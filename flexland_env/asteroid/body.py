@@ -5,11 +5,12 @@ room imports no configuration code)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .gravity import GravityModel, make_gravity
+from .gravity import GravityModel, PolyhedronGravity, make_gravity
 from .shape import ShapeModel, load_shape
 from .surface import GridSurface, Surface, make_surface
 
@@ -69,6 +70,12 @@ class Asteroid:
             "plane": lambda: make_surface("plane", point=site, normal=harmonics.query(site).normal[0]),
         }[config.surface.model]()
         return cls(shape=shape, gravity=gravity, surface=surface, spin_rate=config.spin_rate, gm=exact.gm, site=site)
+
+    @cached_property
+    def exact_gravity(self) -> PolyhedronGravity:
+        """The exact polyhedron of the body with its ``gm`` (whatever its gravity rung), built on first use and kept
+        with the body (building it takes tens of milliseconds; it holds no state)."""
+        return PolyhedronGravity.from_gm(self.shape, self.gm)
 
     @property
     def spin_vector(self) -> np.ndarray:

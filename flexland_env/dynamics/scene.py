@@ -111,10 +111,10 @@ class SceneModel:
         with one_blas_thread():
             return point_compliance(self.probe)
 
-    @cached_property
+    @property
     def exact_gravity(self) -> PolyhedronGravity:
-        """The exact polyhedron of the scene's body (whatever rung the dynamics use)."""
-        return PolyhedronGravity.from_gm(self.asteroid.shape, self.asteroid.gm)
+        """The exact polyhedron of the scene's body (whatever rung the dynamics use; the body's, built once)."""
+        return self.asteroid.exact_gravity
 
     # ------------------------------------------------------------------ reading a state
     def centre_of_mass(self, state: State) -> tuple[np.ndarray, np.ndarray]:

@@ -34,7 +34,7 @@ from numba import njit, types
 from numba.experimental import structref
 
 from ...asteroid.fields import ANCHORED, Gravity, anchor_gravity, surface_at
-from ..core import Points
+from ..core import Contact, Points
 from ...rotations import quaternion_to_matrix
 from ..stability import fixed_step, rigid_time_step
 from ..workspace import Workspace
@@ -90,7 +90,9 @@ class LanderRows(NamedTuple):
     last kick (as :attr:`flexland_env.dynamics.steppers.rigid.RigidProbe.previous`), the contact points'
     ``springs`` (N,nc,3) [m] and ``clearance`` (N,nc) [m], the ledger's ``integrals`` (N,3) [J], its share of the
     mass over its contact points ``contact_mass`` (N,nc) [kg], its gravity ``fields`` (N,17)
-    (:class:`flexland_env.asteroid.fields.Gravity`) and its jets' forces ``jet_force`` (N,B,3) [N]."""
+    (:class:`flexland_env.asteroid.fields.Gravity`), its jets' forces ``jet_force`` (N,B,3) [N], and its contact:
+    the law's constants ``laws`` (N,6) (the fields of :class:`flexland_env.dynamics.core.Contact` in their order,
+    :func:`contact_law`), the contact points' moduli ``e_star`` (N,nc) [Pa] and the contact step ``dt`` (N,) [s]."""
 
     time: np.ndarray
     origin: np.ndarray
@@ -105,6 +107,16 @@ class LanderRows(NamedTuple):
     contact_mass: np.ndarray
     fields: np.ndarray
     jet_force: np.ndarray
+    laws: np.ndarray
+    e_star: np.ndarray
+    dt: np.ndarray
+
+
+@njit(cache=True, inline="always")
+def contact_law(values):
+    """The :class:`flexland_env.dynamics.core.Contact` whose fields are ``values`` (6,) in their order
+    (a row of :attr:`LanderRows.laws`)."""
+    return Contact(values[0], values[1], values[2], values[3], values[4], values[5])
 
 
 class LanderLog(NamedTuple):
@@ -192,15 +204,16 @@ def advance_lander(until, dt, dt_flight, time, body, motion, around, work, event
 
 
 @njit(cache=True, nogil=True)
-def advance_landers(order, until, active, dt, dt_flight, arrays):
-    """Advance every ``active`` probe i of ``order`` (indices) to ``until[i]`` [s] (:func:`advance_lander`).
+def advance_landers(order, until, active, dt_flight, arrays):
+    """Advance every ``active`` probe i of ``order`` (indices) to ``until[i]`` [s] (:func:`advance_lander`, at its
+    own contact step ``rows.dt[i]``).
 
     Releases the GIL, so threads can advance disjoint sets of probes at once. ``arrays`` (:class:`LanderArrays`):
     ``rows`` (:class:`LanderRows`) and ``work`` (:class:`~flexland_env.dynamics.steppers.rigid.RigidScratch`) hold each probe's arrays (a leading
     axis N); the frozen probe ``body`` (:class:`~flexland_env.dynamics.steppers.rigid.RigidBody`) and the
     :class:`~flexland_env.dynamics.steppers.rigid.Surroundings` ``shared`` (spin, the contact points' arrays,
-    surface, contact law, gravity rung) are the same for all (a probe's own contact mass, gravity field and jets
-    are in its rows). Writes each probe's ``rows.time`` and its ``log`` (:class:`LanderLog`), whose ``steps`` it
+    surface, gravity rung) are the same for all (a probe's own contact law, contact moduli, contact mass, gravity
+    field and jets are in its rows). Writes each probe's ``rows.time`` and its ``log`` (:class:`LanderLog`), whose ``steps`` it
     adds to.
     """
     body, shared, rows, work, log = arrays.body, arrays.shared, arrays.rows, arrays.work, arrays.log
@@ -227,10 +240,10 @@ def advance_landers(order, until, active, dt, dt_flight, arrays):
         mine = RigidScratch(pos[i].copy(), vel[i].copy(), force[i].copy(), spring_out[i].copy(),
                             spring_rate[i].copy(), in_contact[i].copy(), penetration[i].copy(), depth[i].copy(),
                             normals[i].copy(), radii[i].copy(), placed[i].copy(), touching[i].copy(), led[i].copy())
-        points = Points(p.mass, p.block, p.offset, p.contact_offset, contact_mass[i].copy(), p.e_star)
-        around = Surroundings(shared.spin, points, shared.surface, shared.contact,
+        points = Points(p.mass, p.block, p.offset, p.contact_offset, contact_mass[i].copy(), rows.e_star[i])
+        around = Surroundings(shared.spin, points, shared.surface, contact_law(rows.laws[i]),
                               Gravity(g.code, g.polyhedron, rows.fields[i]), rows.jet_force[i])
-        s, t, n, c, w, k = advance_lander(until[i], dt, dt_flight, time[i], body, motion, around, mine,
+        s, t, n, c, w, k = advance_lander(until[i], rows.dt[i], dt_flight, time[i], body, motion, around, mine,
                                           log.events[i], log.contacts[i], rotation, scratch, point)
         centre[i], velocity[i], attitude[i], omega[i] = motion.centre, motion.velocity, motion.attitude, motion.omega
         springs[i], clearance[i], integrals[i] = motion.springs, motion.clearance, motion.integrals
@@ -324,7 +337,8 @@ class Landers:
     parameters and integrator settings; the scene must have ``probe.model: rigid``); the contact step ``dt`` is the
     scene's fixed step against the limit of the contact points kept (``stability``).
     The probe's rest shape is frozen once; each probe i has its own pose, rates, friction springs
-    and broad-phase clearances. ``reset(i, initial)`` places probe i; ``advance(until)`` moves
+    and broad-phase clearances, and may have a contact law of its own (``reset``'s ``contact_model``: the
+    landings of a campaign whose regolith is drawn share one landers object). ``reset(i, initial)`` places probe i; ``advance(until)`` moves
     every active probe; the read-outs (``centre_of_mass(i)``, ``rotation(i)`` ...) are per probe.
     ``dt_flight`` [s] is the longest flight step, ``threads`` how many threads share the probes
     (default: the CPU count, at most N; each advance deals the probes out to them by their cost),
@@ -360,8 +374,7 @@ class Landers:
         self.candidates = keep
         # the contact limit of these points alone (the scene's integrator.dt / safety / unsafe apply)
         self.stability = rigid_time_step(model.probe, scene.contact, keep)
-        self.dt = float(fixed_step(scene.integrator, self.stability,
-                                   "the rigid probe's stable contact step on its hull points"))
+        self._dt = self._contact_step(model)
         self.shape = np.ascontiguousarray(body.points[keep])
         self.contact_arrays = tuple(np.ascontiguousarray(a[keep]) for a in (mass, block, offset, contact_offset,
                                                                              e_star))
@@ -381,6 +394,10 @@ class Landers:
         self.fields = np.tile(self._work.field, (n, 1))  # each probe anchors its own gravity field
         self.jet_force = np.zeros((n, model.probe.n_blocks, 3))
         self.contact_mass = np.zeros((n, nc))
+        # each probe's contact: the scene's until a reset gives it another (reset's contact_model)
+        self.laws = np.tile(np.array(tuple(core.contact), dtype=float), (n, 1))
+        self.e_star = np.tile(self.contact_arrays[4], (n, 1))
+        self.contact_dt = np.full(n, self._dt)
         self.work = rigid_scratch(nc, (n,))
         self.events = np.zeros((n, EVENT_CAPACITY, 6))
         self.n_events = np.zeros(n, dtype=np.int64)
@@ -407,6 +424,24 @@ class Landers:
     def n_contact_points(self) -> int:
         return int(self.candidates.size)
 
+    @property
+    def dt(self) -> float:
+        """The contact step [s] of the landers' scene (a probe reset with another contact law steps at that law's:
+        ``contact_dt``). Setting it sets every probe's step."""
+        return self._dt
+
+    @dt.setter
+    def dt(self, value: float) -> None:
+        self._dt = float(value)
+        self.contact_dt[:] = self._dt
+
+    def _contact_step(self, model) -> float:
+        """The contact step [s] of ``model``'s contact law on the contact points kept (the scene's integrator.dt /
+        safety / unsafe apply)."""
+        stability = rigid_time_step(model.probe, model.scene.contact, self.candidates)
+        return float(fixed_step(model.scene.integrator, stability,
+                                "the rigid probe's stable contact step on its hull points"))
+
     def _start(self, initial):
         """The state ``initial`` gives, refreshed in the landers' workspace as a new simulator's start is: jets off,
         every point queried, the anchored gravity anchored at its centre of mass."""
@@ -419,9 +454,25 @@ class Landers:
         self.model.refresh(state, work)
         return state
 
-    def reset(self, i: int, initial) -> None:
+    def reset(self, i: int, initial, contact_model=None) -> None:
         """Place probe ``i`` at ``initial`` (an :class:`flexland_env.config.InitialConfig`), springs unloaded, its
-        contact law's history started afresh (no last kick, the contacts it starts with no onsets)."""
+        contact law's history started afresh (no last kick, the contacts it starts with no onsets).
+
+        ``contact_model``: the :class:`~flexland_env.dynamics.scene.SceneModel` of a scene that differs from the
+        landers' own in its ``contact`` section only (regolith, restitution, friction, ...): probe ``i`` then
+        touches the ground with that law and its contact moduli, at that law's stable step (ValueError for a
+        scene that differs in more). None: the landers' own scene (its ``dt``)."""
+        if contact_model is None:
+            contact_model, dt = self.model, self._dt
+        else:
+            own = self.model.scene
+            if dataclasses.replace(contact_model.scene, contact=own.contact) != own:
+                raise ValueError("contact_model: its scene differs from the landers' scene in more than its contact "
+                                 "section")
+            dt = self._contact_step(contact_model)
+        self.laws[i] = tuple(contact_model.core.contact)
+        self.e_star[i] = contact_model.probe.e_star[self.candidates]
+        self.contact_dt[i] = dt
         state = self._start(initial)
         body = RigidProbe(self.model, state, self._work)
         q = np.asarray(initial.attitude, dtype=float)
@@ -457,7 +508,7 @@ class Landers:
         self._costs = self.steps.copy()  # the last advance's steps: what each probe will cost now
         self.steps[:] = 0
         while active.any():
-            arguments = (until, active, self.dt, self.dt_flight, self._arrays)
+            arguments = (until, active, self.dt_flight, self._arrays)
             if self._pool is None:
                 advance_landers(np.flatnonzero(active), *arguments)
             else:
@@ -477,8 +528,9 @@ class Landers:
         return lander_arrays(body, self._shared(), self._rows(), self.work, self._log())
 
     def _shared(self) -> Surroundings:
-        """What acts on every probe alike: the spin, the contact points' arrays (each probe's own contact mass is
-        in its rows), the surface, the contact law and the gravity rung (each probe's own field in its rows)."""
+        """What acts on every probe alike: the spin, the contact points' arrays (each probe's own contact mass and
+        moduli are in its rows), the surface, the scene's contact law (each probe's own in its rows) and the gravity
+        rung (each probe's own field in its rows)."""
         core = self.model.core
         mass_c, block_c, offset_c, contact_offset_c, e_star_c = self.contact_arrays
         gravity = self._work.gravity
@@ -489,7 +541,8 @@ class Landers:
     def _rows(self) -> LanderRows:
         """Each probe's own arrays (the same arrays) as the kernels take them."""
         return LanderRows(self.time, self.origin, self.centre, self.velocity, self.attitude, self.omega, self.previous,
-                          self.springs, self.clearance, self.integrals, self.contact_mass, self.fields, self.jet_force)
+                          self.springs, self.clearance, self.integrals, self.contact_mass, self.fields, self.jet_force,
+                          self.laws, self.e_star, self.contact_dt)
 
     def _log(self) -> LanderLog:
         """Each probe's report arrays (the same arrays) as the kernels write them."""

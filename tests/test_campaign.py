@@ -286,3 +286,28 @@ def test_pawn_sensitivity_puts_the_parameter_an_output_depends_on_above_the_dumm
         noise = indices["(dummy)"]["median"]
         assert indices[parameter]["median"] > 0.4 > 2 * noise
         assert all(indices[n]["median"] < 2 * noise + 0.05 for n in campaign.drawn if n != parameter), out
+
+
+# ------------------------------------------------------------------ the policy controller
+def test_a_policy_campaign_runs_and_its_rows_depend_only_on_the_landing():
+    """The committed policy flies two landings; their rows are the same bits when run again, alone or together,
+    and the policy's landings are not the passive probe's."""
+    pytest.importorskip("stable_baselines3")
+    data = small(landings=2, batch=2, time_limit=20.0, controller="policy ppo50")
+    campaign = build_campaign(data)
+    assert campaign.policy == "ppo50"
+    together = run_landings(campaign, 0, 2)
+    alone = {k: run_landings(campaign, 0, 1)[k] + run_landings(campaign, 1, 2)[k] for k in together}
+    passive = run_landings(build_campaign(small(landings=2, batch=2, time_limit=20.0)), 0, 2)
+    for name in together:
+        if name not in RUN_COLUMNS:
+            assert alone[name] == together[name], name
+    assert all(o in ("settled", "overturned", "escaped", "time_limit") for o in together["outcome"])
+    assert together["end_x"] != passive["end_x"]
+
+
+@pytest.mark.parametrize("controller, match", [("policy", "controller"), ("policy nothing_here", "nothing_here"),
+                                               ("passive ppo50", "controller"), ("pid", "controller")])
+def test_a_bad_controller_fails_at_load_naming_the_field(controller, match):
+    with pytest.raises(ConfigError, match=match):
+        build_campaign(small(controller=controller))

@@ -13,7 +13,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import flexland_env  # noqa: F401  (registers FlexProbeLanding-v0)
-from flexland_env.config import ConfigError
+from flexland_env.config import ConfigError, InitialConfig
 from flexland_env.envs import OBSERVATION_NAMES, EnvConfig, FlexProbeLanding, load_env_config
 from flexland_env.envs.backends import READINGS, read_simulator
 from flexland_env.envs.reward import TERMS
@@ -204,6 +204,41 @@ def test_paper_case_is_deterministic(env):
     a, _ = paper.reset(seed=0)
     b, _ = paper.reset(seed=99)
     assert a.tobytes() == b.tobytes()
+
+
+def test_a_given_start_and_site_are_the_episode_s(env):
+    """reset(options={"start", "site"}) places the probe there: its first observation is the start seen from the
+    site (the centre of mass, offset from the chassis centre by the blocks, aside), the same whatever the seed."""
+    drawn, _ = env.reset(seed=3)
+    site, frame = env.site.copy(), env.frame.copy()
+    start = InitialConfig(position=tuple(site + 0.3 * frame[2] + 0.1 * frame[0]),
+                          velocity=tuple(-0.02 * frame[2]), attitude=(1.0, 0.0, 0.0, 0.0),
+                          angular_velocity=(0.0, 0.0, 0.0))
+    a, _ = env.reset(seed=0, options={"start": start, "site": site})
+    b, _ = env.reset(seed=9, options={"start": start, "site": site})
+    assert a.tobytes() == b.tobytes() and a.tobytes() != drawn.tobytes()
+    np.testing.assert_array_equal(env.site, site)
+    com = env.sim.centre_of_mass()[0]
+    np.testing.assert_allclose(a[:3], frame @ (com - site), rtol=1e-6)
+    np.testing.assert_allclose(a[:3], [0.1, 0.0, 0.3], atol=0.05)
+    np.testing.assert_allclose(a[3:6], [0.0, 0.0, -0.02], atol=1e-6)
+    obs, *_ = env.step(np.zeros(9, np.float32))
+    assert obs[2] < a[2]  # descending
+
+
+@pytest.mark.parametrize("options, match", [
+    ({"start": None, "site": None}, "InitialConfig"), ({"site": [0.0, 0.0, 0.0]}, "exactly 'start'"),
+    ({"begin": 1}, "exactly 'start'"), ("far", "off the surface"), ("low", "touches the surface")])
+def test_a_bad_given_start_raises_naming_it(env, options, match):
+    env.reset(seed=1)
+    site, frame = env.site.copy(), env.frame
+    above = InitialConfig(position=tuple(site + 0.3 * frame[2]))
+    if options == "far":
+        options = {"start": above, "site": site + 0.5 * frame[2]}
+    elif options == "low":
+        options = {"start": InitialConfig(position=tuple(site)), "site": site}
+    with pytest.raises(ValueError, match=match):
+        env.reset(options=options)
 
 
 def test_gymnasium_check_env_passes_without_warnings():

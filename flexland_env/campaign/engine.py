@@ -5,12 +5,19 @@ dict of columns (:func:`columns`). It is the unit of work of every runner (a Ray
 loop), and landing i's row depends only on the campaign and i (apart from the run columns
 :data:`RUN_COLUMNS`).
 
-Stepping (``Campaign.batched``): the landings of a task that share a scene (the same scene parameters)
-share one batched lander object (:class:`flexland_env.dynamics.steppers.landers.Landers` by default), advanced
-``sample_interval`` at a time and sampled after each advance for the landing metrics; a landing stops at
-rest (the metrics' rest test met), 500 m above the surface or at the time limit. Otherwise each landing
-has its own :class:`flexland_env.dynamics.Simulator`, advanced ``sample_interval`` at a time until its
-metrics find it at rest or the time limit.
+Stepping (``Campaign.batched``): the landings of a task whose scenes differ at most in their contact section
+(``scene.contact.*`` parameters: regolith, restitution, friction) share one batched lander object
+(:class:`flexland_env.dynamics.steppers.landers.Landers` by default), each landing with its own contact law
+(``Landers.reset``'s ``contact_model``), advanced ``sample_interval`` at a time and sampled after each advance
+for the landing metrics; a landing stops at rest (the metrics' rest test met), 500 m above the surface or at
+the time limit. Otherwise each landing has its own :class:`flexland_env.dynamics.Simulator`, advanced
+``sample_interval`` at a time until its metrics find it at rest or the time limit.
+
+Policy (``controller: policy NAME``): each landing is an episode of the env
+(:class:`flexland_env.envs.landing.FlexProbeLanding` with the policy's env settings, the landing's scene and the
+campaign's time limit; one env per scene), reset at the landing's release state and site
+(``reset(options={"start": ..., "site": ...})``) and flown by the policy (its deterministic action) until the
+episode ends; the metrics are the env's.
 
 Outcomes (from :func:`flexland_env.dynamics.metrics.landing_metrics`): ``settled`` (at rest, upright),
 ``overturned`` (at rest on its back), ``escaped`` (the metrics' escape test), ``time_limit`` (none of these
@@ -24,12 +31,14 @@ import os
 import socket
 import sys
 import time
+from functools import cache
 
 import numpy as np
 
 from ..dynamics import SimulationError, Simulator
 from ..dynamics.steppers.landers import READINGS
 from ..dynamics.metrics import ESCAPE_ALTITUDE, landing_metrics
+from ..dynamics.scene import SceneModel
 from ..dynamics.threads import one_blas_thread
 from .distributions import unit_design
 from .release import landing_site, release_state, site_frame
@@ -37,7 +46,7 @@ from .schema import Campaign, load_landers_class
 
 OUTCOMES = ("settled", "overturned", "escaped", "time_limit", "failure")
 #: the columns that describe the run rather than the landing: wall and CPU seconds (the process' times over the
-#: landing's group, the landings of its task that share its scene, shared equally), the worker process
+#: landing's group, the landings of its task stepped together (see the module docstring), shared equally), the worker process
 #: (:func:`worker_name`) and its host.
 RUN_COLUMNS = ("wall_s", "cpu_s", "worker", "host")
 #: the outcome columns, their types ("f": float64, "b": bool, "i": int64, "s": string) and meaning. Site
@@ -83,16 +92,18 @@ def run_landings(campaign: Campaign, start: int, stop: int) -> dict:
 def _run_landings(campaign: Campaign, start: int, stop: int) -> dict:
     values = draws(campaign, start, stop)
     scene_names = [n for n in campaign.drawn if n.startswith("scene.")]
+    # the batched landers step landings of different contact laws together
+    grouped = [n for n in scene_names if not (campaign.batched and n.startswith("scene.contact."))]
     groups: dict = {}
     for k, v in enumerate(values):
-        groups.setdefault(tuple(repr(v[n]) for n in scene_names), []).append(k)
+        groups.setdefault(tuple(repr(v[n]) for n in grouped), []).append(k)
     rows: list = [None] * len(values)
     worker, host = worker_name(), socket.gethostname()
+    runner = _run_policy if campaign.policy else _run_batched if campaign.batched else _run_simulated
     for members in groups.values():
         began, cpu = time.perf_counter(), time.process_time()
-        scene = campaign.load_scene({n: values[members[0]][n] for n in scene_names})
-        runner = _run_batched if campaign.batched else _run_simulated
-        outcomes = runner(campaign, scene, [values[k] for k in members])
+        scenes = [{n: values[k][n] for n in scene_names} for k in members]
+        outcomes = runner(campaign, scenes, [values[k] for k in members])
         wall = (time.perf_counter() - began) / len(members)
         cpu = (time.process_time() - cpu) / len(members)
         for k, outcome in zip(members, outcomes):
@@ -150,8 +161,11 @@ def _outcome(campaign: Campaign, metrics, site, frame, end_com, failure: str | N
             "distance_from_site": distance}
 
 
-def _run_batched(campaign: Campaign, scene, params: list[dict]) -> list[dict]:
-    """The landings of one scene on one batched lander object (see the module docstring)."""
+def _run_batched(campaign: Campaign, scene_values: list[dict], params: list[dict]) -> list[dict]:
+    """The landings of parameters ``params`` and scene parameters ``scene_values`` (differing at most in the contact
+    section) on one batched lander object (see the module docstring)."""
+    scenes = [campaign.load_scene(v) for v in scene_values]
+    scene = scenes[0]
     sim = Simulator(scene)
     landers = load_landers_class(campaign.landers_class)(sim.model, len(params), threads=1)
     n = len(params)
@@ -162,7 +176,7 @@ def _run_batched(campaign: Campaign, scene, params: list[dict]) -> list[dict]:
         sim.reset_state(initial)  # the simulator tells whether the start touches the surface
         if sim.work.in_contact.any():
             failure[i] = "the release state touches the surface"
-        landers.reset(i, initial)
+        landers.reset(i, initial, None if scenes[i] == scene else SceneModel(scenes[i]))
     columns = {"com": READINGS["com"], "com_speed": READINGS["speed"], "contacts": READINGS["contacts"],
                "contact_point": READINGS["contact_point"], "up_dot_normal": READINGS["up_dot_normal"]}
     n_steps = int(np.ceil(campaign.time_limit / campaign.sample_interval - 1e-9))
@@ -212,11 +226,12 @@ def _run_batched(campaign: Campaign, scene, params: list[dict]) -> list[dict]:
     return out
 
 
-def _run_simulated(campaign: Campaign, scene, params: list[dict]) -> list[dict]:
-    """The landings of one scene, each on its own simulator (see the module docstring)."""
+def _run_simulated(campaign: Campaign, scene_values: list[dict], params: list[dict]) -> list[dict]:
+    """The landings of parameters ``params`` and scene parameters ``scene_values``, each on its own simulator (see
+    the module docstring)."""
     out = []
-    for p in params:
-        sim = Simulator(scene)
+    for values, p in zip(scene_values, params):
+        sim = Simulator(campaign.load_scene(values))
         site, frame, initial = _start(sim, p)
         sim.reset_state(initial)
         failure = "the release state touches the surface" if sim.work.in_contact.any() else None
@@ -231,4 +246,47 @@ def _run_simulated(campaign: Campaign, scene, params: list[dict]) -> list[dict]:
             if sim.metrics().rest_time is not None:
                 break
         out.append(_outcome(campaign, sim.metrics(), site, frame, sim.centre_of_mass()[0], failure))
+    return out
+
+
+@cache
+def _policy(name: str):
+    """The policy ``name`` (:class:`agents.evaluate.Policy`), loaded once per process (it is only read)."""
+    from agents.evaluate import Policy
+
+    return Policy(name)
+
+
+def _run_policy(campaign: Campaign, scene_values: list[dict], params: list[dict]) -> list[dict]:
+    """The landings of parameters ``params`` and scene parameters ``scene_values``, each an episode of the env flown by
+    the campaign's policy (see the module docstring)."""
+    from ..envs.landing import FlexProbeLanding
+
+    policy = _policy(campaign.policy)
+    base = policy.config.env.kwargs()
+    envs: dict = {}
+    out = []
+    for values, p in zip(scene_values, params):
+        key = repr(sorted(values.items()))
+        if key not in envs:
+            scene = {f"scene.{k}": v for k, v in campaign.scene_overrides(values).items()}
+            file = {} if campaign.scene_file is None else {"scene_file": campaign.scene_file}
+            envs[key] = FlexProbeLanding(config=base["config"], overrides={**base["overrides"], **scene, **file,
+                                                                           "time_limit": campaign.time_limit})
+        env = envs[key]
+        sim = env.sim
+        site, frame, initial = _start(sim, p)
+        sim.reset_state(initial)  # the simulator tells whether the start touches the surface
+        if sim.work.in_contact.any():
+            out.append(_outcome(campaign, sim.metrics(), site, frame, sim.centre_of_mass()[0],
+                                "the release state touches the surface"))
+            continue
+        observation, _ = env.reset(options={"start": initial, "site": site})
+        while True:
+            observation, _, terminated, truncated, info = env.step(policy(observation))
+            if terminated or truncated:
+                break
+        out.append(_outcome(campaign, env.metrics(), site, frame, env.sim.centre_of_mass()[0], info.get("failure")))
+    for env in envs.values():
+        env.close()
     return out

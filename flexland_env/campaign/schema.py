@@ -13,7 +13,12 @@ refused and a wrong value fails with :class:`flexland_env.config.ConfigError` na
   with the interface of :class:`flexland_env.dynamics.steppers.landers.Landers`); ``simulator``: always the
   simulator.
 * ``scene_file`` (null: the built-in default scene) and ``scene``: scene fields set over it, nested.
-* ``controller``: ``passive`` (every jet off).
+* ``controller``: ``passive`` (every jet off), or ``policy NAME``: a trained policy flies each landing in the env
+  (:class:`flexland_env.envs.landing.FlexProbeLanding`, reset at the landing's release state and site, the
+  policy's own env settings with the campaign's scene and time limit, its control interval the sampling
+  interval); NAME is a committed policy (``ppo50``) or a policy directory written by ``flexland train``
+  (``model.zip``, ``vecnormalize.pkl``, ``config.yaml``). ``engine`` and ``sample_interval`` apply to the
+  passive probe only.
 * ``landings``: how many; ``seed``: landing i depends only on (seed, i); ``sampling``: ``random`` or
   ``sobol`` (:mod:`flexland_env.campaign.distributions`).
 * ``time_limit`` [s] of simulated time per landing; ``sample_interval`` [s]: how often the probe's
@@ -36,6 +41,7 @@ import math
 from pathlib import Path
 
 from ..config import ConfigError, load_scene, read_yaml
+from ..resources import builtin_policies, builtin_policy
 from .distributions import Distribution, parse_distribution
 
 #: the release parameters, their defaults (used when a campaign does not name them) and units. The site
@@ -55,7 +61,10 @@ PROBES = ("rigid", "flexible")
 SURFACES = ("spherical_harmonics", "grid", "mesh", "plane")
 ENGINES = ("auto", "landers", "simulator")
 SAMPLINGS = ("random", "sobol")
-CONTROLLERS = ("passive",)
+#: the controllers: ``passive``, or ``policy NAME`` (see the module docstring).
+CONTROLLERS = ("passive", "policy")
+#: the files of a policy directory.
+POLICY_FILES = ("model.zip", "vecnormalize.pkl", "config.yaml")
 #: the batched landers the ``auto`` engine uses for the rigid probe.
 DEFAULT_LANDERS = "flexland_env.dynamics.steppers.landers:Landers"
 #: the fields of a campaign, in the order they are written out.
@@ -128,8 +137,13 @@ class Campaign:
 
     @property
     def batched(self) -> bool:
-        """True when the landings are stepped by the batched landers."""
+        """True when the passive landings are stepped by the batched landers."""
         return self.engine == "landers" or (self.engine == "auto" and self.model["probe"] == "rigid")
+
+    @property
+    def policy(self) -> str | None:
+        """The NAME of ``controller: policy NAME`` (None: the passive probe)."""
+        return self.controller.split(None, 1)[1] if self.controller.startswith("policy ") else None
 
     def scene_overrides(self, values: dict | None = None) -> dict:
         """The dotted scene overrides of the campaign's scene, with a landing's scene parameters ``values``
@@ -164,6 +178,21 @@ def _model(value) -> dict:
     return {"probe": _choice("model.probe", value.get("probe", "rigid"), PROBES),
             "edge_length": _positive("model.edge_length", value.get("edge_length", 0.15)),
             "surface": _choice("model.surface", value.get("surface", "spherical_harmonics"), SURFACES)}
+
+
+def _controller(value) -> str:
+    """``passive`` or ``policy NAME`` with NAME a committed policy or a policy directory (see the module docstring)."""
+    kind, _, name = value.partition(" ") if isinstance(value, str) else ("", "", "")
+    if kind not in CONTROLLERS or (kind == "passive") != (name == ""):
+        raise ConfigError(f"controller={value!r}: must be 'passive' or 'policy NAME' (NAME: a committed policy, "
+                          f"one of {builtin_policies()}, or a policy directory)")
+    name = name.strip()
+    if kind == "policy" and builtin_policy(name) is None:
+        missing = [f for f in POLICY_FILES if not (Path(name) / f).is_file()]
+        if missing:
+            raise ConfigError(f"controller={value!r}: {name!r} is neither a committed policy ({builtin_policies()}) "
+                              f"nor a policy directory (missing {missing})")
+    return f"{kind} {name}" if kind == "policy" else kind
 
 
 def _parameters(value) -> dict:
@@ -223,7 +252,7 @@ def _build(data: dict) -> Campaign:
     campaign = Campaign(
         name=name, model=_model(data.get("model", {})), engine=_choice("engine", data.get("engine", "auto"), ENGINES),
         landers_class=landers_class, scene_file=scene_file, scene=scene,
-        controller=_choice("controller", data.get("controller", "passive"), CONTROLLERS),
+        controller=_controller(data.get("controller", "passive")),
         landings=_integer("landings", data.get("landings", 100), 1), seed=_integer("seed", data.get("seed", 0), 0),
         sampling=_choice("sampling", data.get("sampling", "random"), SAMPLINGS),
         time_limit=_positive("time_limit", data.get("time_limit", 300.0)),
@@ -233,7 +262,7 @@ def _build(data: dict) -> Campaign:
     if campaign.sample_interval > campaign.time_limit:
         raise ConfigError(f"sample_interval={campaign.sample_interval!r}: must be at most time_limit "
                           f"({campaign.time_limit} s)")
-    if campaign.batched:
+    if campaign.batched and campaign.policy is None:
         load_landers_class(campaign.landers_class)
     _check_scene(campaign)
     return campaign

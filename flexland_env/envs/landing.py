@@ -21,6 +21,8 @@ __all__ = ["FlexProbeLanding", "OBSERVATION_NAMES"]
 
 #: draws of the start before a reset gives up on finding one clear of the surface.
 MAX_DRAWS = 100
+#: how far [m] a given site (``reset(options={"site": ...})``) may lie off the surface.
+SITE_TOLERANCE = 1e-3
 
 
 class FlexProbeLanding(gym.Env):
@@ -118,6 +120,15 @@ class FlexProbeLanding(gym.Env):
     [0.1, 0.1, -0.5] m/s, chassis parallel to the equator, silicone rubber; the site is the surface
     point below the start. A drawn start with some point already touching the surface is drawn
     again.
+
+    A given start: `reset(options={"start": initial, "site": site})` places the probe at `initial`
+    (a `flexland_env.config.InitialConfig`: position [m], velocity [m/s] relative to the asteroid,
+    attitude quaternion (w, x, y, z) and angular velocity [rad/s] relative to the asteroid, all in
+    the body frame) with the site `site` (3,) [m, body frame], a point of the surface, instead of
+    drawing; the chassis is the scene's own material. A start touching the surface, a site off the
+    surface (by more than 1 mm) or another option key raises `ValueError` (landing campaigns start their
+    policy-flown landings so, `flexland_env.campaign`). The vector env passes `options` to every
+    sub-environment it resets.
 
     ## Episode Termination
 
@@ -237,7 +248,14 @@ class FlexProbeLanding(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         backend = self.backend
-        if self.config.paper_case:
+        options = options or {}
+        if options:
+            initial, site = self._given_start(options)
+            self._material = self.scene.probe.material
+            backend.select(self.row, None)
+            if backend.reset(self.row, initial):
+                raise ValueError(f"options['start']: the probe touches the surface at {initial}")
+        elif self.config.paper_case:
             self._material = self.scene.probe.material
             backend.select(self.row, None)
             site = backend.asteroid.site.copy()
@@ -277,6 +295,22 @@ class FlexProbeLanding(gym.Env):
     def escape_energy(self) -> float:
         """The escape energy [J] at the episode's site (see Episode Termination)."""
         return float(self._episodes.escape_energy[self.row])
+
+    def _given_start(self, options: dict) -> tuple[InitialConfig, np.ndarray]:
+        """The start and site of ``reset(options={"start": ..., "site": ...})`` (see Starting State), checked."""
+        if set(options) != {"start", "site"}:
+            raise ValueError(f"options: got the keys {sorted(options)}; a given start takes exactly 'start' (an "
+                             f"InitialConfig) and 'site' (a surface point [m], body frame)")
+        initial, site = options["start"], np.asarray(options["site"], dtype=float)
+        if not isinstance(initial, InitialConfig):
+            raise ValueError(f"options['start'] must be an InitialConfig, got {type(initial).__name__}")
+        if site.shape != (3,) or not np.all(np.isfinite(site)):
+            raise ValueError(f"options['site'] must be a finite point (3,) [m], got {options['site']!r}")
+        depth = float(self.backend.asteroid.surface.query(site).depth[0])
+        if abs(depth) > SITE_TOLERANCE:
+            raise ValueError(f"options['site']={site.tolist()} is {abs(depth):.3g} m off the surface (at most "
+                             f"{SITE_TOLERANCE} m)")
+        return initial, site.copy()
 
     def _draw_start(self) -> tuple[InitialConfig, np.ndarray]:
         """Draw the material, site and initial state from ``config.reset`` (see the docstring)."""

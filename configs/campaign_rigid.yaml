@@ -8,7 +8,7 @@ engine: auto                  # the batched rigid landers (flexland_env.dynamics
 scene:                        # the env's scene settings (configs/env_default.yaml)
   integrator: {safety: 0.7}   # the rigid rung's contact step at 0.7 of its limit (docs/ENV.md)
   simulation: {rest_speed: 0.003, rest_duration: 5.0}   # at rest: < 3 mm/s in contact for 5 s
-controller: passive
+controller: passive             # or: policy ppo50 (a committed policy flies each landing in the env)
 landings: 10000
 seed: 0
 sampling: random

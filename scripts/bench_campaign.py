@@ -1,6 +1,6 @@
 """Campaign speed: landings per second in a plain loop and on Ray with 1 and 2 workers (one JSON object).
 
-    python scripts/bench_campaign.py [--campaign configs/campaign_rigid.yaml] [--landings 40] [--batch 2]
+    python scripts/bench_campaign.py [--campaign configs/campaign_rigid.yaml] [--landings 50] [--batch 25]
         [--repeats 3] [--set FIELD=VALUE ...]
 
 The same landings (0 .. landings - 1 of the campaign, full landings up to its time limit) run, in each
@@ -36,8 +36,8 @@ from flexland_env.config import parse_set  # noqa: E402
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--campaign", default="configs/campaign_rigid.yaml", help="the campaign file")
-    parser.add_argument("--landings", type=int, default=40, help="landings per side and repeat")
-    parser.add_argument("--batch", type=int, default=2, help="landings per task")
+    parser.add_argument("--landings", type=int, default=50, help="landings per side and repeat")
+    parser.add_argument("--batch", type=int, default=25, help="landings per task (the campaign file's batch)")
     parser.add_argument("--repeats", type=int, default=3, help="alternated repeats of the three sides")
     parser.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE", help="campaign field")
     args = parser.parse_args(argv)

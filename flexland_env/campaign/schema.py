@@ -10,8 +10,8 @@ refused and a wrong value fails with :class:`flexland_env.config.ConfigError` na
 * ``engine``: how the landings are stepped. ``auto``: the batched landers (``landers_class``) for the
   rigid probe, one :class:`flexland_env.dynamics.Simulator` per landing for the flexible one;
   ``landers``: always ``landers_class`` (``module:Class``, built as ``Class(scene_model, n, threads=1)``
-  with the interface of :class:`flexland_env.dynamics.steppers.landers.Landers`); ``simulator``: always the
-  simulator.
+  with the interface of :class:`flexland_env.dynamics.steppers.landers.Landers`, whose ``reset`` takes each
+  landing's ``contact_model``); ``simulator``: always the simulator.
 * ``scene_file`` (null: the built-in default scene) and ``scene``: scene fields set over it, nested.
 * ``controller``: ``passive`` (every jet off), or ``policy NAME``: a trained policy flies each landing in the env
   (:class:`flexland_env.envs.landing.FlexProbeLanding`, reset at the landing's release state and site, the

@@ -46,8 +46,8 @@ from .schema import Campaign, load_landers_class
 
 OUTCOMES = ("settled", "overturned", "escaped", "time_limit", "failure")
 #: the columns that describe the run rather than the landing: wall and CPU seconds (the process' times over the
-#: landing's group, the landings of its task stepped together (see the module docstring), shared equally), the worker process
-#: (:func:`worker_name`) and its host.
+#: landing's group, the landings of its task stepped together (see the module docstring), shared equally), the
+#: worker process (:func:`worker_name`) and its host.
 RUN_COLUMNS = ("wall_s", "cpu_s", "worker", "host")
 #: the outcome columns, their types ("f": float64, "b": bool, "i": int64, "s": string) and meaning. Site
 #: frame: horizontal coordinates [m] along the site's tangent1 and tangent2, from the site.

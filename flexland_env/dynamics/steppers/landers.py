@@ -213,8 +213,8 @@ def advance_landers(order, until, active, dt_flight, arrays):
     axis N); the frozen probe ``body`` (:class:`~flexland_env.dynamics.steppers.rigid.RigidBody`) and the
     :class:`~flexland_env.dynamics.steppers.rigid.Surroundings` ``shared`` (spin, the contact points' arrays,
     surface, gravity rung) are the same for all (a probe's own contact law, contact moduli, contact mass, gravity
-    field and jets are in its rows). Writes each probe's ``rows.time`` and its ``log`` (:class:`LanderLog`), whose ``steps`` it
-    adds to.
+    field and jets are in its rows). Writes each probe's ``rows.time`` and its ``log`` (:class:`LanderLog`), whose
+    ``steps`` it adds to.
     """
     body, shared, rows, work, log = arrays.body, arrays.shared, arrays.rows, arrays.work, arrays.log
     time, origin, centre, velocity, attitude, omega = (rows.time, rows.origin, rows.centre, rows.velocity,
@@ -338,8 +338,9 @@ class Landers:
     scene's fixed step against the limit of the contact points kept (``stability``).
     The probe's rest shape is frozen once; each probe i has its own pose, rates, friction springs
     and broad-phase clearances, and may have a contact law of its own (``reset``'s ``contact_model``: the
-    landings of a campaign whose regolith is drawn share one landers object). ``reset(i, initial)`` places probe i; ``advance(until)`` moves
-    every active probe; the read-outs (``centre_of_mass(i)``, ``rotation(i)`` ...) are per probe.
+    landings of a campaign whose regolith is drawn share one landers object). ``reset(i, initial)`` places probe
+    i; ``advance(until)`` moves every active probe; the read-outs (``centre_of_mass(i)``, ``rotation(i)`` ...) are
+    per probe.
     ``dt_flight`` [s] is the longest flight step, ``threads`` how many threads share the probes
     (default: the CPU count, at most N; each advance deals the probes out to them by their cost),
     ``margin`` [m] that of :func:`contact_candidates`

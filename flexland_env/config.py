@@ -535,12 +535,11 @@ def auto_edge_length(scene: SceneConfig) -> float:
     """The edge [m] that ``probe.edge_length: auto`` picks for ``scene`` (:mod:`flexland_env.probe.convergence`),
     its reason logged (logger ``flexland_env.probe.convergence``, level INFO); a combination the table does not
     hold is a :class:`ConfigError` naming the field."""
-    from .probe.convergence import EdgeLengthError, pick_edge_length
+    from .probe.convergence import EdgeLengthError, bending_variant, pick_edge_length
     from .probe.model import chassis_material
 
     modulus = chassis_material(scene.probe).young_modulus
-    # the bending model and the contact law of a scene without those fields: the hinge model, the per-point law
-    bending, law = scene.probe.bending, scene.contact.law
+    bending, law = bending_variant(scene.probe.bending, scene.probe.midedge), scene.contact.law
     try:
         choice = pick_edge_length(modulus, bending, law, scene.probe.tolerance)
     except EdgeLengthError as error:

@@ -16,9 +16,8 @@ Scenes (``--scenes``):
 
 Each run changes the chassis' Young's modulus (``--moduli``; density, Poisson ratio and loss time stay the
 elastomer's, the chassis weighs 44 kg in every case), the edge length (``--edges``), the bending model
-(``--bending``, ``probe.bending``) and the contact law (``--laws``, ``contact.law``). A bending model or
-contact law the scene configuration does not accept is skipped with a message naming it (``hinge`` and
-``per_point`` are the models of a configuration that has no such field). The integrator is the scene's
+(``--bending``: ``hinge``, ``koiter`` with ``probe.midedge: director``, ``koiter-average`` with ``average``) and
+the contact law (``--laws``, ``contact.law``; one the configuration does not accept is refused). The integrator is the scene's
 default (kick-drift near the surface, the damped kick and the fast path clear of it), or for moduli of at
 least ``--implicit-from`` the implicit scheme at ``--implicit-dt`` near and in contact.
 
@@ -68,24 +67,18 @@ QUANTITIES = {"rebound_kinetic_energy_j": "self", "rebound_com_kinetic_energy_j"
               "peak_elastic_energy_j": "self", "contact_duration_s": "self"}
 #: the energy budget's quantities (the chart's third panel).
 BUDGET = ("material_dissipation_j", "collision_dissipation_j", "peak_elastic_energy_j")
-#: a configuration without the field has only this model.
-IMPLICIT_MODELS = {"probe.bending": "hinge", "contact.law": "per_point"}
+#: the bending models of the study: ``probe.bending`` with, for the Koiter bending, its ``probe.midedge``
+#: variant (the names of :func:`flexland_env.probe.convergence.bending_variant`).
+BENDINGS = {"hinge": {"probe.bending": "hinge"},
+            "koiter": {"probe.bending": "koiter", "probe.midedge": "director"},
+            "koiter-average": {"probe.bending": "koiter", "probe.midedge": "average"}}
 
 
-def model_overrides(bending: str, law: str) -> dict | None:
-    """The overrides selecting ``bending`` and ``law``, or None when the configuration does not accept them."""
-    overrides = {}
-    for field, value in (("probe.bending", bending), ("contact.law", law)):
-        try:
-            load_scene(None, {field: value})
-            overrides[field] = value
-        except ConfigError:
-            try:
-                load_scene(None, {field: IMPLICIT_MODELS[field]})
-                return None  # the field exists, and this value is not one of its choices
-            except ConfigError:
-                if value != IMPLICIT_MODELS[field]:
-                    return None  # no such field: only its implicit model exists
+def model_overrides(bending: str, law: str) -> dict:
+    """The overrides selecting the bending model ``bending`` (a key of :data:`BENDINGS`) and contact law ``law``
+    (``contact.law``); a ConfigError for a law the configuration does not accept."""
+    overrides = {**BENDINGS[bending], "contact.law": law}
+    load_scene(None, overrides)
     return overrides
 
 
@@ -214,7 +207,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--edges", type=float, nargs="+", help=f"edge lengths [m] (default {list(EDGES)})")
     parser.add_argument("--moduli", type=float, nargs="+", help=f"chassis Young's moduli [Pa] (default {list(MODULI)})")
     parser.add_argument("--scenes", nargs="+", choices=SCENES, default=list(SCENES), help="scenes (default both)")
-    parser.add_argument("--bending", nargs="+", default=["hinge", "koiter"], help="bending models (probe.bending)")
+    parser.add_argument("--bending", nargs="+", default=["hinge", "koiter", "koiter-average"], choices=sorted(BENDINGS),
+                        help="bending models: probe.bending, and for koiter its probe.midedge (koiter: director, "
+                             "koiter-average: average)")
     parser.add_argument("--laws", nargs="+", default=["per_point", "area"], help="contact laws (contact.law)")
     parser.add_argument("--quick", action="store_true",
                         help=f"edges {list(QUICK_EDGES)} and 1 MPa only (unless --edges / --moduli say otherwise)")
@@ -238,12 +233,10 @@ def main(argv: list[str] | None = None) -> int:
         combos = []
         for bending in args.bending:
             for law in args.laws:
-                models = model_overrides(bending, law)
-                if models is None:
-                    print(f"skipped: probe.bending={bending!r} with contact.law={law!r}: the configuration does "
-                          "not accept it")
-                else:
-                    combos.append((bending, law, models))
+                try:
+                    combos.append((bending, law, model_overrides(bending, law)))
+                except ConfigError as error:
+                    parser.error(f"--laws {law!r}: {error}")
         rows = []
         runs = [(s, m, c, e) for s in args.scenes for m in moduli for c in combos for e in edges]
         warmed = set()

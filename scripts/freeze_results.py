@@ -10,12 +10,19 @@ default landing, the rigid rung, the batched landers of the env and of its nativ
 flexible env, a committed policy; three of them also under the per-point contact law) and returns named
 arrays: final states, sampled trajectories, ledger terms, metrics, observations, rewards.
 ``tests/test_frozen_results.py`` runs ``--check``.
+
+Bit for bit holds on one machine and one set of numerical libraries: another processor (its BLAS kernels, the
+code Numba's LLVM makes for it) or another NumPy, SciPy, Numba or BLAS changes the last bits of a contact
+dynamics' results, and chaotic contact grows them. The file therefore records the machine it was written on
+(:func:`machine`, key ``_machine``); ``--check`` on another machine says so, and the test is skipped there
+with the reason (record them anew with ``--write`` on that machine to guard it).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import platform
 import sys
 from pathlib import Path
 
@@ -31,6 +38,33 @@ LEDGER_TERMS = ("kinetic", "membrane", "bending", "gravitational", "centrifugal"
 METRIC_TERMS = ("first_contact_time", "rebound_kinetic_energy", "escape_energy", "rest_time", "drift")
 #: the per-point contact law (the model's law before the area law became the default), kept to the last bit.
 PER_POINT = {"contact.law": "per_point"}
+#: the key of the machine description in the file (not a result).
+MACHINE_KEY = "_machine"
+
+
+def machine() -> dict:
+    """What the results' last bits depend on besides the code: the processor, the Python and the numerical
+    libraries' versions, the BLAS implementation and the kernel set it chose for this processor."""
+    import numba
+    import scipy
+    from llvmlite import binding
+    from threadpoolctl import threadpool_info
+
+    cpu = platform.processor()
+    try:
+        with open("/proc/cpuinfo") as info:
+            cpu = next((line.split(":", 1)[1].strip() for line in info if line.startswith("model name")), cpu)
+    except OSError:
+        pass
+    blas = sorted(f"{p.get('internal_api')} {p.get('version')} {p.get('architecture')}" for p in threadpool_info()
+                  if p.get("user_api") == "blas")
+    return {"cpu": cpu, "llvm_cpu": binding.get_host_cpu_name(), "arch": platform.machine(), "python": platform.python_version(), "numpy": np.__version__,
+            "scipy": scipy.__version__, "numba": numba.__version__, "blas": blas}
+
+
+def recorded_machine(frozen: dict) -> dict | None:
+    """The machine a result set was recorded on (None for a file without the record)."""
+    return json.loads(str(frozen[MACHINE_KEY])) if MACHINE_KEY in frozen else None
 
 
 def _number(value) -> float:
@@ -210,7 +244,7 @@ def compute(names=None, progress: bool = True) -> dict:
 def compare(now: dict, frozen: dict) -> list[str]:
     """What differs between two result sets: one line per array (missing, reshaped, or not bit for bit)."""
     problems = []
-    for key in sorted(set(now) | set(frozen)):
+    for key in sorted((set(now) | set(frozen)) - {MACHINE_KEY}):
         if key not in frozen or key not in now:
             problems.append(f"{key}: only in the {'new' if key in now else 'frozen'} results")
             continue
@@ -237,16 +271,21 @@ def main(argv: list[str] | None = None) -> int:
         kept = {}
         if args.cases and FROZEN.exists():
             with np.load(FROZEN) as old:
-                kept = {k: old[k] for k in old.files if k.split("/")[0] not in args.cases}
+                kept = {k: old[k] for k in old.files if k.split("/")[0] not in args.cases and k != MACHINE_KEY}
+                if recorded_machine(old) != machine():
+                    parser.error("--cases: the other cases were recorded on another machine or with other "
+                                 "libraries; record all cases (no --cases)")
         tmp = FROZEN.with_suffix(".tmp.npz")
-        np.savez_compressed(tmp, **kept, **now)
+        np.savez_compressed(tmp, **kept, **now, **{MACHINE_KEY: np.array(json.dumps(machine()))})
         tmp.replace(FROZEN)
         print(json.dumps({"written": str(FROZEN.relative_to(ROOT)), "arrays": len(kept) + len(now)}))
         return 0
     with np.load(FROZEN) as data:
-        frozen = {k: data[k] for k in data.files if args.cases is None or k.split("/")[0] in args.cases}
+        frozen = {k: data[k] for k in data.files
+                  if args.cases is None or k.split("/")[0] in args.cases or k == MACHINE_KEY}
     problems = compare(now, frozen)
-    print(json.dumps({"arrays": len(now), "differing": problems}, indent=2))
+    same = recorded_machine(frozen) == machine()
+    print(json.dumps({"arrays": len(now), "differing": problems, "recorded_on_this_machine": same}, indent=2))
     return 1 if problems else 0
 
 

@@ -1,4 +1,4 @@
-"""scripts/convergence.py: its errors against the finest edge, the table it writes for the picker, its skips."""
+"""scripts/convergence.py: its errors against the finest edge, the table it writes for the picker, its model choices."""
 
 from __future__ import annotations
 
@@ -7,6 +7,8 @@ import sys
 from pathlib import Path
 
 import pytest
+
+from flexland_env.config import ConfigError
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "scripts"))
@@ -44,10 +46,12 @@ def test_the_written_table_is_what_the_picker_reads(tmp_path):
     assert pick_edge_length(1e6, "hinge", "per_point", 0.05, table).edge_length == 0.2
 
 
-def test_a_model_the_configuration_does_not_accept_is_skipped():
-    assert study.model_overrides("no_such_bending", "per_point") is None
-    assert study.model_overrides("hinge", "no_such_law") is None
-    assert study.model_overrides("hinge", "per_point") is not None
+def test_the_bending_variants_and_a_law_the_configuration_does_not_accept():
+    assert study.model_overrides("koiter-average", "area") == {"probe.bending": "koiter", "probe.midedge": "average",
+                                                                "contact.law": "area"}
+    assert study.model_overrides("hinge", "per_point")["probe.bending"] == "hinge"
+    with pytest.raises(ConfigError, match="contact.law"):
+        study.model_overrides("hinge", "no_such_law")
 
 
 def test_help():

@@ -51,6 +51,14 @@ class EdgeChoice:
     reason: str
 
 
+def bending_variant(bending: str, midedge: str) -> str:
+    """The table's name of a bending model: ``hinge``, ``koiter`` (``probe.midedge: director``) or
+    ``koiter-average`` (``probe.midedge: average``)."""
+    if bending == "hinge":
+        return "hinge"
+    return "koiter" if midedge == "director" else "koiter-average"
+
+
 def read_table(path: str | Path = TABLE) -> list[dict]:
     """The table's rows, numbers as floats; a clear error for a missing column."""
     with open(path, newline="") as handle:

@@ -7,7 +7,7 @@ import logging
 import pytest
 
 from flexland_env.config import ConfigError, load_scene
-from flexland_env.probe.convergence import TABLE, EdgeLengthError, pick_edge_length, read_table
+from flexland_env.probe.convergence import TABLE, EdgeLengthError, bending_variant, pick_edge_length, read_table
 
 #: (scene, modulus, edge) -> error; the reference (finest) edges have 0.
 ERRORS = {
@@ -74,7 +74,9 @@ def test_the_packaged_table_is_read_and_holds_the_reference_runs():
 
 def test_the_config_field_picks_and_logs_and_refuses_what_it_cannot(caplog):
     rows = read_table(TABLE)
-    expected = pick_edge_length(1e6, "hinge", "per_point", 0.05, rows)
+    default = load_scene(None)
+    expected = pick_edge_length(1e6, bending_variant(default.probe.bending, default.probe.midedge),
+                                default.contact.law, 0.05, rows)
     with caplog.at_level(logging.INFO, logger="flexland_env.probe.convergence"):
         scene = load_scene(None, {"probe.edge_length": "auto"})
     assert scene.probe.edge_length == expected.edge_length

@@ -113,16 +113,21 @@ def test_material_dissipation_is_counted_apart_from_the_scheme():
     assert abs(ledger.balance) < 1e-3 * lost
 
 
-def test_a_steel_chassis_drops_at_millisecond_steps_and_rebounds_as_the_rigid_rung_less_its_vibration():
-    # 201 GPa: kick-drift needs 0.07 us steps on this mesh; the implicit scheme takes 0.5 and 1 ms. Measured under
-    # the per-point contact law (under the area law the energy accounts agree to 5.3%)
-    base = {**COARSE, "probe.material": "steel", "contact.law": "per_point"}
+@pytest.mark.parametrize("law", ["per_point", "area"])
+def test_a_steel_chassis_drops_at_millisecond_steps_and_rebounds_as_the_rigid_rung_less_its_vibration(law):
+    # 201 GPa: kick-drift needs 0.13 us steps on this mesh; the implicit scheme takes 0.5 and 1 ms (the latter above
+    # its contact limit, 0.77 ms under the per-point law: unsafe)
+    base = {**COARSE, "probe.material": "steel", "contact.law": law}
     elastic = {**base, **flat_drop(base, 0.036, 0.3), "contact.restitution": 1.0}
     rigid = Simulator(load_scene(None, {**elastic, "probe.model": "rigid", "integrator.safety": 0.2}))
     rigid.run(0.05)
     normal = rigid.asteroid.surface.normal
     rebound = rigid.centre_of_mass()[1] @ normal
     assert rebound == pytest.approx(0.3, rel=1e-3)  # the rigid rung with e = 1
+    # its contact is not exactly elastic: what it took out is in its rebound, so it comes off the flexible chassis'
+    # account (per point it gives 7.7 mJ, 0.15% of the kinetic energy but 11% of what the flexible one keeps or
+    # dissipates; by area it takes 0.7 mJ)
+    rigid_collision = rigid.ledger().collision_dissipation
     for step in (5e-4, 1e-3):
         sim = Simulator(load_scene(None, {**elastic, **IMPLICIT, "integrator.contact_dt": step,
                                           "integrator.unsafe": True}))
@@ -134,8 +139,11 @@ def test_a_steel_chassis_drops_at_millisecond_steps_and_rebounds_as_the_rigid_ru
         translational = 0.5 * sim.probe.total_mass * float(sim.centre_of_mass()[1] @ sim.centre_of_mass()[1])
         kept = ledger.kinetic - translational + ledger.membrane + ledger.bending
         missing = 0.5 * sim.probe.total_mass * (rebound ** 2 - (sim.centre_of_mass()[1] @ normal) ** 2)
-        assert missing == pytest.approx(kept + ledger.material_dissipation + ledger.collision_dissipation, rel=0.05)
-        # measured: 0.2973 (0.5 ms) and 0.2977 m/s (1 ms) against 0.3000; the chassis keeps about 1% of the energy
+        assert missing == pytest.approx(kept + ledger.material_dissipation + ledger.collision_dissipation
+                                        - rigid_collision, rel=0.05)
+        # measured per point: 0.2983 (0.5 ms) and 0.3001 m/s (1 ms) against 0.3002 (at 1 ms, past the contact
+        # limit, the contact gives back about what the material dissipates); by area 0.2976 and 0.2963 against
+        # 0.3000: the chassis keeps or dissipates 1.3 to 2.5% of the energy
         assert sim.centre_of_mass()[1] @ normal == pytest.approx(rebound, rel=0.02)
         assert abs(ledger.balance) < 1e-3 * missing
 

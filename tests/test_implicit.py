@@ -161,14 +161,17 @@ def test_a_reset_implicit_run_is_bit_for_bit_a_new_one():
 
 
 def test_steel_blocks_as_shell_regions_run_at_millisecond_steps():
-    # the paper's way (steel footprints in the shell): kick-drift needs under a microsecond; the implicit scheme
-    # takes its default contact step (half the contact limit, 1.3 ms) through a drop and a rebound. Measured under
-    # the per-point contact law (under the area law the two steps' first bounces differ by 12.6%)
+    # the paper's way (steel footprints in the shell): kick-drift needs steps of microseconds (3.3 us on this mesh:
+    # the shell's stiffest mode, 61 krad/s, over-damped, zeta 4.9, by the limit 2 (sqrt(1 + zeta^2) - zeta) / omega);
+    # the implicit scheme takes its default contact step (half the contact limit, 1.3 ms, over two orders of
+    # magnitude longer) through a drop and a rebound. Measured under the per-point contact law, where the two steps'
+    # first bounces differ by 5.1% (under the area law, at its 1.4 ms contact step, by 9.5%)
     base = {**COARSE, "probe.blocks": "shell", "contact.law": "per_point"}
     scene = {**base, **flat_drop(base, 0.04, 0.3, 0.05)}
-    assert Simulator(load_scene(None, scene)).stability["limit"] < 1e-6
+    explicit_limit = Simulator(load_scene(None, scene)).stability["limit"]
+    assert explicit_limit < 1e-5
     coarse = Simulator(load_scene(None, {**scene, **IMPLICIT}))
-    assert coarse.integrator.contact_dt > 1e-3
+    assert coarse.integrator.contact_dt > 1e-3 and coarse.integrator.contact_dt > 100 * explicit_limit
     fine = Simulator(load_scene(None, {**scene, **IMPLICIT, "integrator.contact_dt": 2.5e-4}))
     for sim in (coarse, fine):
         sim.run(0.15)

@@ -42,10 +42,12 @@ chassis surface, each point weighted by its area share::
     K_i = kappa a_i,   kappa = K_n / A_ref   [N/m^3],   K_t,i = ratio K_i,   C_i = 2 zeta sqrt(K_i m_i)
 
 ``A_ref`` (``reference_area``) is the chassis area one Hertz point stands for: 9.0e-3 m^2, the mean lumped
-vertex area of the default chassis mesh (pi m^2 over the 347 vertices of the 0.1 m mesh, 9.05e-3 m^2), so that
-at the default mesh the area law gives the per-point law's patch stiffness and the default scene's answers
-stay where they were (on a plane, for the silicone chassis kappa = 4/3 E* sqrt(R2 d_ref) / A_ref = 7.8e5 N/m^3
-with E* = 1.18 MPa; for the steel footprints, E* = 107 MPa, 7.1e7 N/m^3). The per-point law has no
+vertex area of the default chassis mesh (the 0.1 m mesh's 3.136 m^2 over its 348 vertices, 9.01e-3 m^2), so that
+at the default mesh the area law gives the per-point law's stiffness over the silicone chassis (within 2.2%).
+The footprints differ: the mesh conforms to them and puts 10 vertices on each bottom of pi r_b^2 = 7.85 A_ref,
+so there the per-point law's patch is 10 / 7.85 = 1.27 times the area law's. On a plane, for the silicone
+chassis kappa = 4/3 E* sqrt(R2 d_ref) / A_ref = 7.8e5 N/m^3 with E* = 1.18 MPa; for the steel footprints,
+E* = 107 MPa, 7.1e7 N/m^3. The per-point law has no
 mesh-converged answer to match (its patches stiffen with the mesh); the area law's answers converge from
 there: a flat drop's first rebound 0.509 J at 0.1 m edges (per point 0.506 J), 0.481 J at 0.07 m, 0.475 J at
 0.05 m (docs/DYNAMICS.md, contact section). On every mesh a patch keeps the stiffness kappa sum a_i (a block's

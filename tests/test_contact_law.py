@@ -112,13 +112,24 @@ def test_the_area_laws_chassis_stiffness_follows_the_chassis_area_not_its_vertex
 
 
 def test_at_the_default_mesh_the_area_law_gives_the_per_point_laws_chassis_stiffness_within_three_percent():
-    """The reference area is the default mesh's mean vertex area, so there the two laws' patches nearly agree
-    (the footprints hold 7 or 8 vertices for pi r_b^2 / A_ref = 7.85 reference areas)."""
+    """The reference area is the default mesh's mean vertex area (its area over its 348 vertices), so there the
+    two laws nearly agree over the silicone chassis (2.2%: the blocks' bottoms take 6.8% of the area and 8.6% of
+    the vertices). The footprints are the exception: the mesh conforms to them and puts n_f = 10 vertices on each
+    bottom, pi r_b^2 = 7.85 A_ref, so a per-point footprint has n_f K_n against the area law's
+    K_n pi r_b^2 / A_ref, and with the same masses behind the dampers sqrt of that ratio of the damping."""
     area, per_point = (model(0.1, law) for law in ("area", "per_point"))
-    for (k, c, _), (k0, c0, _) in zip(footprint_patches(*area), footprint_patches(*per_point)):
-        assert abs(k / k0 - 1.0) < 0.13 and abs(c / c0 - 1.0) < 0.13
-    every = area[0].contact_offset >= 0
-    total = [math.fsum(plane_contact_stiffness(p, c, every)) for p, c in (area, per_point)]
+    probe, contact = area
+    chassis = probe.chassis
+    assert contact.reference_area == pytest.approx(math.fsum(lumped_areas(chassis)) / probe.n_vertices, rel=5e-3)
+    bottom = math.pi * chassis.block_radius ** 2 / contact.reference_area
+    for vertices, (k, c, m), (k0, c0, m0) in zip(chassis.block_vertices, footprint_patches(*area),
+                                                  footprint_patches(*per_point)):
+        assert len(vertices) == 10
+        assert k / k0 == pytest.approx(bottom / len(vertices), rel=1e-12)
+        assert m == m0 and c / c0 == pytest.approx(math.sqrt(bottom / len(vertices)), rel=1e-12)
+    silicone = probe.contact_offset >= 0
+    silicone[np.concatenate(chassis.block_vertices)] = False
+    total = [math.fsum(plane_contact_stiffness(p, c, silicone)) for p, c in (area, per_point)]
     assert abs(total[0] / total[1] - 1.0) < 0.03, total
 
 

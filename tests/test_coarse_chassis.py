@@ -104,11 +104,13 @@ def test_a_flat_drop_at_a_coarse_mesh_rebounds_and_balances(edge):
 
 @pytest.mark.parametrize("edge", COARSE)
 def test_the_papers_first_contact_at_a_coarse_mesh(edge):
-    """The paper's scene from release through the first rebound (fast path, damped kick and kick-drift)."""
+    """The paper's scene from release through the first rebound (fast path, damped kick and kick-drift). It lands
+    on the Bennu radar model, whose surface lies 4.2 m below the chassis at release: first contact at 8.4228 s on
+    the default 0.1 m mesh (docs/PAPER.md); a coarser mesh moves it by its rim's shape alone, milliseconds."""
     sim = Simulator(load_scene("paper_silicone", {"probe.edge_length": edge}))
     metrics = sim.run(11.2)
     ledger = sim.ledger()
-    assert metrics.first_contact_time == pytest.approx(9.82, abs=0.01)
+    assert metrics.first_contact_time == pytest.approx(8.42, abs=0.01)
     assert 0.3 < metrics.rebound_kinetic_energy < 1.5
     dissipated = ledger.material_dissipation + ledger.collision_dissipation
     assert abs(ledger.balance) < 2e-3 * dissipated, ledger.balance

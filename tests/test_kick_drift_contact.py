@@ -15,27 +15,29 @@ from flexland_env.rotations import quaternion_to_matrix
 from flexland_env.dynamics.scenarios import flat_drop
 from flexland_env.dynamics.stability import damped_limit, led_damped_limit
 
-#: the coarse chassis (180 points) dropped flat on a plane at 0.3 m/s: every block vertex touches within one step.
+#: the coarse chassis (180 points) dropped flat on a plane at SPEED [m/s]: every block vertex touches in one step.
 COARSE = {"probe.edge_length": 0.15, "integrator.fast_flight": False}
-DROP = {**COARSE, **flat_drop(COARSE, 0.04, 0.3, 0.05)}
+SPEED = 0.3
+DROP = {**COARSE, **flat_drop(COARSE, 0.04, SPEED, 0.05)}
 #: through the first contact spell (18-35 ms) and into the flight after it [s].
 END = 0.12
 
 
-def _end_state(overrides: dict, shift: float = 0.0) -> tuple[float, np.ndarray]:
+def _end_state(overrides: dict, shift: float = 0.0) -> tuple[float, np.ndarray, float]:
     """Kinetic energy [J] and centre of mass [m] at ``END``, the kick-drift time grid first moved by ``shift``
-    steps (one shortened step)."""
+    steps (one shortened step), and the step [s]."""
     sim = Simulator(load_scene(None, {**DROP, **overrides}))
     if shift:
         sim.advance(shift * sim.dt)
     sim.run(END)
-    return sim.ledger().kinetic, sim.centre_of_mass()[0]
+    return sim.ledger().kinetic, sim.centre_of_mass()[0], sim.dt
 
 
-#: the bound [m] on 0.6 times the centre of mass' error at safety 0.5, per contact law (the error measured: 24 um
-#: per point, 37 um by area: on this mesh the footprints' patch by area is 2.1 times the per-point law's 11
-#: springs, so the shell's step, the same under both, is a larger part of the shorter contact).
-POSITION_BOUND = {"per_point": 2e-5, "area": 3e-5}
+#: the bound on 0.6 times the centre of mass' error at safety 0.5, in steps' travel at the drop speed
+#: (SPEED dt): the error is first order in the step. Measured: 1.07 of them per point, 1.15 by area (37 and
+#: 40 um at the 116 us step, half the shell's limit under both laws); the mesh conforms to the footprints, whose
+#: 21 per-point springs and the area law's 3 pi r_b^2 / A_ref = 23.6 make patches 12% apart, so one bound.
+POSITION_BOUND = 1.0
 
 
 @pytest.mark.parametrize("law", ["per_point", "area"])
@@ -43,21 +45,22 @@ def test_a_flat_drops_error_neither_depends_on_where_the_time_grid_falls_nor_sta
     # Against RK45 at 1e-9, per-point law. Without the onset correction the end energy's error at safety 0.5 moves
     # between -1.0e-2 and -3.3e-2 as the grid moves by quarter steps (the dashpots switch on mid-step); with it alone
     # it is -1.7e-2 wherever the grid falls and halves with the step (the dashpots lag half a step); with both it is
-    # -1.4e-3 to -1.9e-3 and falls 3.6 times for a halved step. The centre of mass' error is first order: 24 um, then
-    # 12 um (by area 37 um, then 18 um).
-    energy, centre = _end_state({"integrator.method": "rk45", "integrator.rtol": 1e-9, "integrator.atol": 1e-12,
-                                 "contact.law": law})
-    errors, positions = {}, {}
+    # -2.5e-3 to -3.3e-3 and falls 4 times for a halved step (per point, 0.15 m conforming mesh). The centre of
+    # mass' error is first order: 37 um, then 18 um per point (by area 40 um).
+    energy, centre, _ = _end_state({"integrator.method": "rk45", "integrator.rtol": 1e-9, "integrator.atol": 1e-12,
+                                    "contact.law": law})
+    errors, positions, steps = {}, {}, {}
     for safety in (0.5, 0.25):
         runs = [_end_state({"integrator.safety": safety, "contact.law": law}, shift)
                 for shift in (0.0, 0.25, 0.5, 0.75)]
-        errors[safety] = np.array([(e - energy) / energy for e, _ in runs])
-        positions[safety] = max(float(np.linalg.norm(c - centre)) for _, c in runs)
+        errors[safety] = np.array([(e - energy) / energy for e, _, _ in runs])
+        positions[safety] = max(float(np.linalg.norm(c - centre)) for _, c, _ in runs)
+        steps[safety] = runs[0][2]
     for safety, error in errors.items():
         assert np.ptp(error) < 0.5 * np.abs(error).mean(), (safety, error)
     assert np.abs(errors[0.25]).max() < 0.4 * np.abs(errors[0.5]).min(), errors
     assert np.abs(errors[0.5]).max() < 5e-3, errors  # a tenth of the uncorrected scheme's worst
-    assert positions[0.25] < 0.6 * positions[0.5] < POSITION_BOUND[law], positions
+    assert positions[0.25] < 0.6 * positions[0.5] < POSITION_BOUND * SPEED * steps[0.5], positions
 
 
 def _spectral_radius_of_run(omega_h: float, zeta: float, steps: int = 4000) -> float:

@@ -48,9 +48,10 @@ The footprints differ: the mesh conforms to them and puts 10 vertices on each bo
 so there the per-point law's patch is 10 / 7.85 = 1.27 times the area law's. On a plane, for the silicone
 chassis kappa = 4/3 E* sqrt(R2 d_ref) / A_ref = 7.8e5 N/m^3 with E* = 1.18 MPa; for the steel footprints,
 E* = 107 MPa, 7.1e7 N/m^3. The per-point law has no
-mesh-converged answer to match (its patches stiffen with the mesh); the area law's answers converge from
-there: a flat drop's first rebound 0.509 J at 0.1 m edges (per point 0.506 J), 0.481 J at 0.07 m, 0.475 J at
-0.05 m (docs/DYNAMICS.md, contact section). On every mesh a patch keeps the stiffness kappa sum a_i (a block's
+mesh-converged answer to match (its patches stiffen with the mesh); under the area law the contact's own
+stiffness and damping no longer change with the mesh, though the chassis' deformation under the blocks still
+does (a flat drop's first rebound 0.546 J at 0.1 m edges, 0.564 J at 0.07 m; per point 0.537 and 0.618 J;
+docs/DYNAMICS.md, contact section). On every mesh a patch keeps the stiffness kappa sum a_i (a block's
 footprint kappa pi r_b^2). The damper's mass m_i is proportional to the point's mass share (its own lumped
 mass, which on one material is proportional to a_i; for the footprint of a rigid block the block's mass shared
 in proportion to a_i), so each patch keeps the damping ratio zeta and rebounds with the set restitution

@@ -215,7 +215,7 @@ def test_explicit_step_above_its_limit_diverges_and_is_reported_not_passed_on():
     with pytest.raises(SimulationError, match=r"simulation failed at t = .*(non-finite|energy ledger|inside the surface)"):
         sim.run(5.0)
     # and just below the limit the same scene runs and balances
-    sim = simulator(**per_point, **{"integrator.dt": 0.9 * limit})
+    sim = simulator(**{"integrator.dt": 0.9 * limit})
     sim.run(1.0)
     assert abs(sim.ledger().balance) < 1e-6 * sim.ledger().kinetic
 

@@ -90,21 +90,33 @@ def saddle_point_compliance(probe) -> np.ndarray:
     return np.linalg.eigvalsh(t @ g @ t.transpose(0, 2, 1))[:, -1]
 
 
+def held_condition(probe) -> float:
+    """omega_max^2 / omega_1^2 of the chassis with the band route's six coordinates held (the pivoted QR of R^T, as
+    :func:`point_compliance` holds them), by a dense generalised eigen-decomposition of K_c and M_c."""
+    t, mass, rigid = reduced_coordinates(probe)
+    kept = np.setdiff1d(np.arange(t.shape[1]), scipy.linalg.qr(rigid.T, mode="r", pivoting=True)[1][:6])
+    k, m = stiffness(probe, t).toarray()[np.ix_(kept, kept)], mass.toarray()[np.ix_(kept, kept)]
+    lam = scipy.linalg.eigh(k, m, eigvals_only=True)
+    return lam[-1] / lam[0]
+
+
 @pytest.mark.parametrize("edge", [0.15, None])
 def test_the_band_route_agrees_with_the_dense_saddle_point_inverse(chassis, edge):
     """Every vertex's c_i, the six coordinates held and a band solve, against the dense saddle-point inverse, on
-    the coarse chassis and the default 0.1 m one, to round-off at K's condition number omega_max^2 / omega_1^2
-    (measured 6-32 eps times it: 2e-9 with rigid blocks, 1e-5 with the steel shell patches); the blocks' own mass
-    points get 0."""
-    probe, c, lam = chassis[:3]
+    the coarse chassis and the default 0.1 m one, to round-off at the condition number of the matrix the band route
+    factorises, the held chassis' K_c: omega_max^2 / omega_1^2 of the chassis on its six held coordinates, whose
+    lowest frequency is about 3 times below the free chassis' (measured 2.4-13 eps times it: 2-3e-9 with rigid
+    blocks, 1-5e-5 with the steel shell patches, the dense reference itself far closer: 2e-10 of an extended-precision
+    refinement on the steel patches' worst vertices); the blocks' own mass points get 0."""
+    probe, c = chassis[:2]
     if edge is None:
         probe = Simulator(load_scene(None, {**FREE, "probe.blocks": "rigid" if probe.n_blocks else "shell",
                                             "probe.edge_length": 0.1})).probe
-        c, lam = point_compliance(probe), modes(probe)[0]
+        c = point_compliance(probe)
     nv = probe.n_vertices
     reference = saddle_point_compliance(probe)
     assert np.all(c[nv:] == 0.0) and len(c) == probe.n_points
-    assert np.max(np.abs(c[:nv] / reference - 1.0)) < 100.0 * np.finfo(float).eps * lam[-1] / lam[0]
+    assert np.max(np.abs(c[:nv] / reference - 1.0)) < 30.0 * np.finfo(float).eps * held_condition(probe)
 
 
 def test_a_chassis_with_a_mechanism_beside_the_rigid_modes_is_refused(chassis, monkeypatch):

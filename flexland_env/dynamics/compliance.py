@@ -48,9 +48,9 @@ on vertex i's own coordinates (its three, or its rigid block's six). K_c is a me
 reverse Cuthill-McKee ordering (of its pattern and those diagonal blocks) it is banded, of width w;
 its band Cholesky factor (LAPACK dpbtrf) gives A inside the band by the Takahashi recursion, in
 O(n w^2) like the factorisation, instead of the O(n^3) of a dense inverse. Round-off: the held chassis
-is softer than the free one (A up to about 40 times G on a vertex), so c_i carries 6-32 eps times K's
-condition number omega_max^2 / omega_1^2 (2-4e-9 with rigid blocks, 1-5e-5 with the steel shell
-patches), where the dense inverse of the saddle-point system [[K, M R], [R^T M, 0]] (the test's reference) keeps
+is softer than the free one (A up to about 40 times G on a vertex; its lowest frequency about 3 times below the
+free chassis'), so c_i carries 2.4-13 eps times K_c's condition number omega_max^2 / omega_1^2 (2-3e-9 with rigid
+blocks, 1-5e-5 with the steel shell patches), where the dense inverse of the saddle-point system [[K, M R], [R^T M, 0]] (the test's reference) keeps
 1e-13 to 3e-9 (``tests/test_compliance.py`` checks the two against each other).
 Units SI: c_i [m^2/J].
 """

@@ -37,24 +37,29 @@ def test_free_probe_follows_the_straight_line_it_has_in_the_inertial_frame():
     assert np.linalg.norm(r - expected) < 1e-3 * np.linalg.norm(expected - straight)
 
 
-def test_rotating_frame_energy_is_conserved_without_damping_contact_or_jets():
+@pytest.mark.parametrize("bending", ["koiter", "hinge"])
+def test_rotating_frame_energy_is_conserved_without_damping_contact_or_jets(bending):
     # a tumbling, elastically vibrating probe far above the surface, exact (point-mass) gravity;
-    # kick-drift is first order here (explicit gyroscopic and Coriolis terms), so the drift must
-    # be small and halve with the step: that is integration error, not a missing force. The hinge bending: with the
-    # Koiter bending the drift is as small (2.4e-6 and 1.9e-6 of the kinetic energy) but falls by 1.3x only on
-    # halving the step, an error not yet first order at these steps
+    # kick-drift is first order here (explicit gyroscopic and Coriolis terms), so the energy error must
+    # be small and halve with the step: that is integration error, not a missing force. The error oscillates with the
+    # vibration about zero (its amplitude first order in the step), so its size is its rms over the run, sampled
+    # every 0.25 s: the value at one instant is one phase of it (at 10 s, near a zero crossing on the hinge bending,
+    # it falls 3.5 times on halving the step, against 2.0 times for the rms)
     drift = []
     for safety in (0.5, 0.25):
-        sim = simulator(**{"probe.bending": "hinge", "asteroid.gravity.model": "point_mass",
+        sim = simulator(**{"probe.bending": bending, "asteroid.gravity.model": "point_mass",
                            "initial.position": [0.0, 0.0, 400.0],
                            "initial.velocity": [0.05, 0.0, 0.02], "initial.angular_velocity": [0.3, 0.2, 1.0],
                            "integrator.safety": safety})
         start = sim.ledger()
-        sim.advance(10.0)
+        error = []
+        for k in range(1, 41):
+            sim.advance(0.25 * k)
+            error.append((sim.ledger().mechanical - start.mechanical) / start.kinetic)
         end = sim.ledger()
         assert end.material_dissipation == 0.0 and end.collision_dissipation == 0.0 and end.jet_work == 0.0
         assert end.membrane + end.bending > 1e-3, "the tumbling chassis must deform"
-        drift.append(abs(end.mechanical - start.mechanical) / start.kinetic)
+        drift.append(float(np.sqrt(np.mean(np.square(error)))))
     assert drift[0] < 2e-5
     assert 1.6 < drift[0] / drift[1] < 2.4
 

@@ -211,8 +211,10 @@ def turn_the_probe(sim, angle: float) -> None:
 @pytest.mark.parametrize("co_rotated", [True, False])
 def test_the_co_rotated_factors_stay_good_when_the_chassis_turns(method, co_rotated, monkeypatch):
     # the stage's matrix turns with a rigidly turned chassis (Q A Q^T), so its co-rotated factors stay exact: after a
-    # turn of 0.5 rad the damped kick's conjugate gradients converge in one iteration on the old factor, and the
-    # implicit scheme's modified Newton needs no new one; left unturned (the control) both must be renewed
+    # turn of 0.5 rad the damped kick's conjugate gradients converge on the old factor in as many iterations as the
+    # same step of the chassis left where it was (the factor is a few steps old: its deformation since, not the turn,
+    # sets them, 1 to 2 per step on this mesh), and the implicit scheme's modified Newton needs no new one; left
+    # unturned (the control) both must be renewed
     if not co_rotated:
         def unturned(self, positions, rotations):
             self.turn_free[:] = np.eye(3)
@@ -222,17 +224,25 @@ def test_the_co_rotated_factors_stay_good_when_the_chassis_turns(method, co_rota
     scheme = {"integrator.free_dt": step} if method == "damped_kick" else \
         {"integrator.method": "implicit", "integrator.dt": step, "integrator.newton_tol": 1e-9}
     # the hinge bending, whose damping matrix the preconditioner is exactly (with the Koiter bending the preconditioner
-    # holds the directors' rates, and the conjugate gradients take 3 iterations after the turn instead of 1)
-    sim = Simulator(load_scene(None, {**COARSE, **TUMBLING, **scheme, "probe.bending": "hinge"}))
-    sim.run(5 * step)
-    stepper = sim.ring_down if method == "damped_kick" else sim.integrator
-    factorisations, iterations = stepper.factorisations, stepper.newton_iterations
-    turn_the_probe(sim, 0.5)
-    stepper.advance(sim.state, sim.state.time + step)
+    # holds the directors' rates, and the conjugate gradients take 3 iterations after the turn against 2 for the same
+    # step unturned)
+    def counted_step(turned: bool):
+        """The stepper, its factorisations before and its iterations over one step after 5 steps (and the turn)."""
+        sim = Simulator(load_scene(None, {**COARSE, **TUMBLING, **scheme, "probe.bending": "hinge"}))
+        sim.run(5 * step)
+        stepper = sim.ring_down if method == "damped_kick" else sim.integrator
+        factorisations, iterations = stepper.factorisations, stepper.newton_iterations
+        if turned:
+            turn_the_probe(sim, 0.5)
+        stepper.advance(sim.state, sim.state.time + step)
+        return stepper, factorisations, stepper.newton_iterations - iterations
+
+    stepper, factorisations, iterations = counted_step(True)
     if co_rotated:
         assert stepper.factorisations == factorisations
         if method == "damped_kick":
-            assert stepper.newton_iterations - iterations == 1
+            twin, twin_factorisations, twin_iterations = counted_step(False)  # the same step, not turned
+            assert twin.factorisations == twin_factorisations and iterations == twin_iterations
     else:
         assert stepper.factorisations == factorisations + 1
 

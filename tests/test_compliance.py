@@ -15,8 +15,7 @@ from flexland_env.dynamics.steppers.fast_flight import rest_fit
 from flexland_env.dynamics.steppers.rigid import RigidProbe
 
 #: a coarse chassis far from any surface, in free space (no gravity) and without the fast path; the hinge bending,
-#: whose Hessian the compliance takes exactly (with the Koiter directors it takes the directors-held one, stiffer
-#: than the condensed Hessian the dynamics see)
+#: whose position Hessian the modes below take (the Koiter bending's condensed compliance has its own test)
 FREE = {"probe.bending": "hinge", "probe.edge_length": 0.15, "initial.position": [0.0, 0.0, 300.0],
         "initial.velocity": [0.0, 0.0, 0.0],
         "initial.angular_velocity": [0.0, 0.0, 0.0], "asteroid.gravity.model": "uniform",
@@ -117,6 +116,30 @@ def test_the_band_route_agrees_with_the_dense_saddle_point_inverse(chassis, edge
     reference = saddle_point_compliance(probe)
     assert np.all(c[nv:] == 0.0) and len(c) == probe.n_points
     assert np.max(np.abs(c[:nv] / reference - 1.0)) < 30.0 * np.finfo(float).eps * held_condition(probe)
+
+
+@pytest.mark.parametrize("blocks", ["rigid", "shell"])
+def test_with_the_koiter_directors_the_compliance_is_the_condensed_chassis(blocks):
+    """With the Koiter bending the band route (the director angles among its coordinates) gives the compliance of
+    the condensed stiffness, the Schur complement of the director block the dynamics see, from a dense
+    eigen-decomposition of it: to round-off (1.7e-11 with rigid blocks, 2e-8 with the steel patches); the
+    directors held instead, the chassis is stiffer and its c_i (0.59-0.92 of the condensed) no bound."""
+    probe = Simulator(load_scene(None, {**FREE, "probe.bending": "koiter", "probe.blocks": blocks})).probe
+    nd, nv, shell = len(compliance.director_dofs(probe)), probe.n_vertices, probe.shell
+    assert nd > 0
+    t, mass = (m.toarray() for m in reduced_coordinates(probe)[:2])
+    t, mass = t[:, :-nd], mass[:-nd, :-nd]
+
+    def modal(hessian):
+        k = t.T @ hessian @ t
+        lam, phi = scipy.linalg.eigh(0.5 * (k + k.T), mass)
+        assert lam[5] < 1e-6 * lam[6], "six rigid-body modes first"
+        shapes = (t @ phi[:, 6:]).reshape(nv, 3, -1)
+        return np.linalg.eigvalsh(np.einsum("iak,k,ibk->iab", shapes, 1.0 / lam[6:], shapes))[:, -1]
+
+    c = point_compliance(probe)[:nv]
+    assert np.max(np.abs(c / modal(shell.condensed_hessian(shell.rest_positions, dense=True)) - 1.0)) < 1e-6
+    assert np.all(modal(shell.position_hessian(shell.rest_positions).toarray()) < c)
 
 
 def test_a_chassis_with_a_mechanism_beside_the_rigid_modes_is_refused(chassis, monkeypatch):

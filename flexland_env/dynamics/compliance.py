@@ -18,6 +18,14 @@ The bound is attained: by the static deflection under a point load at i along n,
 the inertia of the rigid motion it would start (q = G a f). The largest over directions is
 sqrt(2 E c_i), c_i the largest eigenvalue of the 3 x 3 block T_i G T_i^T: :func:`point_compliance`.
 
+With the Koiter bending the shell's energy also depends on its edge director angles, which the dynamics
+condense out (each evaluation puts them at their minimum): the energy the points see is the condensed one, whose
+Hessian is the Schur complement of the director block, softer than the Hessian with the directors held (which
+would make c_i too small, not a bound). So q also holds the director angles (the shell's unknown ones): massless
+and left alone by a rigid motion (zero rows of R and M), their rows of K the Hessian's director block; K's inverse
+on the other coordinates is then the condensed stiffness' inverse, and G's block there the condensed chassis'
+compliance, while K stays a sparse mesh matrix (the condensed Hessian is dense).
+
 The vibration's kinetic part must be in E: a chassis passing through its rest shape holds no
 elastic energy now but swings later (``tests/test_compliance.py`` has such a case).
 
@@ -74,12 +82,13 @@ def vertex_coordinates(probe: ProbeModel) -> tuple[np.ndarray, np.ndarray, int]:
     """``(index, local, nq)``: vertex i's displacement [m] is ``local[i] @ q[index[i]]``, index (nv, 6) its
     generalised coordinates (a free vertex's three, then three times nq, a coordinate that is not there;
     a bound vertex's block's translation and rotation), local (nv, 3, 6) [1, m] (I, or [I, -(r_i - c_b) x]),
-    nq the number of coordinates (module docstring)."""
+    nq the number of coordinates (module docstring: the free vertices', the blocks', then the director angles
+    :func:`director_dofs` [rad])."""
     nv = probe.n_vertices
     block = probe.point_block[:nv]
     free, bound = np.flatnonzero(block < 0), np.flatnonzero(block >= 0)
     n_free = len(free)
-    nq = 3 * n_free + 6 * probe.n_blocks
+    nq = 3 * n_free + 6 * probe.n_blocks + len(director_dofs(probe))
     index = np.full((nv, 6), nq, dtype=np.int64)
     local = np.zeros((nv, 3, 6))
     index[free, :3] = 3 * np.arange(n_free)[:, None] + np.arange(3)
@@ -91,10 +100,18 @@ def vertex_coordinates(probe: ProbeModel) -> tuple[np.ndarray, np.ndarray, int]:
     return index, local, nq
 
 
+def director_dofs(probe: ProbeModel) -> np.ndarray:
+    """The shell's unknown Koiter director angles, indices into its directors (none for the hinge bending, or the
+    Koiter bending with the mid-edge normals averaged)."""
+    shell = probe.shell
+    return shell.koiter.director_dofs if shell.koiter is not None and shell.n_directors else np.zeros(0, np.int64)
+
+
 def reduced_coordinates(probe: ProbeModel) -> tuple[sp.csr_matrix, sp.csr_matrix, np.ndarray]:
     """``(T, M, R)`` of the linearised chassis (module docstring): T (3 nv, nq) sparse, from q to the vertex
     displacements [m], M (nq, nq) sparse, the mass matrix [kg, kg m^2], R (nq, 6) the rigid-body modes
-    (translations x, y, z, then rotations about the centre of mass), mass-normalised (R^T M R = 1)."""
+    (translations x, y, z, then rotations about the centre of mass), mass-normalised (R^T M R = 1); the director
+    angles' columns of T and rows of M and R zero."""
     nv = probe.n_vertices
     index, local, nq = vertex_coordinates(probe)
     rows = np.broadcast_to(np.arange(3 * nv).reshape(nv, 3, 1), local.shape)
@@ -118,15 +135,26 @@ def reduced_coordinates(probe: ProbeModel) -> tuple[sp.csr_matrix, sp.csr_matrix
         rigid[start:start + 3, :3] = np.eye(3)
         rigid[start:start + 3, 3:] = -cross_matrix(probe.block_rest_centre[b] - centre)
         rigid[start + 3:start + 6, 3:] = np.eye(3)
+    n_directors = len(director_dofs(probe))
+    if n_directors:
+        mass.append(sp.csr_matrix((n_directors, n_directors)))
     mass = sp.block_diag(mass, format="csr")
     rigid = rigid @ np.linalg.inv(np.linalg.cholesky(rigid.T @ (mass @ rigid))).T
     return t, mass, rigid
 
 
 def stiffness(probe: ProbeModel, t: sp.csr_matrix) -> sp.csr_matrix:
-    """K = T^T H T [N/m in q's units], sparse (nq, nq), H the shell's rest Hessian, symmetrised (its
-    bending part comes from central differences)."""
-    k = (t.T @ probe.shell.position_hessian(probe.shell.rest_positions) @ t).tocsr()
+    """K = E^T H E [N/m, N, J in q's units], sparse (nq, nq), H the shell's rest Hessian over the positions and
+    the director angles, E the map from q to them (T, and the identity from q's director angles to the shell's
+    unknown ones), symmetrised (the hinge bending's part comes from central differences)."""
+    shell = probe.shell
+    h = shell.hessian(shell.rest_positions)
+    dofs = director_dofs(probe)
+    nd, nq, n = len(dofs), t.shape[1], 3 * probe.n_vertices
+    if h.shape[0] > n:
+        pick = sp.csr_matrix((np.ones(nd), (dofs, np.arange(nq - nd, nq))), shape=(h.shape[0] - n, nq))
+        t = sp.vstack([t, pick], format="csr")
+    k = (t.T @ h @ t).tocsr()
     return 0.5 * (k + k.T)
 
 

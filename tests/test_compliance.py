@@ -11,6 +11,7 @@ from flexland_env.config import load_scene
 from flexland_env.dynamics import Simulator
 from flexland_env.dynamics import compliance
 from flexland_env.dynamics.compliance import point_compliance, reduced_coordinates, stiffness
+from flexland_env.dynamics.metrics import contact_spells
 from flexland_env.dynamics.steppers.fast_flight import rest_fit
 from flexland_env.dynamics.steppers.rigid import RigidProbe
 
@@ -162,13 +163,17 @@ def test_a_chassis_with_a_mechanism_beside_the_rigid_modes_is_refused(chassis, m
 
 def test_the_chassis_after_the_paper_lift_off_swings_within_the_bound():
     """The full model (geometrically nonlinear shell, rigid blocks) just after the paper landing's lift-off
-    (0.67 J of vibration, the rim bent by more than the chassis' thickness): for 1.5 s every vertex stays
+    (0.62 J of vibration, the rim bent by more than the chassis' thickness): for 1.5 s every vertex stays
     within sqrt(2 E c_i) of the rest shape best fitted to its pose, E the vibration energy at the start. On the
-    synthetic body, whose lift-off leaves that much vibration (the radar model's 0.28 J)."""
+    synthetic body, whose lift-off leaves that much vibration (the radar model's 0.28 J). The first contact spell
+    (its touches and leaves, two of each on the footprint-conforming mesh) is over by 10 s, and nothing touches
+    while the swing is watched."""
     sim = Simulator(load_scene("configs/paper_silicone.yaml", {"integrator.ring_down": False,
                                                                "asteroid.shape": "synthetic-bennu-top"}))
     sim.run(10.0)
-    assert len(sim.events) == 6 and not sim.work.in_contact.any(), "off the surface after the first contact spell"
+    spells, events = contact_spells(sim.events), len(sim.events)
+    assert len(spells) == 1 and spells[0][1] is not None and not sim.work.in_contact.any(), \
+        "off the surface after the first contact spell"
     s, nv = sim.state, sim.probe.n_vertices
 
     def swing() -> np.ndarray:
@@ -185,4 +190,5 @@ def test_the_chassis_after_the_paper_lift_off_swings_within_the_bound():
     while sim.state.time < 11.5 - 1e-9:
         sim.advance(sim.state.time + 0.05)
         worst = max(worst, float(np.max(swing() / reach)))
-    assert sim.flight_time == flown and worst < 1.0  # the full model all along; measured 0.19
+    assert len(sim.events) == events, "no contact while the swing is watched"
+    assert sim.flight_time == flown and worst < 1.0  # the full model all along; measured 0.21

@@ -35,8 +35,8 @@ chassis' thickness and the linearised energy of the actual shapes is not the tru
 in-plane shortening of a bent plate counts as membrane strain there), so this is no proof there.
 The bound is used anyway, with no extra margin, on two grounds: for a flat chassis the
 out-of-plane deflection's bending energy is at most the total (stretching only adds energy, as in
-von Karman plate theory), and the full model after the paper's lift-off (0.67 J, 1.5 s) swings to
-0.19 of the bound at most (``tests/test_compliance.py``); the hand-back gap's ``GAP_MARGIN``
+von Karman plate theory), and the full model after the paper's lift-off (0.62 J, 1.5 s) swings to
+0.21 of the bound at most (``tests/test_compliance.py``); the hand-back gap's ``GAP_MARGIN``
 (0.01 m) covers the in-plane shortening r theta^2 / 2 of a bend of slope theta at radius r
 (0.005 m for 0.1 rad at the 1 m rim).
 

@@ -11,12 +11,12 @@ from flexland_env.config import load_scene
 from flexland_env.dynamics import Simulator
 from flexland_env.dynamics import compliance
 from flexland_env.dynamics.compliance import point_compliance, reduced_coordinates, stiffness
+from flexland_env.dynamics.metrics import contact_spells
 from flexland_env.dynamics.steppers.fast_flight import rest_fit
 from flexland_env.dynamics.steppers.rigid import RigidProbe
 
 #: a coarse chassis far from any surface, in free space (no gravity) and without the fast path; the hinge bending,
-#: whose Hessian the compliance takes exactly (with the Koiter directors it takes the directors-held one, stiffer
-#: than the condensed Hessian the dynamics see)
+#: whose position Hessian the modes below take (the Koiter bending's condensed compliance has its own test)
 FREE = {"probe.bending": "hinge", "probe.edge_length": 0.15, "initial.position": [0.0, 0.0, 300.0],
         "initial.velocity": [0.0, 0.0, 0.0],
         "initial.angular_velocity": [0.0, 0.0, 0.0], "asteroid.gravity.model": "uniform",
@@ -90,21 +90,57 @@ def saddle_point_compliance(probe) -> np.ndarray:
     return np.linalg.eigvalsh(t @ g @ t.transpose(0, 2, 1))[:, -1]
 
 
+def held_condition(probe) -> float:
+    """omega_max^2 / omega_1^2 of the chassis with the band route's six coordinates held (the pivoted QR of R^T, as
+    :func:`point_compliance` holds them), by a dense generalised eigen-decomposition of K_c and M_c."""
+    t, mass, rigid = reduced_coordinates(probe)
+    kept = np.setdiff1d(np.arange(t.shape[1]), scipy.linalg.qr(rigid.T, mode="r", pivoting=True)[1][:6])
+    k, m = stiffness(probe, t).toarray()[np.ix_(kept, kept)], mass.toarray()[np.ix_(kept, kept)]
+    lam = scipy.linalg.eigh(k, m, eigvals_only=True)
+    return lam[-1] / lam[0]
+
+
 @pytest.mark.parametrize("edge", [0.15, None])
 def test_the_band_route_agrees_with_the_dense_saddle_point_inverse(chassis, edge):
     """Every vertex's c_i, the six coordinates held and a band solve, against the dense saddle-point inverse, on
-    the coarse chassis and the default 0.1 m one, to round-off at K's condition number omega_max^2 / omega_1^2
-    (measured 6-32 eps times it: 2e-9 with rigid blocks, 1e-5 with the steel shell patches); the blocks' own mass
-    points get 0."""
-    probe, c, lam = chassis[:3]
+    the coarse chassis and the default 0.1 m one, to round-off at the condition number of the matrix the band route
+    factorises, the held chassis' K_c: omega_max^2 / omega_1^2 of the chassis on its six held coordinates, whose
+    lowest frequency is about 3 times below the free chassis' (measured 2.4-13 eps times it: 2-3e-9 with rigid
+    blocks, 1-5e-5 with the steel shell patches, the dense reference itself far closer: 2e-10 of an extended-precision
+    refinement on the steel patches' worst vertices); the blocks' own mass points get 0."""
+    probe, c = chassis[:2]
     if edge is None:
         probe = Simulator(load_scene(None, {**FREE, "probe.blocks": "rigid" if probe.n_blocks else "shell",
                                             "probe.edge_length": 0.1})).probe
-        c, lam = point_compliance(probe), modes(probe)[0]
+        c = point_compliance(probe)
     nv = probe.n_vertices
     reference = saddle_point_compliance(probe)
     assert np.all(c[nv:] == 0.0) and len(c) == probe.n_points
-    assert np.max(np.abs(c[:nv] / reference - 1.0)) < 100.0 * np.finfo(float).eps * lam[-1] / lam[0]
+    assert np.max(np.abs(c[:nv] / reference - 1.0)) < 30.0 * np.finfo(float).eps * held_condition(probe)
+
+
+@pytest.mark.parametrize("blocks", ["rigid", "shell"])
+def test_with_the_koiter_directors_the_compliance_is_the_condensed_chassis(blocks):
+    """With the Koiter bending the band route (the director angles among its coordinates) gives the compliance of
+    the condensed stiffness, the Schur complement of the director block the dynamics see, from a dense
+    eigen-decomposition of it: to round-off (1.7e-11 with rigid blocks, 2e-8 with the steel patches); the
+    directors held instead, the chassis is stiffer and its c_i (0.59-0.92 of the condensed) no bound."""
+    probe = Simulator(load_scene(None, {**FREE, "probe.bending": "koiter", "probe.blocks": blocks})).probe
+    nd, nv, shell = len(compliance.director_dofs(probe)), probe.n_vertices, probe.shell
+    assert nd > 0
+    t, mass = (m.toarray() for m in reduced_coordinates(probe)[:2])
+    t, mass = t[:, :-nd], mass[:-nd, :-nd]
+
+    def modal(hessian):
+        k = t.T @ hessian @ t
+        lam, phi = scipy.linalg.eigh(0.5 * (k + k.T), mass)
+        assert lam[5] < 1e-6 * lam[6], "six rigid-body modes first"
+        shapes = (t @ phi[:, 6:]).reshape(nv, 3, -1)
+        return np.linalg.eigvalsh(np.einsum("iak,k,ibk->iab", shapes, 1.0 / lam[6:], shapes))[:, -1]
+
+    c = point_compliance(probe)[:nv]
+    assert np.max(np.abs(c / modal(shell.condensed_hessian(shell.rest_positions, dense=True)) - 1.0)) < 1e-6
+    assert np.all(modal(shell.position_hessian(shell.rest_positions).toarray()) < c)
 
 
 def test_a_chassis_with_a_mechanism_beside_the_rigid_modes_is_refused(chassis, monkeypatch):
@@ -127,13 +163,17 @@ def test_a_chassis_with_a_mechanism_beside_the_rigid_modes_is_refused(chassis, m
 
 def test_the_chassis_after_the_paper_lift_off_swings_within_the_bound():
     """The full model (geometrically nonlinear shell, rigid blocks) just after the paper landing's lift-off
-    (0.67 J of vibration, the rim bent by more than the chassis' thickness): for 1.5 s every vertex stays
+    (0.62 J of vibration, the rim bent by more than the chassis' thickness): for 1.5 s every vertex stays
     within sqrt(2 E c_i) of the rest shape best fitted to its pose, E the vibration energy at the start. On the
-    synthetic body, whose lift-off leaves that much vibration (the radar model's 0.28 J)."""
+    synthetic body, whose lift-off leaves that much vibration (the radar model's 0.28 J). The first contact spell
+    (its touches and leaves, two of each on the footprint-conforming mesh) is over by 10 s, and nothing touches
+    while the swing is watched."""
     sim = Simulator(load_scene("configs/paper_silicone.yaml", {"integrator.ring_down": False,
                                                                "asteroid.shape": "synthetic-bennu-top"}))
     sim.run(10.0)
-    assert len(sim.events) == 6 and not sim.work.in_contact.any(), "off the surface after the first contact spell"
+    spells, events = contact_spells(sim.events), len(sim.events)
+    assert len(spells) == 1 and spells[0][1] is not None and not sim.work.in_contact.any(), \
+        "off the surface after the first contact spell"
     s, nv = sim.state, sim.probe.n_vertices
 
     def swing() -> np.ndarray:
@@ -150,4 +190,5 @@ def test_the_chassis_after_the_paper_lift_off_swings_within_the_bound():
     while sim.state.time < 11.5 - 1e-9:
         sim.advance(sim.state.time + 0.05)
         worst = max(worst, float(np.max(swing() / reach)))
-    assert sim.flight_time == flown and worst < 1.0  # the full model all along; measured 0.19
+    assert len(sim.events) == events, "no contact while the swing is watched"
+    assert sim.flight_time == flown and worst < 1.0  # the full model all along; measured 0.21

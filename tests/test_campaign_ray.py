@@ -69,11 +69,15 @@ def test_kill_9_at_a_random_moment_then_resume_gives_the_same_table(reference, t
     out = tmp_path / "killed"
     chunks = out / "chunks"
     run = _cli("run", str(path), "--out", str(out), "--workers", "1", "--quiet")
+    # a random moment after a random number of the 6 chunks (1 to 4) is written: a chunk takes a fraction of a
+    # second, so the kill falls while the next one is being computed or written
+    draw = random.Random(os.getpid())
+    target = draw.randint(1, 4)
     deadline = time.monotonic() + 600
-    while not (chunks.exists() and any(chunks.glob("landings_*.parquet"))):
+    while not (chunks.exists() and len(list(chunks.glob("landings_*.parquet"))) >= target):
         assert run.poll() is None and time.monotonic() < deadline, run.communicate()[0]
-        time.sleep(0.05)
-    time.sleep(random.Random(os.getpid()).uniform(0.0, 1.0))
+        time.sleep(0.01)
+    time.sleep(draw.uniform(0.0, 0.05))
     os.killpg(run.pid, signal.SIGKILL)  # the driver and the Ray processes it started
     run.wait()
     written = sorted(p.name for p in chunks.glob("landings_*.parquet"))

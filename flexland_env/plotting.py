@@ -15,6 +15,21 @@ def write_csv(rows: list[dict], path: Path) -> None:
         writer.writerows(rows)
 
 
+def read_csv(path: Path, text: tuple[str, ...], drop_empty: bool = False) -> list[dict]:
+    """Rows of a CSV written by :func:`write_csv`: the ``text`` columns as strings, the others as floats where
+    they parse (as strings where not); ``drop_empty`` leaves out empty cells."""
+    def value(key, cell):
+        if key in text:
+            return cell
+        try:
+            return float(cell)
+        except ValueError:
+            return cell
+
+    with open(path) as handle:
+        return [{k: value(k, v) for k, v in r.items() if not (drop_empty and v == "")} for r in csv.DictReader(handle)]
+
+
 def print_table(rows: list[dict], columns: list[tuple[str, str, str]]) -> None:
     """Print a markdown table; ``columns`` are (header, key, format spec)."""
     print("| " + " | ".join(header for header, _, _ in columns) + " |")

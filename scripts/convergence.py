@@ -49,6 +49,7 @@ from flexland_env.config import ConfigError, load_scene
 from flexland_env.dynamics import SimulationError, Simulator
 from flexland_env.dynamics.metrics import contact_spells
 from flexland_env.dynamics.scenarios import flat_drop
+from flexland_env import plotting
 from flexland_env.plotting import print_table, pyplot, write_csv
 from flexland_env.probe.convergence import TABLE, TABLE_COLUMNS
 
@@ -153,16 +154,8 @@ def write_table(rows: list[dict], path: Path) -> None:
 
 
 def read_csv(path: Path) -> list[dict]:
-    """Rows of a study CSV, numbers as floats."""
-    def value(text):
-        try:
-            return float(text)
-        except ValueError:
-            return text
-
-    with open(path) as handle:
-        return [{k: v if k in ("scene", "bending", "contact_law", "method", "status") else value(v)
-                 for k, v in r.items() if v != ""} for r in csv.DictReader(handle)]
+    """Rows of a study CSV, numbers as floats, empty cells left out."""
+    return plotting.read_csv(path, ("scene", "bending", "contact_law", "method", "status"), drop_empty=True)
 
 
 def plot(rows: list[dict], path: Path, tolerance: float) -> None:

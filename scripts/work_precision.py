@@ -43,6 +43,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from flexland_env import plotting
 from flexland_env.plotting import print_table, pyplot, write_csv
 from tqdm import tqdm
 
@@ -259,17 +260,7 @@ def row(modulus: float, method: str, setting, result: dict | None, reference: di
 
 def read_csv(path: Path) -> list[dict]:
     """Rows of a chart CSV, numbers as floats."""
-    import csv
-
-    def value(text):
-        try:
-            return float(text)
-        except ValueError:
-            return text
-
-    with open(path) as handle:
-        return [{k: value(v) if k not in ("method", "setting", "status") else v for k, v in r.items()}
-                for r in csv.DictReader(handle)]
+    return plotting.read_csv(path, ("method", "setting", "status"))
 
 
 STYLE = {"kick-drift": ("o-", "C0"), "rk45": ("s--", "C1"), "implicit": ("D-.", "C2"), "rigid": ("^:", "C4"),

@@ -446,10 +446,13 @@ class IntegratorConfig:
     with the shell's Kelvin-Voigt damping by backward Euler (``flexland_env.dynamics.steppers.damped_kick``):
     the step is the shortest of free_dt, ``safety`` times that scheme's own stability limit and
     6 over the shell's highest frequency (unsafe: free_dt as given), and is taken only when it is
-    at least four kick-drift steps (null: every step is kick-drift's ``dt``).
+    at least four kick-drift steps (null: every step is kick-drift's ``dt``). contact_damping: "explicit" (near
+    and in contact, kick-drift's steps) or "implicit" (there too the shell's Kelvin-Voigt damping by backward Euler,
+    the contact law kick-drift's: ``ContactDampedKick`` of the same module, at ``contact_dt`` or ``safety`` times
+    the limit of the contact and the undamped shell, taken when that is at least four kick-drift steps).
 
-    "implicit" only: contact_dt [s] the step while a point is in or near contact (null:
-    ``safety`` times the contact limit); theta in [0.5, 1] (0.5: implicit midpoint, no
+    "implicit" (and "symplectic_euler" with contact_damping "implicit"): contact_dt [s] the step while a point is
+    in or near contact (null: ``safety`` times the contact limit); "implicit" only: theta in [0.5, 1] (0.5: implicit midpoint, no
     numerical damping; larger damps high frequencies); newton_tol [m/s] the Newton residual
     as a velocity; newton_max_iterations.
     """
@@ -464,11 +467,13 @@ class IntegratorConfig:
     unsafe: bool = False
     contact_dt: float | None = None
     free_dt: float | None = None
+    contact_damping: str = "explicit"
     theta: float = 0.5
     newton_tol: float = 1e-9
     newton_max_iterations: int = 30
 
     METHODS = ("symplectic_euler", "rk45", "implicit")
+    CONTACT_DAMPING = ("explicit", "implicit")
 
     def __post_init__(self) -> None:
         require_choice("integrator.method", self.method, self.METHODS)
@@ -485,6 +490,7 @@ class IntegratorConfig:
             require_positive("integrator.contact_dt", self.contact_dt)
         if self.free_dt is not None:
             require_positive("integrator.free_dt", self.free_dt)
+        require_choice("integrator.contact_damping", self.contact_damping, self.CONTACT_DAMPING)
         require(is_number(self.theta) and 0.5 <= self.theta <= 1.0, "integrator.theta", self.theta,
                 "in [0.5, 1]")
         require_positive("integrator.newton_tol", self.newton_tol)

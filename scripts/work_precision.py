@@ -17,7 +17,9 @@ become the ``initial`` section of every run, which then covers ``--window`` s (t
 contact spell ends at 9.95 s on the silicone chassis). The fast path stays on (the scene's
 default); it cannot start in this window (too close, then vibrating).
 
-Methods (``--methods``): kick-drift at ``--safeties`` times its stability limit; scipy's RK45
+Methods (``--methods``): kick-drift at ``--safeties`` times its stability limit; ``damped-contact``, the same
+with the shell's damping implicit near and in contact too (``integrator.contact_damping: implicit``) at
+``--damped-safeties`` times its own limit (the contact's and the undamped shell's); scipy's RK45
 (the paper's method) at each of ``--rtols`` (atol = rtol * 1e-3 m); the implicit scheme at each
 of ``--implicit-steps`` (its step near and in contact); the rigid rung at ``--rigid-safeties``
 times its contact limit (a model rung: its error is the chassis' deformation it leaves out);
@@ -58,7 +60,9 @@ ROOT = Path(__file__).resolve().parents[1]
 SCENE = ROOT / "configs" / "paper_silicone.yaml"
 #: the body of every run (the synthetic body; the paper scene's own is the radar model).
 BODY = REFERENCE_BODY
-METHODS = ("kick-drift", "rk45", "implicit", "rigid", "default")
+METHODS = ("kick-drift", "damped-contact", "rk45", "implicit", "rigid", "default")
+#: the methods a reference or check may be (METHOD:SETTING).
+RUN_METHODS = ("kick-drift", "rk45", "implicit", "rigid")
 #: RK45 right-hand sides per accepted step (six stages plus the refresh), in kick-drift steps.
 RK45_STEP_COST = 6.0
 
@@ -67,6 +71,8 @@ def overrides_for(method: str, setting: float) -> dict:
     """Scene overrides of one chart point: ``setting`` is a safety factor, an rtol or a step [s]."""
     if method == "kick-drift":
         return {"integrator.safety": setting}
+    if method == "damped-contact":
+        return {"integrator.safety": setting, "integrator.contact_damping": "implicit"}
     if method == "rk45":
         return {"integrator.method": "rk45", "integrator.rtol": setting, "integrator.atol": setting * 1e-3}
     if method == "implicit":
@@ -81,8 +87,8 @@ def overrides_for(method: str, setting: float) -> dict:
 def parse_run(text: str) -> tuple[str, float]:
     """``"rk45:1e-10"`` -> ("rk45", 1e-10); a clear error for anything else."""
     method, _, setting = text.partition(":")
-    if method not in METHODS[:4] or not setting:
-        raise argparse.ArgumentTypeError(f"{text!r}: expected METHOD:SETTING with METHOD one of {METHODS[:4]}")
+    if method not in RUN_METHODS or not setting:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected METHOD:SETTING with METHOD one of {RUN_METHODS}")
     try:
         return method, float(setting)
     except ValueError:
@@ -129,10 +135,13 @@ def initial_overrides(initial: InitialConfig) -> dict:
 
 def estimated_steps(method: str, setting: float, base: dict, explicit_time: float) -> float:
     """Kick-drift steps' worth of work an explicit run needs over ``explicit_time`` [s] (0 for others)."""
-    if method not in ("kick-drift", "rk45", "default"):
+    if method not in ("kick-drift", "damped-contact", "rk45", "default"):
         return 0.0
     scene = load_scene(SCENE, {**BODY, **base, "integrator.fast_flight": False})
-    limit = Simulator(scene).stability["limit"]
+    stability = Simulator(scene).stability
+    limit = stability["limit"]
+    if method == "damped-contact":  # its steps, each a kick-drift step's evaluation and a damping stage or more
+        return explicit_time / (setting * min(stability["contact"], stability["combined"]))
     if method == "rk45":
         return RK45_STEP_COST * explicit_time / limit
     safety = setting if method == "kick-drift" else scene.integrator.safety
@@ -151,7 +160,8 @@ def run_once(overrides: dict, until: float) -> dict:
     if not spells or spells[0][1] is None or len(spells) > 1:
         raise SimulationError(sim.state.time, "the window does not hold exactly one finished contact spell")
     com, _ = sim.centre_of_mass()
-    return {"cpu_s": cpu, "steps": sim.integrator.steps, "rebound_kinetic_energy_j": float(sim.events[spells[0][3]][3]),
+    near = sim.contact_kick or sim.integrator  # the steps near and in contact
+    return {"cpu_s": cpu, "steps": near.steps, "rebound_kinetic_energy_j": float(sim.events[spells[0][3]][3]),
             "spell_start_s": spells[0][0], "spell_end_s": spells[0][1], "com": com,
             "ledger_balance_j": sim.ledger().balance}
 
@@ -165,6 +175,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--methods", nargs="+", default=list(METHODS), choices=METHODS, help="methods on the chart")
     parser.add_argument("--safeties", type=float, nargs="+", default=[0.9, 0.5, 0.25, 0.125, 1 / 16, 1 / 32],
                         help="kick-drift steps as fractions of the stability limit")
+    parser.add_argument("--damped-safeties", type=float, nargs="+", default=[0.9, 0.5, 0.25, 0.125],
+                        help="damped-contact steps as fractions of its limit (contact, undamped shell)")
     parser.add_argument("--rtols", type=float, nargs="+", default=[1e-3, 1e-5, 1e-7],
                         help="RK45 relative tolerances (atol = rtol * 1e-3 m)")
     parser.add_argument("--implicit-steps", type=float, nargs="+", default=[2e-3, 1e-3, 5e-4, 2.5e-4, 1.25e-4, 6.25e-5, 3.125e-5],
@@ -194,7 +206,7 @@ def main(argv: list[str] | None = None) -> int:
     if not 0 < args.start or not 0 < args.window:
         parser.error(f"--start {args.start} and --window {args.window} must be positive [s]")
 
-    sweeps = {"kick-drift": args.safeties, "rk45": args.rtols, "implicit": args.implicit_steps,
+    sweeps = {"kick-drift": args.safeties, "damped-contact": args.damped_safeties, "rk45": args.rtols, "implicit": args.implicit_steps,
               "rigid": args.rigid_safeties, "default": [0.5]}
     runs = [(method, setting) for method in args.methods for setting in sweeps[method]]
     rows = []
@@ -263,7 +275,7 @@ def read_csv(path: Path) -> list[dict]:
     return plotting.read_csv(path, ("method", "setting", "status"))
 
 
-STYLE = {"kick-drift": ("o-", "C0"), "rk45": ("s--", "C1"), "implicit": ("D-.", "C2"), "rigid": ("^:", "C4"),
+STYLE = {"kick-drift": ("o-", "C0"), "damped-contact": ("v-", "C5"), "rk45": ("s--", "C1"), "implicit": ("D-.", "C2"), "rigid": ("^:", "C4"),
          "default": ("*", "C3")}
 
 

@@ -61,8 +61,11 @@ class Simulator:
         method = "rigid" if self.scene.probe.model == "rigid" else config.method
         self.integrator = STEPPERS[method].from_scene(self.model, self.work)
         self.stability, self.dt = self.integrator.stability, self.integrator.fixed_dt
+        explicit = method == "symplectic_euler"
         self.ring_down = STEPPERS["damped_kick"].ring_down_of(self.model, self.work, self.integrator) \
-            if method == "symplectic_euler" else None
+            if explicit else None
+        self.contact_kick = STEPPERS["contact_damped_kick"].in_contact_of(self.model, self.work, self.integrator) \
+            if explicit else None
         self.fast_flight = STEPPERS["fast_flight"].from_scene(self.model, self.work) if config.fast_flight else None
         self.reset_state(self.scene.initial)
 
@@ -131,7 +134,7 @@ class Simulator:
         self.work.clearance[:] = 0.0
         if self.fast_flight is not None:
             self.fast_flight.reset()
-        self.integrator.reset()
+        self._near().reset()
         self._last_contact = -math.inf  # when a point last touched the surface [s] (the ring-down's settle time)
         gravity = self.work.gravity
         if gravity.code == ANCHORED:
@@ -146,7 +149,7 @@ class Simulator:
     def written(self) -> None:
         """The state (or the jets) was written from outside: the steppers forget what they kept of their last
         steps, and the right-hand side is refreshed at the state (energies, contact flags, sample reads)."""
-        self.integrator.reset()
+        self._near().reset()
         self._refresh()
 
     # ------------------------------------------------------------------ stepping
@@ -186,31 +189,39 @@ class Simulator:
                                   f"evaluation(s) ({DIRECTOR_MAX_ITERATIONS} Newton iterations to "
                                   f"{DIRECTOR_TOLERANCE:.0e} rad): the shell has folded or the state has blown up")
 
+    def _near(self):
+        """The stepper of the steps near and in contact: the damped kick in contact when configured
+        (:attr:`contact_kick`), else the scene's method."""
+        return self.contact_kick or self.integrator
+
     def _advance_full(self, until: float) -> list:
-        """The full model to ``until`` [s]: the scene's method, and with a damped kick configured, its steps
-        wherever no point is near the surface and none has touched it for ``ring_down.settle`` seconds
-        (checked every ``RING_DOWN_CHECK_STEPS`` kick-drift steps); the events."""
-        if self.ring_down is None:
+        """The full model to ``until`` [s]: the scene's method (or the damped kick in contact), and with a damped
+        kick configured, its steps wherever no point is near the surface and none has touched it for
+        ``ring_down.settle`` seconds (checked every ``RING_DOWN_CHECK_STEPS`` steps near the surface); the
+        events."""
+        if self.ring_down is None and self.contact_kick is None:
             return self.integrator.advance(self.state, until)
         events = []
         with one_blas_thread():  # the damped kick's band solves: one core, no spinning
-            while self.state.time < until - 1e-9 * self.integrator.dt:
+            if self.ring_down is None:
+                return self.contact_kick.advance(self.state, until)
+            while self.state.time < until - 1e-9 * self._near().dt:
                 events += self._next_phase(until)
         return events
 
     def _next_phase(self, until: float) -> list:
-        """Kick-drift steps near the surface and for ``ring_down.settle`` seconds after a contact, else one damped
-        kick (of equal steps of at most ``ring_down.dt`` to until)."""
-        state, kick_drift, damped = self.state, self.integrator, self.ring_down
-        damped.contacts = kick_drift.contacts
+        """Steps near the surface (:meth:`_near`'s) and for ``ring_down.settle`` seconds after a contact, else one
+        damped kick clear of it (of equal steps of at most ``ring_down.dt`` to until)."""
+        state, near, damped = self.state, self._near(), self.ring_down
+        damped.contacts = near.contacts
         if state.time < self._last_contact + damped.settle or damped.near_surface(state):
-            events = kick_drift.advance(state, min(until, state.time + RING_DOWN_CHECK_STEPS * kick_drift.dt))
-            if kick_drift.contacts > 0 or events:
+            events = near.advance(state, min(until, state.time + RING_DOWN_CHECK_STEPS * near.dt))
+            if near.contacts > 0 or events:
                 self._last_contact = state.time
             return events
         steps = math.ceil((until - state.time) / damped.dt - 1e-9)  # their sizes barely change between calls
         events = damped.advance(state, state.time + (until - state.time) / steps)
-        kick_drift.contacts = damped.contacts
+        near.contacts = damped.contacts
         return events
 
     def _check_energy(self, ledger: EnergyLedger) -> None:

@@ -53,7 +53,10 @@ from scipy.sparse.csgraph import reverse_cuthill_mckee
 from ...probe.shell_kernels import hinge_rate_gradients
 from ..core import Shell
 from .implicit import ROUNDOFF_FACTOR, Implicit
-from .implicit_kernels import damping_residual, damping_stage_cg, relative_kinetic, surface_within_reach
+from .implicit_kernels import ContactView, damping_residual, damping_stage_cg, relative_kinetic, surface_within_reach
+from .kernels import lead_velocities
+from .kick_drift import KickDriftHistory
+from ..stability import fixed_step
 from ..state import State
 from .base import SimulationError
 
@@ -68,6 +71,9 @@ FREE_OMEGA_H = 6.0
 SETTLE_LOSS_TIMES = 3.0
 #: the damped kick is taken only when its step is at least this many kick-drift steps.
 FREE_STEP_RATIO = 4.0
+#: the damped kick in contact takes this share of the shell's damping in its implicit stage and the rest in its kick
+#: (at the step's start velocities): 1/2 is second order, larger damps the stiffest modes faster (ContactDampedKick).
+CONTACT_DAMPING_THETA = 0.5
 #: conjugate-gradient iterations of one damping stage beyond which the preconditioner is refactorised.
 REFACTOR_CG_ITERATIONS = 8
 #: the damping stage is solved to this fraction of the step's largest start rate (or ``newton_tol`` [m/s], if
@@ -80,11 +86,10 @@ DPBTRS = ctypes.CFUNCTYPE(None, *[ctypes.c_void_p] * 9)(
 LAPACK_UPPER = np.array([ord("U")], dtype=np.uint8)
 
 
-def _undamped_shell(shell: Shell) -> Shell:
-    """The core's :class:`~flexland_env.dynamics.core.Shell` with the loss times zero: :func:`evaluate` then gives
-    its elastic forces only."""
-    return shell._replace(tri_loss_time=np.zeros_like(shell.tri_loss_time),
-                          hinge_loss_time=np.zeros_like(shell.hinge_loss_time))
+def _damping_scaled(shell: Shell, share: float) -> Shell:
+    """The core's :class:`~flexland_env.dynamics.core.Shell` with the loss times times ``share``: :func:`evaluate`
+    then gives its elastic forces and that share of its Kelvin-Voigt damping (0: the elastic forces only)."""
+    return shell._replace(tri_loss_time=share * shell.tri_loss_time, hinge_loss_time=share * shell.hinge_loss_time)
 
 
 class BandedCholesky:
@@ -136,12 +141,14 @@ class DampedKick(Implicit):
                                                          FREE_OMEGA_H / stability["omega_shell"])
         return cls(model, work, step, config.newton_tol) if step >= FREE_STEP_RATIO * kick_drift.dt else None
 
-    def __init__(self, model, work, dt: float, newton_tol: float):
+    def __init__(self, model, work, dt: float, newton_tol: float, damping_theta: float = 1.0):
         super().__init__(model, work, dt, dt, 1.0, newton_tol, REFACTOR_CG_ITERATIONS)
+        self.damping_theta = float(damping_theta)  # the damping stage's share of the damping (the rest: in the kick)
         # after a contact, kick-drift's steps until the mesh modes it rang have died (they are overdamped and decay
         # at about 1 / tau): the long elastic kicks put energy into them while they hold it
         self.settle = SETTLE_LOSS_TIMES * float(max(model.probe.shell.tri_loss_time.max(), 0.0))
-        self.external_core = self.core._replace(shell=_undamped_shell(self.core.shell))  # the kick's: elastic only
+        # the kick's: the elastic forces and the damping's explicit share (none but in contact)
+        self.external_core = self.core._replace(shell=_damping_scaled(self.core.shell, 1.0 - self.damping_theta))
         self._speed = 0.0  # the largest start rate of the step being solved, for the round-off floor
         n = model.probe.n_points
         self._depth, self._normals, self._radii = np.zeros(n), np.zeros((n, 3)), np.zeros(n)
@@ -179,14 +186,16 @@ class DampedKick(Implicit):
     def _solve(self, state: State, u, u_start, h) -> float:
         """The damping stage's linear system by compiled conjugate gradients (:func:`damping_stage_cg`),
         preconditioned with the last factorised ``M + h' J^T C J`` co-rotated to the step's start (refactorised
-        when it needs more than ``max_iterations``); ``u`` in place;
-        returns the dissipated power [W] at the solution.
+        when it needs more than ``max_iterations``); ``u`` in place; returns the dissipated power [W] at the
+        solution times ``damping_theta`` (the stage solves with ``damping_theta h`` in place of ``h``: module
+        docstring of :class:`ContactDampedKick`).
 
         The system is ``R(u) = 0``, ``R`` :func:`damping_residual` (affine in ``u``: the frame's rotation
         adds a constant to the bound points' velocities); its matrix times ``p`` is ``R`` at ``p`` with no
         start rate and no frame rotation."""
         core, start, stage = self.core, self._start, self._stage
         pos0, rot0 = start.position, start.rotations
+        h = self.damping_theta * h
         hinge_rate_gradients(pos0, core.shell.hinges, core.shell.curvature, stage.gradients)  # stage positions: pos0
         self._speed = float(np.abs(u_start).max())
         fresh = self.factors is None
@@ -207,7 +216,7 @@ class DampedKick(Implicit):
                 nf, spin = len(self.free), core.spin
                 state.scheme_dissipation += relative_kinetic(u_start, self.mass, rot0, spin, nf) \
                     - relative_kinetic(u, self.mass, rot0, spin, nf) - h * power
-                return power
+                return self.damping_theta * power
             if fresh:
                 raise SimulationError(state.time, f"the damping stage did not converge in {self.max_iterations + 1} "
                                       f"conjugate-gradient iterations with a fresh preconditioner (residual "
@@ -217,3 +226,71 @@ class DampedKick(Implicit):
             self.factors.turn_to(pos0, rot0)
             fresh = True
 
+
+
+class ContactDampedKick(DampedKick):
+    """Damped kicks of ``dt`` [s] near and in contact (``integrator.contact_damping: implicit``): the steps of
+    :class:`DampedKick` with the contact law of kick-drift, which sees the velocities led by half a step and
+    corrects a contact's onset within a step (:func:`flexland_env.dynamics.steppers.kick_drift.symplectic_euler_steps`,
+    its :class:`~flexland_env.dynamics.steppers.kick_drift.KickDriftHistory`).
+
+    The shell's Kelvin-Voigt damping, which bounds kick-drift's step on a soft chassis, is implicit; the elastic
+    and contact forces stay explicit, so the step is ``safety`` times the shorter of the contact spring's limit
+    with its led dashpot and the undamped limit of the shell and the contact spring together
+    (``stability["contact"]``, ``stability["combined"]`` of
+    :func:`~flexland_env.dynamics.stability.stable_time_step`), or ``integrator.contact_dt``.
+    """
+
+    name = "contact_damped_kick"
+
+    @classmethod
+    def in_contact_of(cls, model, work, kick_drift) -> "ContactDampedKick | None":
+        """The damped kick that takes ``kick_drift``'s steps near and in contact, when the scene asks for it
+        (``integrator.contact_damping: implicit``); None otherwise or when its step is less than
+        ``FREE_STEP_RATIO`` kick-drift steps (a stiff chassis, whose damping does not bound kick-drift's step)."""
+        config, stability = model.scene.integrator, kick_drift.stability
+        if config.contact_damping != "implicit":
+            return None
+        limit = {"limit": min(stability["contact"], stability["combined"])}
+        step = fixed_step(config, limit, "the contact and elastic limit of the damped kick in contact "
+                          "(stability: contact, combined)", "contact_dt")
+        return cls(model, work, step, config.newton_tol) if step >= FREE_STEP_RATIO * kick_drift.dt else None
+
+    def __init__(self, model, work, dt: float, newton_tol: float):
+        super().__init__(model, work, dt, newton_tol, CONTACT_DAMPING_THETA)
+        n, nb = model.probe.n_points, model.probe.n_blocks
+        self.history = KickDriftHistory(n, nb)
+        self._led, self._led_bv, self._led_bw = np.zeros((n, 3)), np.zeros((nb, 3)), np.zeros((nb, 3))
+        self._lead_rotations = np.zeros((nb, 3, 3))
+
+    def reset(self) -> None:
+        """No contacts on record, and the next step's contact law starts afresh (the state was set from outside)."""
+        self.contacts = 0
+        self.history.forget()
+
+    def near_surface(self, state: State) -> bool:
+        """Always: this stepper is the one for the surface."""
+        return True
+
+    def _contact_view(self, state: State, h: float) -> ContactView:
+        """Kick-drift's view for a step of ``h`` [s]: the velocities led by half of the last step (none when
+        something else moved the state since), the onset correction over ``h``; the velocities before the kick
+        kept for the next lead."""
+        history, work, points = self.history, self.work, self.core.points
+        if not history.continues(state):
+            history.start(state, work.in_contact)
+        record = history.arrays
+        lead_velocities(state.position, state.velocity, state.block_centre, state.block_velocity,
+                        state.block_attitude, state.block_rate, record, points.block, points.offset, self.core.spin,
+                        self._lead_rotations, self._led, self._led_bv, self._led_bw)
+        record.velocity[:] = state.velocity
+        record.block_velocity[:] = state.block_velocity
+        record.block_rate[:] = state.block_rate
+        return ContactView(self._led, h, record.touching)
+
+    def _step(self, state: State, h: float) -> list:
+        """One damped kick (:meth:`Implicit._step`), then what the next one's contact law reads of it."""
+        events = super()._step(state, h)
+        self.history.arrays.touching[:] = self.work.in_contact
+        self.history.stepped(state)
+        return events

@@ -57,8 +57,8 @@ from scipy.sparse.linalg import splu
 from ...probe import koiter_kernels as KK
 from ...probe.shell_kernels import bending_hessian_triplets, hinge_curvatures, membrane_hessian_triplets
 from ..core import empty_shell
-from .implicit_kernels import (Stage, Start, Unknowns, any_within_reach, end_step, frame_turns, internal_residual,
-                               scaled_residual_norm, start_step, turn_generalised, vertex_frames)
+from .implicit_kernels import (ContactView, Stage, Start, Unknowns, any_within_reach, end_step, frame_turns,
+                               internal_residual, scaled_residual_norm, start_step, turn_generalised, vertex_frames)
 from ..stability import fixed_step, implicit_time_step
 from ..state import State
 from .base import FOLD_LIMIT, NON_FINITE, OK, SimulationError, Stepper, events_list, step_error
@@ -400,7 +400,7 @@ class Implicit(Stepper):
         u_start, u = self._u_start, self._u
         status, where = start_step(h, self.theta, arrays, self.external_core, work.gravity, work.jets, outputs,
                                    work.clearance, math.cos(FOLD_LIMIT), self.free, self._stage_rate, self._start,
-                                   u_start, u)
+                                   u_start, u, self._contact_view(state, h))
         if status != OK:
             if status == NON_FINITE:
                 where = first_non_finite(state.position, state.velocity)
@@ -414,6 +414,11 @@ class Implicit(Stepper):
                                            core.spin, outputs, work.clearance, self._start, self._stage_rate,
                                            work.events, self.contacts)
         return events_list(work.events, n_events)
+
+    def _contact_view(self, state: State, h: float) -> ContactView:
+        """What the contact law sees at the start of a step of ``h`` [s]: the state's velocities, no onset
+        correction."""
+        return ContactView(state.velocity, 0.0, self.work.in_contact)
 
     def _solve(self, state: State, u, u_start, h) -> float:
         """Modified Newton on the stage rate ``u`` (in place) from the step's start (``_start``); returns the

@@ -54,6 +54,16 @@ class Start(NamedTuple):
     point: np.ndarray
 
 
+class ContactView(NamedTuple):
+    """What the contact law sees at a step's start (:func:`start_step`, :func:`evaluate`'s last three arguments): the
+    points' ``velocity`` (np,3) [m/s], the step ``onset_dt`` [s] for the contact onset correction (0: none) and the
+    points ``touching`` (np,) int8 at the last evaluation."""
+
+    velocity: np.ndarray
+    onset_dt: float
+    touching: np.ndarray
+
+
 class Stage(NamedTuple):
     """The implicit stage's arrays: the points' ``position`` and ``velocity`` (np,3), the blocks' centres,
     velocities (B,3), attitudes (B,4), rates (B,3) and ``rotations`` (B,3,3) at the stage (:func:`stage_state`),
@@ -341,12 +351,13 @@ def damping_stage_cg(band_solve, u, u_start, h, unknowns, spin, start, stage, pr
 
 @njit(cache=True)
 def start_step(h, theta, state, core, gravity, jets, outputs, clearance, cos_fold, free, stage_rate, start, u_start,
-               u):
+               u, seen):
     """The implicit schemes' step of ``h`` [s] up to their implicit stage, in place (``Implicit._step``).
 
     Checks the shell (``FOLDED``: a hinge bent beyond ``acos(cos_fold)``), re-anchors the gravity at the centre of
     mass when it must be, evaluates the right-hand side with ``core.shell`` (the outside forces' shell: none, or
-    the elastic forces alone; :func:`evaluate`'s arguments, ``outputs`` the workspace's outputs), checks it
+    the elastic forces alone; :func:`evaluate`'s arguments, ``outputs`` the workspace's outputs; the contact law
+    seeing ``seen``, a :class:`ContactView`), checks it
     (``NON_FINITE``, ``TOO_DEEP``), kicks the velocities by it (:func:`kick`) and writes ``start``
     (:class:`Start`): the step's start positions, block centres, attitudes and rotations, the centre of mass;
     ``u_start`` the generalised velocities after the kick and ``u`` the first guess of the stage rate,
@@ -365,7 +376,7 @@ def start_step(h, theta, state, core, gravity, jets, outputs, clearance, cos_fol
     centre_of_mass(origin, pos, core.points.mass, block_of, bc, core.blocks.mass, centre)
     if needs_anchor(gravity.code, centre, gravity.field):
         anchor_gravity(centre, gravity.polyhedron, gravity.field)
-    evaluate(state, clearance, core, gravity, jets, outputs, vel, 0.0, outputs.in_contact)
+    evaluate(state, clearance, core, gravity, jets, outputs, seen.velocity, seen.onset_dt, seen.touching)
     if not (math.isfinite(energies[0]) and math.isfinite(energies[3])):
         return NON_FINITE, -1
     deepest = np.argmax(penetration)

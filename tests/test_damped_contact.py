@@ -1,0 +1,132 @@
+"""The damped kick near and in contact (``integrator.contact_damping: implicit``,
+flexland_env.dynamics.steppers.damped_kick.ContactDampedKick): its split of the damping between kick and stage
+against the single-mode theory, its convergence to kick-drift through a contact, its ledger, when it is taken."""
+
+import numpy as np
+import pytest
+
+from flexland_env.config import ConfigError, load_scene
+from flexland_env.dynamics import Simulator
+from flexland_env.dynamics.metrics import contact_spells
+from flexland_env.dynamics.scenarios import flat_drop, free_mode_scene
+from flexland_env.dynamics.stability import damped_limit, shell_modes
+from flexland_env.dynamics.steppers.damped_kick import CONTACT_DAMPING_THETA, ContactDampedKick
+
+#: the coarsest chassis with the hinge bending (its damping matrix is tau K element by element), full model throughout.
+COARSE = {"probe.edge_length": 0.2, "probe.bending": "hinge", "integrator.fast_flight": False,
+          "integrator.free_dt": 0.005}
+
+
+def split_matrix(omega_h: float, zeta: float, theta: float) -> np.ndarray:
+    """The map of (omega x, v) over one step for x'' = -omega^2 x - 2 zeta omega x' when the kick takes the elastic
+    force and (1 - theta) of the damping at the start, the stage theta of it by backward Euler, the drift the
+    stage's velocity: u = (v - omega h (omega x) - (1 - theta) b v) / (1 + theta b), b = 2 zeta omega h."""
+    b = 2.0 * zeta * omega_h
+    a = 1.0 / (1.0 + theta * b)
+    keep = (1.0 - (1.0 - theta) * b) * a
+    return np.array([[1.0 - omega_h ** 2 * a, omega_h * keep], [-omega_h * a, keep]])
+
+
+def modal_coordinates(sim, shape, rest) -> np.ndarray:
+    """(q, q') of the mass-normalised ``shape`` in the state, q = sum_i m_i shape_i . (x_i - rest_i)."""
+    m = sim.probe.point_mass[:len(shape), None]
+    q = float((m * shape * (sim.state.position[:len(shape)] - rest[:len(shape)])).sum())
+    v = float((m * shape * sim.state.velocity[:len(shape)]).sum())
+    return np.array([q, v])
+
+
+@pytest.mark.parametrize("mode, zeta, omega_h", [(-1, 3.0, 1.5), (-1, 3.0, 1.95), (-1, 0.3, 1.9), (-40, 0.5, 1.8),
+                                                  (-1, 3.0, 2.2)])
+def test_one_damped_mode_follows_the_split_schemes_amplification_matrix(mode, zeta, omega_h):
+    # one Kelvin-Voigt damped mode of the free shell (one loss time, so the modes decouple), stepped by the damped
+    # kick in contact (no contact here, so its contact law plays no part): after n steps the state is the split
+    # matrix^n of the start; with half the damping in the stage the scheme is stable up to omega h = 2 whatever the
+    # damping (beyond kick-drift's damped limit) and grows beyond it. The amplitude is 1e-5 m: the kick's share of the
+    # damping is the full kernels' at the start positions, and at 1e-4 m their terms beyond the linear ones move the
+    # scheme dissipation (a small difference of the stage's energies) by about 1% (by 1e-4 at 1e-5 m)
+    sim = Simulator(load_scene(None, {**free_mode_scene(0.5), "integrator.method": "symplectic_euler",
+                                      "probe.bending": "hinge"}))
+    omega, shapes = shell_modes(sim.probe)
+    tau = 2.0 * zeta / omega[mode]
+    sim.probe.shell.tri_loss_time[:] = tau
+    sim.probe.shell.hinge_loss_time[:] = tau
+    shape = shapes[mode]
+    rest = sim.state.position.copy()
+    sim.state.position[:len(shape)] += shape / np.abs(shape).max() * 1e-5
+    start = modal_coordinates(sim, shape, rest)
+    start[0] *= omega[mode]
+    h = omega_h / omega[mode]
+    stepper = ContactDampedKick(sim.model, sim.work, h, 1e-12)
+    n_steps = 6
+    stepper.advance(sim.state, n_steps * h)
+    end = modal_coordinates(sim, shape, rest)
+    end[0] *= omega[mode]
+    matrix = split_matrix(omega_h, zeta, CONTACT_DAMPING_THETA)
+    expected = np.linalg.matrix_power(matrix, n_steps) @ start
+    assert np.allclose(end, expected, rtol=2e-3, atol=2e-3 * np.abs(start).max()), (end, expected)
+    growth = np.abs(np.linalg.eigvals(matrix)).max()
+    assert (growth <= 1.0 + 1e-12) == (omega_h <= 2.0), growth
+    if omega_h < 2.0:
+        assert omega_h > damped_limit(1.0, zeta), "beyond kick-drift's limit"
+    # the scheme dissipation the ledger counts apart: the stage's kinetic-energy loss beyond its damping work,
+    # |u* - u|^2 / 2 per step (mass-normalised) on the same recurrence
+    state, numerical, b = start.copy(), 0.0, 2.0 * zeta * omega_h
+    for _ in range(n_steps):
+        kicked = state[1] - omega_h * state[0] - (1.0 - CONTACT_DAMPING_THETA) * b * state[1]
+        damped = kicked / (1.0 + CONTACT_DAMPING_THETA * b)
+        numerical += 0.5 * (kicked - damped) ** 2
+        state = np.array([state[0] + omega_h * damped, damped])
+    assert sim.scheme_dissipation == pytest.approx(numerical, rel=1e-2)
+
+
+def drop(damping: str, safety: float) -> Simulator:
+    """The coarse chassis dropped flat onto a plane at 0.5 m/s, run through its first contact spell (0.3 s)."""
+    base = {**COARSE, "integrator.contact_damping": damping, "integrator.safety": safety}
+    sim = Simulator(load_scene(None, {**base, **flat_drop(base, 0.06, 0.5)}))
+    sim.run(0.3)
+    return sim
+
+
+def rebound(sim: Simulator) -> float:
+    """Kinetic energy [J] when the first contact spell ends."""
+    spells = contact_spells(sim.events)
+    assert spells and spells[0][1] is not None, "the first contact spell ends within the run"
+    return sim.events[spells[0][3]][3]
+
+
+def test_through_a_contact_the_damped_kick_converges_to_kick_drift_and_its_ledger_balances():
+    reference = drop("explicit", 0.25)
+    assert reference.contact_kick is None
+    expected = rebound(reference)
+    errors = []
+    for safety in (0.5, 0.25):
+        sim = drop("implicit", safety)
+        kick = sim.contact_kick
+        assert kick is not None and sim.integrator.steps == 0, "every step near the surface a damped kick"
+        assert kick.dt == pytest.approx(safety * min(sim.stability["contact"], sim.stability["combined"]))
+        assert kick.steps > 0 and sim.ring_down.steps > 0, "damped kicks in contact, then clear of the surface"
+        errors.append(abs(rebound(sim) / expected - 1.0))
+        ledger = sim.ledger()
+        dissipated = ledger.material_dissipation + ledger.collision_dissipation
+        assert abs(ledger.balance) < 2e-3 * dissipated, (ledger.balance, dissipated)
+        assert ledger.scheme_dissipation > 0.0
+        assert ledger.material_dissipation == pytest.approx(reference.ledger().material_dissipation, rel=0.1)
+    # second order in the step (the contact law's lead and onset correction): halving it cuts the error 2.5 times
+    assert errors[1] < errors[0] / 2.5, errors
+    assert errors[1] < 0.06, errors
+
+
+def test_the_damped_kick_in_contact_is_taken_only_when_asked_and_worth_it():
+    explicit = Simulator(load_scene(None, COARSE))
+    assert explicit.contact_kick is None
+    implicit = Simulator(load_scene(None, {**COARSE, "integrator.contact_damping": "implicit"}))
+    assert implicit.contact_kick.dt >= 4.0 * implicit.integrator.dt
+    # an undamped chassis: kick-drift's step is the elastic limit already, the damped kick would not be longer
+    elastic = Simulator(load_scene(None, {**COARSE, "integrator.contact_damping": "implicit",
+                                          "probe.loss_time": 0.0}))
+    assert elastic.contact_kick is None
+    with pytest.raises(ConfigError, match="integrator.contact_damping"):
+        load_scene(None, {"integrator.contact_damping": "backward"})
+    with pytest.raises(ValueError, match="integrator.contact_dt"):
+        Simulator(load_scene(None, {**COARSE, "integrator.contact_damping": "implicit",
+                                    "integrator.contact_dt": 1.0}))

@@ -124,3 +124,13 @@ def test_land_says_which_body_it_lands_on(shape, asteroid, synthetic, capsys):
     report = json.loads(capsys.readouterr().out)
     assert (report["asteroid"], report["asteroid_synthetic"], report["asteroid_source"]) == (asteroid, synthetic,
                                                                                             "builtin")
+
+
+def test_bench_shell_times_every_kernel_on_a_coarse_chassis(capsys):
+    # every kernel of the table is called through the compiled timing loop (the Koiter ones with their grouped
+    # arrays), so a kernel the loop cannot call fails here
+    assert main(["bench", "shell", "--edges", "0.3", "--calls", "2", "--repeats", "1"]) == 0
+    row = json.loads(capsys.readouterr().out)["chassis"]["edge_0.3"]
+    for kernel in ("membrane_forces", "bending_forces", "koiter_director_forces", "koiter_average_forces",
+                   "koiter_director_hessian", "hinge_hessian"):
+        assert row[f"{kernel}_us"] > 0.0, kernel

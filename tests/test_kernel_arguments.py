@@ -16,8 +16,7 @@ PACKAGE = Path(flexland_env.__file__).parent
 #: the most positional parameters a compiled kernel takes.
 MAX_POSITIONAL = 15
 #: kernels still above the limit, by "module path:function" (each must still be above it: the list only shrinks).
-OVER_THE_LIMIT = {"probe/koiter_kernels.py:add_koiter_forces",
-                  "probe/koiter_kernels.py:koiter_hessian_triplets"}
+OVER_THE_LIMIT: set[str] = set()
 #: the names under which the dynamics core's named tuples travel (as a variable, parameter or attribute).
 GROUPS = {"points", "shell", "blocks", "gravity", "surface", "contact", "jets", "outputs", "history", "start", "stage",
           "poly", "polyhedron", "core", "unknowns", "motion", "around", "shared", "koiter"}

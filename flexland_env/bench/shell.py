@@ -76,15 +76,12 @@ def _hinge_hessian(x, hinges, hinge_stiffness, hinge_rest_phi, curvature, rows, 
     return 0.0
 
 
-def _koiter_hessian(x, directors, edges, edge_kind, edge_ghost, edge_psi_weight, edge_director_weight, tri_edges,
-                    tri_edge_sign, tri_bending_form, tri_rest_phi, curvature, n_vertices, psi, grad, hess, rows, cols,
-                    vals):
+@njit(cache=True)
+def _koiter_hessian(x, directors, koiter, n_vertices, psi, grad, hess, rows, cols, vals):
     """The Koiter bending Hessian triplets (the two compiled kernels: edge angle derivatives, then the per-triangle
     assembly); returns 0."""
-    KK.edge_angle_derivatives(x, edges, edge_kind, edge_ghost, psi, grad, hess, True)
-    KK.koiter_hessian_triplets(psi, grad, hess, directors, edges, edge_kind, edge_psi_weight, edge_director_weight,
-                               tri_edges, tri_edge_sign, tri_bending_form, tri_rest_phi, curvature, n_vertices, rows,
-                               cols, vals)
+    KK.edge_angle_derivatives(x, koiter.edges, koiter.edge_kind, koiter.edge_ghost, psi, grad, hess, True)
+    KK.koiter_hessian_triplets(psi, grad, hess, directors, koiter, n_vertices, rows, cols, vals)
     return 0.0
 
 
@@ -98,10 +95,9 @@ def _koiter_calls(chassis, x, f, seed: int) -> dict:
         k = shell.koiter
         ne, nt = len(k.edges), len(k.triangles)
         directors = 0.01 * rng.standard_normal(ne) if variant == "director" else np.zeros(ne)
-        rest = (directors, k.edges, k.edge_kind, k.edge_ghost, k.edge_psi_weight, k.edge_director_weight,
-                k.tri_edges, k.tri_edge_sign, k.tri_bending_form, k.tri_rest_phi, k.curvature_code)
-        calls[f"koiter_{variant}_forces"] = (KK.add_koiter_forces, (x,) + rest + (
-            np.empty(ne), np.empty((ne, 4, 3)), np.empty(ne), np.empty(ne), f))
+        rest = (directors, k.kernel_arrays)
+        calls[f"koiter_{variant}_forces"] = (KK.add_koiter_forces, (x,) + rest + (KK.koiter_scratch(k.kernel_arrays),
+                                                                                   f))
         if variant == "director":
             m = KK.HESSIAN_SLOTS**2 * nt
             calls["koiter_director_hessian"] = (_koiter_hessian, (x,) + rest + (

@@ -185,13 +185,10 @@ class KoiterBending:
 
     def add_forces(self, x, directors, f) -> tuple[float, np.ndarray]:
         """Add ``-dW/dx`` [N] into ``f`` (n, 3); return ``(W [J], -dW/dtheta [J] per director)``."""
-        ne = len(self.edges)
-        psi, grad, dw_dpsi, dw_dtheta = np.empty(ne), np.empty((ne, 4, 3)), np.empty(ne), np.empty(ne)
-        w = KK.add_koiter_forces(x, self._directors(directors), self.edges, self.edge_kind, self.edge_ghost,
-                                 self.edge_psi_weight, self.edge_director_weight, self.tri_edges, self.tri_edge_sign,
-                                 self.tri_bending_form, self.tri_rest_phi, self.curvature_code, psi, grad, dw_dpsi,
-                                 dw_dtheta, f)
-        return w, -dw_dtheta[: self.n_directors]
+        arrays = self.kernel_arrays
+        scratch = KK.koiter_scratch(arrays)
+        w = KK.add_koiter_forces(x, self._directors(directors), arrays, scratch, f)
+        return w, -scratch.dw_dtheta[: self.n_directors]
 
     def hessian(self, x, directors=None) -> sp.csr_matrix:
         """Analytic Hessian [N/m, N, J] over the positions (3n) and the director angles (``n_directors``)."""
@@ -200,10 +197,7 @@ class KoiterBending:
         KK.edge_angle_derivatives(x, self.edges, self.edge_kind, self.edge_ghost, psi, grad, hess, True)
         m = KK.HESSIAN_SLOTS**2 * nt
         rows, cols, vals = np.empty(m, np.int64), np.empty(m, np.int64), np.empty(m)
-        KK.koiter_hessian_triplets(psi, grad, hess, self._directors(directors), self.edges, self.edge_kind,
-                                   self.edge_psi_weight, self.edge_director_weight, self.tri_edges,
-                                   self.tri_edge_sign, self.tri_bending_form, self.tri_rest_phi, self.curvature_code, n,
-                                   rows, cols, vals)
+        KK.koiter_hessian_triplets(psi, grad, hess, self._directors(directors), self.kernel_arrays, n, rows, cols, vals)
         keep = rows >= 0
         size = 3 * n + self.n_directors
         return sp.coo_matrix((vals[keep], (rows[keep], cols[keep])), shape=(size, size)).tocsr()

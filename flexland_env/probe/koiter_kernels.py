@@ -273,24 +273,26 @@ def add_edge_angle_forces(edges, edge_kind, grad, dw_dpsi, f):
 
 
 @njit(cache=True, error_model="numpy")
-def add_koiter_forces(x, directors, edges, edge_kind, edge_ghost, edge_psi_weight, edge_director_weight, tri_edges,
-                      tri_edge_sign, tri_bending_form, tri_rest_phi, curvature, psi, grad, dw_dpsi, dw_dtheta, f):
-    """Add the Koiter bending force ``-dW/dx`` [N] into ``f``; ``-dW/dtheta`` [J] (the directors' generalised
-    force) is left in ``dw_dtheta`` with the opposite sign (``dW/dtheta``). ``psi`` (ne,), ``grad`` (ne, 4, 3),
-    ``dw_dpsi`` (ne,), ``dw_dtheta`` (ne,) are workspace. Returns the bending energy [J]."""
-    edge_angle_derivatives(x, edges, edge_kind, edge_ghost, psi, grad, grad, False)
-    w = koiter_edge_conjugates(psi, directors, edge_psi_weight, edge_director_weight, tri_edges, tri_edge_sign,
-                               tri_bending_form, tri_rest_phi, curvature, dw_dpsi, dw_dtheta)
-    add_edge_angle_forces(edges, edge_kind, grad, dw_dpsi, f)
+def add_koiter_forces(x, directors, koiter, scratch, f):
+    """Add the Koiter bending force ``-dW/dx`` [N] of ``koiter`` (:class:`KoiterArrays`) at positions ``x`` [m] and
+    ``directors`` [rad] (not solved) into ``f``; ``-dW/dtheta`` [J] (the directors' generalised force) is left in
+    ``scratch.dw_dtheta`` with the opposite sign (``dW/dtheta``). ``scratch`` (:class:`KoiterScratch`): its ``psi``,
+    ``grad``, ``dw_dpsi`` and ``dw_dtheta`` are written. Returns the bending energy [J]."""
+    s = scratch
+    edge_angle_derivatives(x, koiter.edges, koiter.edge_kind, koiter.edge_ghost, s.psi, s.grad, s.grad, False)
+    w = koiter_edge_conjugates(s.psi, directors, koiter.edge_psi_weight, koiter.edge_director_weight,
+                               koiter.tri_edges, koiter.tri_edge_sign, koiter.tri_bending_form, koiter.tri_rest_phi,
+                               koiter.curvature, s.dw_dpsi, s.dw_dtheta)
+    add_edge_angle_forces(koiter.edges, koiter.edge_kind, s.grad, s.dw_dpsi, f)
     return w
 
 
 # -------------------------------------------------------------------------------------------- Hessian
 @njit(cache=True, error_model="numpy")
-def koiter_hessian_triplets(psi, grad, hess, directors, edges, edge_kind, edge_psi_weight, edge_director_weight,
-                            tri_edges, tri_edge_sign, tri_bending_form, tri_rest_phi, curvature, n_vertices, rows, cols,
-                            vals):
-    """Analytic Hessian of the Koiter bending energy as COO triplets, ``21 * 21`` per triangle.
+def koiter_hessian_triplets(psi, grad, hess, directors, koiter, n_vertices, rows, cols, vals):
+    """Analytic Hessian of the Koiter bending energy of ``koiter`` (:class:`KoiterArrays`) at ``directors`` [rad] as
+    COO triplets, ``21 * 21`` per triangle, into ``rows``, ``cols``, ``vals`` (dofs: 3 per vertex of the
+    ``n_vertices``, then the directors).
 
     ``psi``, ``grad``, ``hess``: the edge angles and their derivatives (:func:`edge_angle_derivatives` with
     ``want_hessian``). Per triangle, with ``beta_i`` its half angles, ``Phi_i = Phi(beta_i)`` and
@@ -299,6 +301,9 @@ def koiter_hessian_triplets(psi, grad, hess, directors, edges, edge_kind, edge_p
     ``psi`` and ``theta``). Local dofs: the triangle's vertices (slots 0-2), the vertex across each edge (3-5),
     the edges' director angles (18-20); unused slots get row and column -1.
     """
+    edges, edge_kind, tri_edges, tri_edge_sign = koiter.edges, koiter.edge_kind, koiter.tri_edges, koiter.tri_edge_sign
+    edge_psi_weight, edge_director_weight = koiter.edge_psi_weight, koiter.edge_director_weight
+    tri_bending_form, tri_rest_phi, curvature = koiter.tri_bending_form, koiter.tri_rest_phi, koiter.curvature
     dofs = np.empty(HESSIAN_SLOTS, dtype=np.int64)
     gb = np.empty((3, HESSIAN_SLOTS))  # grad(beta_i) in local dofs
     local = np.empty((3, 4), dtype=np.int64)  # edge slot -> local vertex slot (-1: the clamp's fixed point)

@@ -295,9 +295,8 @@ class Implicit(Stepper):
             KK.triangle_curvatures(psi, directors, k.edge_psi_weight, k.edge_director_weight, k.tri_edges,
                                    k.tri_edge_sign, k.curvature_code, rest)
         rows, cols = self._rows[m:], self._cols[m:]
-        KK.koiter_hessian_triplets(psi, grad, hess, directors, k.edges, k.edge_kind, k.edge_psi_weight,
-                                   k.edge_director_weight, k.tri_edges, k.tri_edge_sign, form, rest, k.curvature_code,
-                                   n, rows, cols, values)
+        arrays = k.kernel_arrays._replace(tri_bending_form=form, tri_rest_phi=rest)
+        KK.koiter_hessian_triplets(psi, grad, hess, directors, arrays, n, rows, cols, values)
         unused = rows < 0
         if not self._condensed:
             unused |= (rows >= 3 * n) | (cols >= 3 * n)  # the directors' rows and columns

@@ -16,4 +16,5 @@ BENCHMARKS = {
     "landing": "landing",
     "implicit": "implicit",
     "render": "render",
+    "mujoco": "mujoco_peer",
 }

@@ -9,6 +9,7 @@
     flexland bench landing [--rtol R] [--reference CSV] [--skip landing rebound steel]
     flexland bench implicit [--edge H] [--window S] [--silicone-steps ...] [--steel-steps ...]
     flexland bench render [--frames N]
+    flexland bench mujoco [--edges H ...] [--repeats K] [--timeconst S] [--dampratio Z] [--mujoco-dt S]
 
 Each benchmark warms up (compiles) first, times repeats inside the same run and reports medians
 and ratios (:mod:`flexland_env.bench`), so figures taken on a shared, noisy machine stay
@@ -22,7 +23,7 @@ import importlib
 
 from . import common
 
-HELP = "benchmarks (gravity, surface, shell, directors, step, env, landing, implicit, render): one JSON object"
+HELP = "benchmarks (gravity, surface, shell, directors, step, env, landing, implicit, render, mujoco): one JSON object"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

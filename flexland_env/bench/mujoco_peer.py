@@ -41,6 +41,7 @@ import time
 import numpy as np
 from tqdm import tqdm
 
+from flexland_env.cli.common import UsageError
 from flexland_env.config import load_scene
 from flexland_env.contact import ContactParameters
 from flexland_env.dynamics import Simulator
@@ -78,6 +79,11 @@ SILICONE = PRESETS["silicone_rubber"]
 ENERGY_BOUND = 1.05
 #: stability checks per simulated second of a MuJoCo run.
 CHECKS_PER_SECOND = 100
+
+
+def steps_over(duration: float, dt: float) -> int:
+    """Steps of ``dt`` [s] that cover ``duration`` [s] (the last one may end past it)."""
+    return max(1, math.ceil(duration / dt - 1e-9))
 
 
 def require_mujoco():
@@ -220,7 +226,7 @@ def mujoco_stable(peer: MujocoPeer, duration: float = PEER.duration) -> tuple[bo
     mujoco = require_mujoco()
     peer.reset()
     dt = peer.model.opt.timestep
-    steps = max(1, int(round(duration / dt)))
+    steps = steps_over(duration, dt)
     chunk = max(1, int(round(1.0 / (CHECKS_PER_SECOND * dt))))
     bound = ENERGY_BOUND * peer.energy_in()
     done = 0
@@ -275,7 +281,7 @@ def observe_mujoco(peer: MujocoPeer, duration: float = PEER.duration) -> dict:
     peer.reset()
     dt = peer.model.opt.timestep
     events, touching = [], False
-    for k in range(int(round(duration / dt))):
+    for k in range(steps_over(duration, dt)):
         mujoco.mj_step(peer.model, peer.data)
         now = peer.data.ncon > 0
         if now != touching:
@@ -322,7 +328,7 @@ def _mujoco_run(peer: MujocoPeer, duration: float) -> float:
     """CPU seconds of ``peer``'s run from its release for ``duration`` [s], stepped in C."""
     mujoco = require_mujoco()
     peer.reset()
-    steps = int(round(duration / peer.model.opt.timestep))
+    steps = steps_over(duration, peer.model.opt.timestep)
     cpu = time.process_time()
     mujoco.mj_step(peer.model, peer.data, nstep=steps)
     return time.process_time() - cpu
@@ -330,10 +336,10 @@ def _mujoco_run(peer: MujocoPeer, duration: float) -> float:
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--edges", type=float, nargs="+", default=[0.3, 0.15],
-                        help="chassis edge lengths [m] (0.3 m: 55 vertices, 0.15 m: 193)")
+                        help="chassis edge lengths [m] (0.3 m: 55 vertices, 0.15 m: 179)")
     parser.add_argument("--repeats", type=int, default=3, help="timed runs of each side, alternating; medians")
-    parser.add_argument("--timeconst", type=float, default=0.02, help="MuJoCo contact solref time constant [s] "
-                        "(MuJoCo's default)")
+    parser.add_argument("--timeconst", type=float, default=0.02, help="MuJoCo contact solref time constant [s], "
+                        "as MuJoCo's own")
     parser.add_argument("--dampratio", type=float, default=None, help="MuJoCo contact solref damping ratio "
                         "(default: the spring-dashpot ratio of flexland's restitution, 0.358; MuJoCo's own is 1)")
     parser.add_argument("--tolerance", type=float, default=0.02, help="relative width of the stable-step bisection")
@@ -344,25 +350,29 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _check(args: argparse.Namespace) -> None:
+    """A :class:`UsageError` naming the first option out of its range."""
     for edge in args.edges:
         if not 0.02 <= edge <= 0.5:
-            raise ValueError(f"--edges {edge!r} is outside the allowed range [0.02, 0.5] m")
+            raise UsageError(f"--edges {edge!r} is outside the allowed range [0.02, 0.5] m")
     if args.repeats < 1:
-        raise ValueError(f"--repeats {args.repeats!r} is outside the allowed range [1, inf)")
+        raise UsageError(f"--repeats {args.repeats!r} is outside the allowed range [1, inf)")
     for name, value in (("--timeconst", args.timeconst), ("--tolerance", args.tolerance)):
         if not value > 0.0:
-            raise ValueError(f"{name} {value!r} is outside the allowed range (0, inf)")
+            raise UsageError(f"{name} {value!r} is outside the allowed range (0, inf)")
     if args.dampratio is not None and not args.dampratio > 0.0:
-        raise ValueError(f"--dampratio {args.dampratio!r} is outside the allowed range (0, inf)")
+        raise UsageError(f"--dampratio {args.dampratio!r} is outside the allowed range (0, inf)")
     if not args.fine_dt > 0.0:
-        raise ValueError(f"--fine-dt {args.fine_dt!r} is outside the allowed range (0, inf)")
+        raise UsageError(f"--fine-dt {args.fine_dt!r} is outside the allowed range (0, inf)")
     if args.mujoco_dt is not None and not args.mujoco_dt > 0.0:
-        raise ValueError(f"--mujoco-dt {args.mujoco_dt!r} is outside the allowed range (0, inf)")
+        raise UsageError(f"--mujoco-dt {args.mujoco_dt!r} is outside the allowed range (0, inf)")
 
 
 def run(args: argparse.Namespace) -> dict:
     _check(args)
-    mujoco = require_mujoco()
+    try:
+        mujoco = require_mujoco()
+    except ImportError as missing:
+        raise UsageError(str(missing)) from None
     dampratio = args.dampratio or restitution_damping_ratio(ContactParameters().restitution)
     dampings = {"mujoco_default": 0.0, "flexland": SILICONE.loss_time}
     out: dict = {"mujoco_version": mujoco.__version__, "scene": dataclasses.asdict(PEER),
@@ -392,7 +402,7 @@ def run(args: argparse.Namespace) -> dict:
             "edge_length": edge, "vertices": int(sim.probe.chassis.vertices.shape[0]), "damping": name,
             "loss_time_s": damping,
             "mujoco": {"dt": search["dt"], "unstable_dt": search["unstable_dt"], "instability": search["failure"],
-                       "steps": int(round(PEER.duration / search["dt"])), "cpu_s": statistics.median(mj_cpu),
+                       "steps": steps_over(PEER.duration, search["dt"]), "cpu_s": statistics.median(mj_cpu),
                        "real_time_factor": mj_rtf, "total_mass": float(peer.model.body_mass.sum()), **observed,
                        "fine_dt": args.fine_dt, "fine_first_rebound_kinetic_energy": fine["first_rebound_kinetic_energy"],
                        "fine_com_normal_velocity": fine["com_normal_velocity"]},

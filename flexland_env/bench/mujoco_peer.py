@@ -35,6 +35,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import math
+import os
 import statistics
 import time
 
@@ -367,6 +368,17 @@ def _check(args: argparse.Namespace) -> None:
         raise UsageError(f"--mujoco-dt {args.mujoco_dt!r} is outside the allowed range (0, inf)")
 
 
+def _flexland_summary(sim: Simulator, cpus: list, attitude) -> dict:
+    """flexland's figures of ``sim`` (one run of the peer scene) with the CPU seconds ``cpus`` of its repeats;
+    velocities in the probe frame (``attitude`` the drop's)."""
+    com_velocity = rotation_matrix(np.asarray(attitude)).T @ sim.centre_of_mass()[1]
+    cpu = statistics.median(cpus)
+    return {"dt": sim.dt, "steps": sim.integrator.steps, "fast_path_s": sim.flight_time, "cpu_s": cpu,
+            "us_per_step": cpu / max(sim.integrator.steps, 1) * 1e6, "real_time_factor": PEER.duration / cpu,
+            "first_rebound_kinetic_energy": first_rebound(sim.events), "com_velocity": com_velocity.tolist(),
+            "com_normal_velocity": float(com_velocity[2])}
+
+
 def run(args: argparse.Namespace) -> dict:
     _check(args)
     try:
@@ -377,39 +389,40 @@ def run(args: argparse.Namespace) -> dict:
     dampings = {"mujoco_default": 0.0, "flexland": SILICONE.loss_time}
     out: dict = {"mujoco_version": mujoco.__version__, "scene": dataclasses.asdict(PEER),
                  "times": "CPU seconds (time.process_time), medians", "repeats": args.repeats,
-                 "mujoco_solref": [args.timeconst, dampratio], "cases": []}
+                 "load_average_1min_start": os.getloadavg()[0], "mujoco_solref": [args.timeconst, dampratio],
+                 "cases": []}
     cases = [(edge, name) for edge in args.edges for name in dampings]
     for edge, name in tqdm(cases, desc="cases"):
         damping = dampings[name]
-        overrides = flexland_overrides(edge)
-        overrides["probe.loss_time"] = damping
+        sides = {"flexland": {**flexland_overrides(edge), "probe.loss_time": damping}}
+        sides["flexland_fast_path_off"] = {**sides["flexland"], "integrator.fast_flight": False}
         search = ({"dt": args.mujoco_dt, "unstable_dt": None, "failure": "step given"} if args.mujoco_dt
                   else stable_step(edge, damping, args.timeconst, dampratio, tolerance=args.tolerance))
         peer = mujoco_peer(edge, search["dt"], damping, args.timeconst, dampratio)
         observed = observe_mujoco(peer)
         fine = observe_mujoco(mujoco_peer(edge, args.fine_dt, damping, args.timeconst, dampratio))
-        _, sim = _flexland_run(overrides, PEER.duration)  # warm-up: compiles; also the observation
+        for overrides in sides.values():  # warm-up: compiles
+            _flexland_run(overrides, PEER.duration)
         _mujoco_run(peer, PEER.duration)
-        flex_cpu, mj_cpu = [], []
+        cpus: dict = {key: [] for key in (*sides, "mujoco")}
+        sims = {}
         for _ in range(args.repeats):
-            cpu, sim = _flexland_run(overrides, PEER.duration)
-            flex_cpu.append(cpu)
-            mj_cpu.append(_mujoco_run(peer, PEER.duration))
-        com_velocity = rotation_matrix(np.asarray(overrides["initial.attitude"])).T @ sim.centre_of_mass()[1]
-        flex_rtf = PEER.duration / statistics.median(flex_cpu)
-        mj_rtf = PEER.duration / statistics.median(mj_cpu)
-        out["cases"].append({
-            "edge_length": edge, "vertices": int(sim.probe.chassis.vertices.shape[0]), "damping": name,
-            "loss_time_s": damping,
-            "mujoco": {"dt": search["dt"], "unstable_dt": search["unstable_dt"], "instability": search["failure"],
-                       "steps": steps_over(PEER.duration, search["dt"]), "cpu_s": statistics.median(mj_cpu),
-                       "real_time_factor": mj_rtf, "total_mass": float(peer.model.body_mass.sum()), **observed,
-                       "fine_dt": args.fine_dt, "fine_first_rebound_kinetic_energy": fine["first_rebound_kinetic_energy"],
-                       "fine_com_normal_velocity": fine["com_normal_velocity"]},
-            "flexland": {"dt": sim.dt, "steps": sim.integrator.steps, "fast_path_s": sim.flight_time,
-                         "cpu_s": statistics.median(flex_cpu), "real_time_factor": flex_rtf,
-                         "first_rebound_kinetic_energy": first_rebound(sim.events),
-                         "com_velocity": com_velocity.tolist(), "com_normal_velocity": float(com_velocity[2])},
-            "rtf_ratio_flexland_over_mujoco": flex_rtf / mj_rtf,
-        })
+            for key, overrides in sides.items():
+                cpu, sims[key] = _flexland_run(overrides, PEER.duration)
+                cpus[key].append(cpu)
+            cpus["mujoco"].append(_mujoco_run(peer, PEER.duration))
+        steps = steps_over(PEER.duration, search["dt"])
+        mj_cpu = statistics.median(cpus["mujoco"])
+        case = {"edge_length": edge, "vertices": int(peer.model.nflexvert), "damping": name, "loss_time_s": damping,
+                "mujoco": {"dt": search["dt"], "unstable_dt": search["unstable_dt"],
+                           "instability": search["failure"], "steps": steps, "cpu_s": mj_cpu,
+                           "us_per_step": mj_cpu / steps * 1e6, "real_time_factor": PEER.duration / mj_cpu,
+                           "total_mass": float(peer.model.body_mass.sum()), **observed, "fine_dt": args.fine_dt,
+                           "fine_first_rebound_kinetic_energy": fine["first_rebound_kinetic_energy"],
+                           "fine_com_normal_velocity": fine["com_normal_velocity"]}}
+        for key, overrides in sides.items():
+            case[key] = _flexland_summary(sims[key], cpus[key], overrides["initial.attitude"])
+            case[f"rtf_ratio_{key}_over_mujoco"] = case[key]["real_time_factor"] / case["mujoco"]["real_time_factor"]
+        out["cases"].append(case)
+    out["load_average_1min_end"] = os.getloadavg()[0]
     return out

@@ -12,7 +12,8 @@ bending), Young, Poisson and thickness as flexland's; a chassis vertex off the f
 slide joints carrying its lumped chassis mass, a footprint vertex is a vertex of its block's body (a free body:
 the steel cylinder plus the chassis mass of its footprint vertices), so the blocks are attached exactly; the
 vertices collide with the plane as spheres of half the thickness, the blocks as their steel cylinders; the
-Euler integrator. Damping: MuJoCo's flex ``damping`` is a Rayleigh coefficient [s] that scales the elastic
+Euler integrator (semi-implicit, as flexland's kick-drift; ``--integrator discrete``: MuJoCo 4's discrete-time
+integrator, implicit in the flex elasticity and damping). Damping: MuJoCo's flex ``damping`` is a Rayleigh coefficient [s] that scales the elastic
 stiffness into the damping matrix, the same form as flexland's Kelvin-Voigt law (viscous stress = loss time *
 C : strain rate), so flexland's loss time maps onto it one to one (15.9 ms for the elastomer); MuJoCo's own
 default is 0 (undamped). Contact: MuJoCo's soft constraints with ``solref = (--timeconst, damping ratio)``, the
@@ -78,6 +79,9 @@ SILICONE = PRESETS["silicone_rubber"]
 #: plus the gravitational energy of the drop): a passive model can only lose energy; the margin is for the
 #: soft contacts' stored energy.
 ENERGY_BOUND = 1.05
+#: MuJoCo integrators the benchmark offers: semi-implicit Euler (as flexland's kick-drift) and MuJoCo 4's
+#: ``discrete``, implicit in the flex elasticity and damping.
+INTEGRATORS = ("Euler", "discrete")
 #: stability checks per simulated second of a MuJoCo run.
 CHECKS_PER_SECOND = 100
 
@@ -126,9 +130,12 @@ def _numbers(values) -> str:
 
 
 def mujoco_xml(chassis: Chassis, dt: float, damping: float, timeconst: float, dampratio: float,
-               scene: PeerScene = PEER) -> str:
+               integrator: str = "Euler", scene: PeerScene = PEER) -> str:
     """The MJCF of the peer scene over ``chassis``' mesh (module docstring): step ``dt`` [s], flex Rayleigh
-    ``damping`` [s], contact ``solref = (timeconst [s], dampratio)``."""
+    ``damping`` [s], contact ``solref = (timeconst [s], dampratio)``, MuJoCo's ``integrator`` (one of
+    ``INTEGRATORS``)."""
+    if integrator not in INTEGRATORS:
+        raise ValueError(f"integrator = {integrator!r} is not one of {', '.join(INTEGRATORS)}")
     owner = np.full(len(chassis.vertices), -1)
     for b, footprint in enumerate(chassis.block_vertices):
         owner[footprint] = b
@@ -154,7 +161,7 @@ def mujoco_xml(chassis: Chassis, dt: float, damping: float, timeconst: float, da
                       '<joint type="slide" axis="1 0 0"/><joint type="slide" axis="0 1 0"/>'
                       '<joint type="slide" axis="0 0 1"/></body>')
     return f"""<mujoco model="flexland_peer">
- <option timestep="{dt!r}" integrator="Euler" gravity="0 0 {-scene.gravity!r}"/>
+ <option timestep="{dt!r}" integrator="{integrator}" gravity="0 0 {-scene.gravity!r}"/>
  <worldbody>
   <geom name="plane" type="plane" size="100 100 1" contype="1" conaffinity="0" {contact}/>
   {chr(10).join(bodies)}
@@ -209,11 +216,13 @@ class MujocoPeer:
         return int(sum(w.number for w in self.data.warning))
 
 
-def mujoco_peer(edge: float, dt: float, damping: float, timeconst: float, dampratio: float) -> MujocoPeer:
-    """The MuJoCo model of the peer scene over flexland's chassis at ``edge`` [m], reset to the release."""
+def mujoco_peer(edge: float, dt: float, damping: float, timeconst: float, dampratio: float,
+                integrator: str = "Euler") -> MujocoPeer:
+    """The MuJoCo model of the peer scene over flexland's chassis at ``edge`` [m] (:func:`mujoco_xml`), reset to
+    the release."""
     mujoco = require_mujoco()
     chassis = make_chassis(edge)
-    model = mujoco.MjModel.from_xml_string(mujoco_xml(chassis, dt, damping, timeconst, dampratio))
+    model = mujoco.MjModel.from_xml_string(mujoco_xml(chassis, dt, damping, timeconst, dampratio, integrator))
     peer = MujocoPeer(model, mujoco.MjData(model), chassis)
     peer.reset()
     peer.initial_kinetic = peer.kinetic_energy()
@@ -247,13 +256,14 @@ def mujoco_stable(peer: MujocoPeer, duration: float = PEER.duration) -> tuple[bo
 
 
 def stable_step(edge: float, damping: float, timeconst: float, dampratio: float, high: float = 1e-2,
-                tolerance: float = 0.02, duration: float = PEER.duration, smallest: float = 1e-7) -> dict:
+                tolerance: float = 0.02, duration: float = PEER.duration, smallest: float = 1e-7,
+                integrator: str = "Euler") -> dict:
     """MuJoCo's largest stable step [s] on the peer scene at ``edge`` [m] and flex ``damping`` [s]
     (:func:`mujoco_stable` over ``duration``): halved from ``high`` until stable, then bisected geometrically
     between that step and twice it to a relative ``tolerance``; assumes one stability boundary (stable below,
     unstable above). Returns the step, the smallest unstable step tried and why it failed."""
     def trial(dt):
-        return mujoco_stable(mujoco_peer(edge, dt, damping, timeconst, dampratio), duration)
+        return mujoco_stable(mujoco_peer(edge, dt, damping, timeconst, dampratio, integrator), duration)
 
     low, why = high, ""
     ok, reason = trial(low)
@@ -344,6 +354,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--dampratio", type=float, default=None, help="MuJoCo contact solref damping ratio "
                         "(default: the spring-dashpot ratio of flexland's restitution, 0.358; MuJoCo's own is 1)")
     parser.add_argument("--tolerance", type=float, default=0.02, help="relative width of the stable-step bisection")
+    parser.add_argument("--integrator", choices=INTEGRATORS, default="Euler", help="MuJoCo's integrator")
     parser.add_argument("--fine-dt", type=float, default=1e-4,
                         help="MuJoCo step [s] of the untimed run whose rebound is the step-converged reference")
     parser.add_argument("--mujoco-dt", type=float, default=None,
@@ -390,17 +401,19 @@ def run(args: argparse.Namespace) -> dict:
     out: dict = {"mujoco_version": mujoco.__version__, "scene": dataclasses.asdict(PEER),
                  "times": "CPU seconds (time.process_time), medians", "repeats": args.repeats,
                  "load_average_1min_start": os.getloadavg()[0], "mujoco_solref": [args.timeconst, dampratio],
+                 "mujoco_integrator": args.integrator,
                  "cases": []}
     cases = [(edge, name) for edge in args.edges for name in dampings]
     for edge, name in tqdm(cases, desc="cases"):
         damping = dampings[name]
         sides = {"flexland": {**flexland_overrides(edge), "probe.loss_time": damping}}
         sides["flexland_fast_path_off"] = {**sides["flexland"], "integrator.fast_flight": False}
+        mujoco_side = (damping, args.timeconst, dampratio, args.integrator)
         search = ({"dt": args.mujoco_dt, "unstable_dt": None, "failure": "step given"} if args.mujoco_dt
-                  else stable_step(edge, damping, args.timeconst, dampratio, tolerance=args.tolerance))
-        peer = mujoco_peer(edge, search["dt"], damping, args.timeconst, dampratio)
+                  else stable_step(edge, *mujoco_side[:3], tolerance=args.tolerance, integrator=args.integrator))
+        peer = mujoco_peer(edge, search["dt"], *mujoco_side)
         observed = observe_mujoco(peer)
-        fine = observe_mujoco(mujoco_peer(edge, args.fine_dt, damping, args.timeconst, dampratio))
+        fine = observe_mujoco(mujoco_peer(edge, args.fine_dt, *mujoco_side))
         for overrides in sides.values():  # warm-up: compiles
             _flexland_run(overrides, PEER.duration)
         _mujoco_run(peer, PEER.duration)

@@ -43,8 +43,8 @@ import time
 import numpy as np
 from tqdm import tqdm
 
-from flexland_env.cli.common import UsageError
-from flexland_env.config import load_scene
+from flexland_env.cli.common import UsageError, add_set
+from flexland_env.config import load_scene, parse_set
 from flexland_env.contact import ContactParameters
 from flexland_env.dynamics import Simulator
 from flexland_env.dynamics.metrics import contact_spells
@@ -102,8 +102,9 @@ def require_mujoco():
 
 
 def restitution_damping_ratio(restitution: float) -> float:
-    """Damping ratio of a linear spring-dashpot (never pulling) whose normal restitution is ``restitution``:
-    zeta = -ln e / sqrt(pi^2 + ln^2 e)."""
+    """Damping ratio of a linear spring-dashpot whose restitution over one half period of its damped oscillation
+    is ``restitution``: zeta = -ln e / sqrt(pi^2 + ln^2 e) (MuJoCo's contact ``solref`` damping ratio that bounces
+    as flexland's ``contact.restitution``, to within the difference of the two contact models)."""
     if not 0.0 < restitution <= 1.0:
         raise ValueError(f"restitution = {restitution!r} is outside the allowed range (0, 1]")
     log = math.log(restitution)
@@ -126,6 +127,7 @@ def _block_inertial(chassis: Chassis, block: int) -> tuple[np.ndarray, float, np
 
 
 def _numbers(values) -> str:
+    """``values`` flattened as MJCF's space-separated numbers, to full precision."""
     return " ".join(f"{float(v):.17g}" for v in np.ravel(values))
 
 
@@ -354,6 +356,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--dampratio", type=float, default=None, help="MuJoCo contact solref damping ratio "
                         "(default: the spring-dashpot ratio of flexland's restitution, 0.358; MuJoCo's own is 1)")
     parser.add_argument("--tolerance", type=float, default=0.02, help="relative width of the stable-step bisection")
+    add_set(parser, "flexland scene (on top of the peer scene; MuJoCo's side is unchanged)", "probe.midedge=average")
     parser.add_argument("--integrator", choices=INTEGRATORS, default="Euler", help="MuJoCo's integrator")
     parser.add_argument("--fine-dt", type=float, default=1e-4,
                         help="MuJoCo step [s] of the untimed run whose rebound is the step-converged reference")
@@ -397,16 +400,18 @@ def run(args: argparse.Namespace) -> dict:
     except ImportError as missing:
         raise UsageError(str(missing)) from None
     dampratio = args.dampratio or restitution_damping_ratio(ContactParameters().restitution)
+    extra = parse_set(args.set)
+    load_scene(None, {**flexland_overrides(args.edges[0]), **extra})  # a wrong field fails here, naming it
     dampings = {"mujoco_default": 0.0, "flexland": SILICONE.loss_time}
     out: dict = {"mujoco_version": mujoco.__version__, "scene": dataclasses.asdict(PEER),
                  "times": "CPU seconds (time.process_time), medians", "repeats": args.repeats,
                  "load_average_1min_start": os.getloadavg()[0], "mujoco_solref": [args.timeconst, dampratio],
-                 "mujoco_integrator": args.integrator,
+                 "mujoco_integrator": args.integrator, "flexland_set": extra,
                  "cases": []}
     cases = [(edge, name) for edge in args.edges for name in dampings]
     for edge, name in tqdm(cases, desc="cases"):
         damping = dampings[name]
-        sides = {"flexland": {**flexland_overrides(edge), "probe.loss_time": damping}}
+        sides = {"flexland": {**flexland_overrides(edge), "probe.loss_time": damping, **extra}}
         sides["flexland_fast_path_off"] = {**sides["flexland"], "integrator.fast_flight": False}
         mujoco_side = (damping, args.timeconst, dampratio, args.integrator)
         search = ({"dt": args.mujoco_dt, "unstable_dt": None, "failure": "step given"} if args.mujoco_dt

@@ -10,6 +10,8 @@ from scipy.integrate import solve_ivp
 
 from flexland_env.bench import mujoco_peer
 from flexland_env.cli import main
+from flexland_env.config import load_scene
+from flexland_env.dynamics import Simulator
 from flexland_env.bench.mujoco_peer import PEER, first_rebound, restitution_damping_ratio
 from flexland_env.probe.chassis import BLOCK_OFFSET, BLOCKS_MASS, CHASSIS_MASS, make_chassis
 
@@ -117,3 +119,15 @@ def test_stable_step_is_a_boundary():
     assert PEER.duration <= stable.data.time < PEER.duration + dt  # the whole run
     ok, why = mujoco_peer.mujoco_stable(mujoco_peer.mujoco_peer(EDGE, 2.0 * dt, 0.0, 0.02, ZETA))
     assert not ok and why
+
+
+@pytest.mark.parametrize("loss_time", [0.0, mujoco_peer.SILICONE.loss_time])
+def test_measured_boundary_is_flexlands_shell_estimate(loss_time):
+    """MuJoCo's measured largest stable step on the peer scene is flexland's own stability estimate of the same
+    shell (its fastest mode, with the Kelvin-Voigt damping's limit on it): the two discretisations agree on the
+    chassis' highest frequency and on the damping's effect."""
+    pytest.importorskip("mujoco")
+    found = mujoco_peer.stable_step(EDGE, loss_time, 0.02, ZETA, tolerance=0.02)
+    scene = load_scene(None, {**mujoco_peer.flexland_overrides(EDGE), "probe.loss_time": loss_time})
+    estimate = Simulator(scene).stability["shell"]
+    assert 0.97 * found["dt"] <= estimate <= 1.03 * found["unstable_dt"]

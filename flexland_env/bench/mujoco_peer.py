@@ -387,7 +387,8 @@ def _flexland_summary(sim: Simulator, cpus: list, attitude) -> dict:
     velocities in the probe frame (``attitude`` the drop's)."""
     com_velocity = rotation_matrix(np.asarray(attitude)).T @ sim.centre_of_mass()[1]
     cpu = statistics.median(cpus)
-    return {"dt": sim.dt, "steps": sim.integrator.steps, "fast_path_s": sim.flight_time, "cpu_s": cpu,
+    return {"dt": sim.dt, "stability": sim.stability, "steps": sim.integrator.steps, "fast_path_s": sim.flight_time,
+            "cpu_s": cpu,
             "us_per_step": cpu / max(sim.integrator.steps, 1) * 1e6, "real_time_factor": PEER.duration / cpu,
             "first_rebound_kinetic_energy": first_rebound(sim.events), "com_velocity": com_velocity.tolist(),
             "com_normal_velocity": float(com_velocity[2])}

@@ -13,17 +13,19 @@ slide joints carrying its lumped chassis mass, a footprint vertex is a vertex of
 the steel cylinder plus the chassis mass of its footprint vertices), so the blocks are attached exactly; the
 vertices collide with the plane as spheres of half the thickness, the blocks as their steel cylinders; the
 Euler integrator (semi-implicit, as flexland's kick-drift; ``--integrator discrete``: MuJoCo 4's discrete-time
-integrator, implicit in the flex elasticity and damping). Damping: MuJoCo's flex ``damping`` is a Rayleigh coefficient [s] that scales the elastic
-stiffness into the damping matrix, the same form as flexland's Kelvin-Voigt law (viscous stress = loss time *
-C : strain rate), so flexland's loss time maps onto it one to one (15.9 ms for the elastomer); MuJoCo's own
-default is 0 (undamped). Contact: MuJoCo's soft constraints with ``solref = (--timeconst, damping ratio)``, the
+integrator, implicit in the flex elasticity and damping). Damping: MuJoCo's flex ``damping`` is a Rayleigh
+coefficient [s] that scales the elastic stiffness into the damping matrix, the same form as flexland's
+Kelvin-Voigt law (viscous stress = loss time * C : strain rate), so flexland's loss time maps onto it one to one
+(15.9 ms for the elastomer); MuJoCo's own default is 0 (undamped), and each case runs both sides at the same
+damping. Contact: MuJoCo's soft constraints with ``solref = (--timeconst, damping ratio)``, the
 damping ratio (``--dampratio``, default the one of a linear spring-dashpot whose restitution is flexland's
 ``contact.restitution``, 0.3) so that both sides bounce alike.
 
 For each edge and damping, :func:`stable_step` bisects MuJoCo's largest stable step (:func:`mujoco_stable`: no
-NaN, no MuJoCo warning, kinetic energy never above the energy put in, over the 2 s); flexland runs the full
-model (``probe.model: flexible``) with the default scene's integrator settings (its stable step, fast path on).
-After one untimed warm-up run each, flexland's and MuJoCo's runs alternate ``--repeats`` times; medians of the
+NaN, no MuJoCo warning, the kinetic energy never above ``ENERGY_BOUND`` times the energy put in, over the 2 s);
+flexland runs the full model (``probe.model: flexible``) with the default scene's integrator settings (half its
+stable-step estimate, fast path on), and with the fast path off; ``--set`` changes its scene further. After one
+untimed warm-up run each, the flexland runs and MuJoCo's alternate ``--repeats`` times; medians of the
 CPU seconds (``time.process_time``), the real-time factor (simulated over CPU seconds) and their ratio. The
 first-rebound kinetic energy is the kinetic energy when the first contact spell ends, on both sides from the
 per-step contact events with flexland's spell definition (:func:`flexland_env.dynamics.metrics.contact_spells`).
@@ -148,7 +150,8 @@ def mujoco_xml(chassis: Chassis, dt: float, damping: float, timeconst: float, da
         com, mass, inertia = _block_inertial(chassis, b)
         bodies.append(
             f'<body name="block{b}" pos="{_numbers(chassis.block_centres[b] + lift)}"><freejoint/>'
-            f'<inertial pos="{_numbers(com)}" mass="{_numbers(mass)}" fullinertia="{_numbers(inertia[[0, 1, 2, 0, 0, 1], [0, 1, 2, 1, 2, 2]])}"/>'
+            f'<inertial pos="{_numbers(com)}" mass="{_numbers(mass)}" '
+            f'fullinertia="{_numbers(inertia[[0, 1, 2, 0, 0, 1], [0, 1, 2, 1, 2, 2]])}"/>'
             f'<geom type="cylinder" size="{chassis.block_radius!r} {0.5 * chassis.block_height!r}" contype="0" '
             f'conaffinity="1" {contact}/></body>')
     for i, p in enumerate(chassis.vertices):
@@ -158,8 +161,10 @@ def mujoco_xml(chassis: Chassis, dt: float, damping: float, timeconst: float, da
             continue
         names.append(f"vertex{i}")
         local.append(np.zeros(3))
+        # a point mass on three slide joints: its rotational inertia (which MuJoCo requires) never acts
         bodies.append(f'<body name="vertex{i}" pos="{_numbers(p + lift)}">'
-                      f'<inertial pos="0 0 0" mass="{_numbers(chassis.chassis_masses[i])}" diaginertia="1e-9 1e-9 1e-9"/>'
+                      f'<inertial pos="0 0 0" mass="{_numbers(chassis.chassis_masses[i])}" '
+                      'diaginertia="1e-9 1e-9 1e-9"/>'
                       '<joint type="slide" axis="1 0 0"/><joint type="slide" axis="0 1 0"/>'
                       '<joint type="slide" axis="0 0 1"/></body>')
     return f"""<mujoco model="flexland_peer">
@@ -350,7 +355,7 @@ def _mujoco_run(peer: MujocoPeer, duration: float) -> float:
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--edges", type=float, nargs="+", default=[0.3, 0.15],
                         help="chassis edge lengths [m] (0.3 m: 55 vertices, 0.15 m: 179)")
-    parser.add_argument("--repeats", type=int, default=3, help="timed runs of each side, alternating; medians")
+    parser.add_argument("--repeats", type=int, default=5, help="timed runs of each side, alternating; medians")
     parser.add_argument("--timeconst", type=float, default=0.02, help="MuJoCo contact solref time constant [s], "
                         "as MuJoCo's own")
     parser.add_argument("--dampratio", type=float, default=None, help="MuJoCo contact solref damping ratio "

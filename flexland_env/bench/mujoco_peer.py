@@ -36,6 +36,7 @@ MuJoCo is a benchmark extra: ``pip install 'flexland-env[bench]'``.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import dataclasses
 import math
 import os
@@ -236,6 +237,19 @@ def mujoco_peer(edge: float, dt: float, damping: float, timeconst: float, dampra
     return peer
 
 
+@contextlib.contextmanager
+def quiet_warnings():
+    """MuJoCo's warnings kept from standard error and its log file while inside (each still counts in
+    ``mjData.warning``, which :func:`mujoco_stable` reads): the stable-step search provokes them on purpose."""
+    mujoco = require_mujoco()
+    handler = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(lambda message: None)
+    try:
+        yield
+    finally:
+        mujoco.set_mju_user_warning(handler)
+
+
 def mujoco_stable(peer: MujocoPeer, duration: float = PEER.duration) -> tuple[bool, str]:
     """Run ``peer`` from its release for ``duration`` [s] at its step, checking ``CHECKS_PER_SECOND`` times a
     second; (stable, why not): NaN or infinite state, a MuJoCo warning (a diverging acceleration resets the
@@ -249,7 +263,8 @@ def mujoco_stable(peer: MujocoPeer, duration: float = PEER.duration) -> tuple[bo
     done = 0
     while done < steps:
         n = min(chunk, steps - done)
-        mujoco.mj_step(peer.model, peer.data, nstep=n)
+        with quiet_warnings():
+            mujoco.mj_step(peer.model, peer.data, nstep=n)
         done += n
         t = done * dt
         if not (np.isfinite(peer.data.qpos).all() and np.isfinite(peer.data.qvel).all()):

@@ -30,6 +30,36 @@ LANDING_KERNELS = ("flexland_env.probe.shell_kernels", "flexland_env.dynamics.st
 ENV_KERNELS = ("flexland_env.dynamics.steppers.landers", "flexland_env.envs.step_kernels")
 
 
+def _cached_dispatchers(modules):
+    """Each compiled-with-cache kernel defined in ``modules`` (None: every module of :data:`KERNEL_PACKAGES`), once:
+    ``(dispatcher, its cache)``."""
+    from numba.core.dispatcher import Dispatcher
+
+    seen = set()
+    for module in _kernel_modules() if modules is None else map(importlib.import_module, modules):
+        for value in vars(module).values():
+            cache = getattr(value, "_cache", None) if isinstance(value, Dispatcher) else None
+            if getattr(getattr(cache, "_cache_file", None), "_index_path", None) is None or id(value) in seen \
+                    or value.py_func.__module__ != module.__name__:
+                continue
+            seen.add(id(value))
+            yield value, cache
+
+
+def clear_cache(modules: tuple[str, ...] | None = None) -> int:
+    """Remove the cache index of every kernel of ``modules`` (None: every module of :data:`KERNEL_PACKAGES`), so that
+    each is compiled afresh by the next process that calls it (its machine code, then unindexed, is overwritten);
+    returns how many indexes it removed. Numba checks a cached kernel against its own source file only: after an edit
+    of a kernel that kernels of other files call, their cached machine code is stale until cleared."""
+    removed = 0
+    for _, cache in _cached_dispatchers(modules):
+        index = cache._cache_file._index_path
+        if os.path.exists(index):
+            os.remove(index)
+            removed += 1
+    return removed
+
+
 def cached_kernels(modules: tuple[str, ...] | None = None) -> tuple[int, int]:
     """(kernels whose cache index exists, kernels compiled with ``cache=True``) in ``modules`` (None: every
     module of :data:`KERNEL_PACKAGES`).
@@ -37,18 +67,8 @@ def cached_kernels(modules: tuple[str, ...] | None = None) -> tuple[int, int]:
     A kernel counts as cached when Numba's index file for it is where Numba looks for it; an index
     written for older sources is still counted (Numba then compiles again, without this module's notice).
     """
-    from numba.core.dispatcher import Dispatcher
-
-    seen, cached = set(), 0
-    for module in _kernel_modules() if modules is None else map(importlib.import_module, modules):
-        for value in vars(module).values():
-            cache = getattr(value, "_cache", None) if isinstance(value, Dispatcher) else None
-            index = getattr(getattr(cache, "_cache_file", None), "_index_path", None)
-            if index is None or id(value) in seen or value.py_func.__module__ != module.__name__:
-                continue
-            seen.add(id(value))
-            cached += os.path.exists(index)
-    return cached, len(seen)
+    found = list(_cached_dispatchers(modules))
+    return sum(os.path.exists(cache._cache_file._index_path) for _, cache in found), len(found)
 
 
 def _kernel_modules():
@@ -112,11 +132,14 @@ WARM_UPS = (
 )
 
 
-def compile_kernels(progress: bool = True) -> dict:
-    """Run each of :data:`WARM_UPS` once, so that the kernel cache holds what the tools and tests use;
-    returns the cached kernel counts before and after and the seconds each warm-up took."""
+def compile_kernels(progress: bool = True, clean: bool = False) -> dict:
+    """Run each of :data:`WARM_UPS` once, so that the kernel cache holds what the tools and tests use (``clean``:
+    :func:`clear_cache` first); returns the cached kernel counts before and after and the seconds each warm-up
+    took."""
     import time
 
+    if clean:
+        clear_cache()
     before = cached_kernels()
     seconds = {}
     with tqdm(WARM_UPS, unit="case", desc="compile", disable=not progress) as bar:

@@ -130,3 +130,20 @@ def test_the_damped_kick_in_contact_is_taken_only_when_asked_and_worth_it():
     with pytest.raises(ValueError, match="integrator.contact_dt"):
         Simulator(load_scene(None, {**COARSE, "integrator.contact_damping": "implicit",
                                     "integrator.contact_dt": 1.0}))
+
+
+def test_a_run_after_reset_state_is_bit_for_bit_a_fresh_simulators():
+    base = {**COARSE, "integrator.contact_damping": "implicit"}
+    scene = load_scene(None, {**base, **flat_drop(base, 0.04, 0.5)})
+    fresh = Simulator(scene)
+    fresh.run(0.15)
+    reused = Simulator(scene)
+    reused.run(0.1)
+    reused.reset_state(scene.initial)
+    reused.run(0.15)
+    assert reused.contact_kick.steps > 0
+    for name in ("position", "velocity", "block_centre", "block_attitude", "spring", "integrals"):
+        assert np.array_equal(getattr(reused.state, name), getattr(fresh.state, name)), name
+    assert len(reused.events) == len(fresh.events) > 0
+    for a, b in zip(reused.events, fresh.events):
+        assert a[0] == b[0] and a[1] == b[1] and np.array_equal(a[2], b[2]) and a[3] == b[3]

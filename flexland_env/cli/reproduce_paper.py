@@ -1,6 +1,7 @@
 """Reproduce the paper's Sec. IV and its Fig. 11: the runs, Figs. 11-16 and the landing table.
 
-    flexland reproduce-paper [--out docs/figures] [--quick] [--shape NAME | --shape FILE.obj] [--only-cached]
+    flexland reproduce-paper [--out docs/figures] [--quick] [--physics default|literal|both]
+                             [--shape NAME | --shape FILE.obj] [--only-cached]
 
 Every run is cached (``--cache``); a rerun computes only what is missing. What each run is and how
 the figures are made: :mod:`flexland_env.paper.reproduce`.

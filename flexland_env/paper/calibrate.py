@@ -282,6 +282,20 @@ def output_prefix(scene_name: str, quick: bool) -> str:
     return f"paper_{'quick_' if quick else ''}{own}"
 
 
+def write_outputs(result: dict, out: Path) -> dict:
+    """``<prefix>calibration.json`` (the result without the landings' time series, returned), ``.csv`` (the
+    evaluations) and ``.png`` (:func:`plot`) in the folder ``out``."""
+    prefix = output_prefix(result["scene"], result["quick"])
+    summary = summary_of(result)
+    (out / f"{prefix}calibration.json").write_text(json.dumps(summary, indent=2) + "\n")
+    write_csv(result["fit"]["evaluations"], out / f"{prefix}calibration.csv")
+    try:
+        plot(result, out / f"{prefix}calibration.png")
+    except ImportError:
+        print("no figure: matplotlib is missing (pip install flexland-env[plot])", file=sys.stderr)
+    return summary
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--config", default=SCENE, metavar="NAME|FILE",
                         help=f"the scene calibrated (default {SCENE}; paper_literal: the paper's own model)")
@@ -320,14 +334,7 @@ def main(argv: list[str] | None = None) -> int:
     except ConfigError as exc:
         parser.error(str(exc))
     result = calibrate(args.config, args.quick, (low, high), progress=not args.no_progress, extra=extra)
-    prefix = output_prefix(result["scene"], args.quick)
-    summary = summary_of(result)
-    (args.out / f"{prefix}calibration.json").write_text(json.dumps(summary, indent=2) + "\n")
-    write_csv(result["fit"]["evaluations"], args.out / f"{prefix}calibration.csv")
-    try:
-        plot(result, args.out / f"{prefix}calibration.png")
-    except ImportError:
-        print("no figure: matplotlib is missing (pip install flexland-env[plot])", file=sys.stderr)
+    summary = write_outputs(result, args.out)
     if args.json == "-":
         print(json.dumps(summary, indent=2))
     else:

@@ -12,15 +12,23 @@ from flexland_env.recording.geometry import fit_rotation
 
 
 def plot_fig12(rows: list[dict], body: str, path: Path) -> None:
-    """Rebound kinetic energy [J] against the chassis Young's modulus [Pa], escape energy across."""
+    """Rebound kinetic energy [J] against the chassis Young's modulus [Pa], escape energy across.
+
+    ``rows`` of both models (column ``physics``): the default model by chassis model and integrator, the
+    paper's literal model as one series, and each model's cross-checks.
+    """
     plt = pyplot()
-    fig, ax = plt.subplots(figsize=(7.5, 5.5))
-    kinds = (("flexible", "explicit", "sweep", "flexible shell, explicit step", "o", "-", "tab:blue"),
-             ("flexible", "implicit", "sweep", "flexible shell, implicit scheme", "^", "-", "tab:green"),
-             ("rigid", None, "sweep", "rigid rung (stiff limit)", "s", ":", "tab:orange"),
-             ("flexible", "implicit", "check", "implicit cross-check", "D", "none", "tab:red"))
-    for model, scheme, role, how, marker, line, colour in kinds:
-        chosen = [r for r in rows if r["model"] == model and r["role"] == role
+    fig, ax = plt.subplots(figsize=(7.5, 6.0))
+    # (physics, chassis model or None: any, integrator kind or None: any, role, legend, marker, line, colour)
+    kinds = (("default", "flexible", "explicit", "sweep", "flexible shell, explicit step", "o", "-", "tab:blue"),
+             ("default", "flexible", "implicit", "sweep", "flexible shell, implicit scheme", "^", "-", "tab:green"),
+             ("default", "rigid", None, "sweep", "rigid rung (stiff limit)", "s", ":", "tab:orange"),
+             ("default", "flexible", "implicit", "check", "implicit cross-check", "D", "none", "tab:red"),
+             ("literal", None, None, "sweep", "paper's model (hinge, per point)", "v", "--", "k"),
+             ("literal", None, None, "check", "paper's model, kick-drift check", "P", "none", "tab:purple"))
+    for physics, model, scheme, role, how, marker, line, colour in kinds:
+        chosen = [r for r in rows if r["physics"] == physics and r["role"] == role
+                  and (model is None or r["model"] == model)
                   and (scheme is None or (r["integrator"] == "implicit") == (scheme == "implicit"))]
         for key, fill, what in (("rebound_kinetic_energy_j", "full", "total kinetic energy (the paper's)"),
                                 ("centre_of_mass_rebound_energy_j", "none", "of it the centre of mass's")):
@@ -36,7 +44,7 @@ def plot_fig12(rows: list[dict], body: str, path: Path) -> None:
     ax.set_ylabel("kinetic energy after the first contact [J]")
     ax.set_ylim(bottom=0)
     ax.set_title(f"Fig. 12: rebound energy against modulus\n{body}", fontsize=9)
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=6)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -67,7 +75,8 @@ def plot_fig13(rows: list[dict], labels: list[str], body: str, path: Path) -> No
 
 
 def plot_landing_figures(landed: dict, body: str, out: Path, prefix: str) -> None:
-    """Figs. 14 (trajectory), 15 (the probe at the snapshot times) and 16 (height, displacement) of the landing."""
+    """Figs. 14 (trajectory), 15 (the probe at the snapshot times) and 16 (height, displacement) of the landing;
+    ``body`` heads the titles' second line (the model and the body)."""
     plt = pyplot()
     col, summary = landed["series"], landed["summary"]
     t = col["time_s"]

@@ -1,6 +1,7 @@
 """Reproduce the paper's Sec. IV results and its Fig. 11: Figs. 11-16 and the landing table.
 
-    flexland reproduce-paper [--out docs/figures] [--quick] [--shape NAME | --shape FILE.obj]
+    flexland reproduce-paper [--out docs/figures] [--quick] [--physics default|literal|both]
+                             [--shape NAME | --shape FILE.obj]
 
 * Fig. 12: rebound kinetic energy after the first contact against the chassis Young's
   modulus (1 MPa .. 300 GPa), with the escape energy at the first contact site.
@@ -14,8 +15,18 @@
   its deformation and energies against time, and a rerun recording (``paper_fig11_dome.rrd``,
   in the cache folder unless ``--recording`` says otherwise: 2.3 MB, kept out of git).
 * a table and ``paper_summary.json`` side by side with the paper's numbers (DESIGN.md section 2), with the
-  landing sequence's calibration (``calibration``: what ``scripts/calibrate_sequence.py`` wrote to the same
-  folder, or null).
+  landing sequence's calibration of each model (``calibration``: {"default", "literal"}: what
+  ``scripts/calibrate_sequence.py`` wrote to the same folder, or null; the quick path runs its quick path).
+
+Two models (``--physics``): the scenes as they are ("default": Koiter bending, the area contact law,
+kick-drift), and the paper's own as printed ("literal": the switches ``LITERAL_SWITCHES`` of
+``configs/paper_literal.yaml``, Eq. 9's hinge bending, the per-point contact law with each point's own
+mass in Eq. 14, over each paper scene, so each material and modulus keeps its scene). The literal
+model's flexible chassis up to ``RK45_MAX`` run on the paper's RK45 (``paper_literal.yaml``'s
+tolerances); stiffer ones on the integrator their scene uses, and ``LITERAL_CHECK``'s run is made on
+kick-drift too, to measure that integrator against RK45. The literal model's runs make a second
+series on Fig. 12 (one CSV, column ``physics``), its landing Figs. 14-16 named ``paper[_quick]_literal_*``
+and ``summary["literal"]`` (its claims, table, Fig. 12 rows and landing).
 
 How each run is made: the built-in scenes ``configs/paper_<material>.yaml`` (the sweep's other
 moduli override ``probe.material`` of ``paper_silicone.yaml``). Chassis below
@@ -33,8 +44,8 @@ contact. The landing runs the silicone scene from release for 360 s.
 
 Every run is cached (one summary row in ``<cache>/runs.csv`` and its time series in
 ``<cache>/<run id>.csv``); a rerun computes only what is missing. ``--quick`` uses the coarse
-chassis (``probe.edge_length: 0.15``), three moduli and the dome; its outputs are named
-``paper_quick_*``. The body is the scenes' own, the Bennu radar model (``bennu-radar``), unless
+chassis (``probe.edge_length: 0.15``), three moduli, the landing and the dome, both models, and
+calibrates both models' landing sequence on their quick path; its outputs are named ``paper_quick_*``. The body is the scenes' own, the Bennu radar model (``bennu-radar``), unless
 ``--shape`` names another built-in body or a shape file; the output, the JSON and every figure
 title say which.
 """
@@ -46,6 +57,7 @@ import csv
 import dataclasses
 import hashlib
 import json
+import shutil
 import sys
 import time
 from pathlib import Path
@@ -94,6 +106,19 @@ REBOUND_WAIT = 20.0
 APPROACH_GAP = 0.1
 #: the Fig. 11 scene (the flexible dome).
 DOME_SCENE = "configs/paper_dome.yaml"
+#: the paper's own model as printed: the switches of this scene (``LITERAL_SWITCHES``, and its RK45 where
+#: ``RK45_MAX`` allows) set over each paper scene, so each material and modulus keeps its scene.
+LITERAL_SCENE = "configs/paper_literal.yaml"
+#: the fields that make the literal model: Eq. 9's hinge bending, Eqs. 13-15 per mass point, Eq. 14's m the point's.
+LITERAL_SWITCHES = ("probe.bending", "contact.law", "contact.damping_mass")
+#: the physics of each model of the reproduction: "default" the scenes as they are, "literal" the paper's own.
+PHYSICS = ("default", "literal")
+#: the literal model's flexible chassis up to this modulus [Pa] run on its RK45; stiffer ones (RK45's step falls
+#: as 1/E, as kick-drift's) on the integrator the default model uses for that modulus, kick-drift's step or the
+#: implicit scheme, whose agreement with RK45 ``LITERAL_CHECK`` measures.
+RK45_MAX = 2.0e6
+#: the literal model's cross-check of kick-drift's step against RK45: this material's run made both ways.
+LITERAL_CHECK = "silicone_rubber"
 
 
 def scene_path(scene: str) -> Path:
@@ -131,11 +156,16 @@ class RunCache:
 
     def __init__(self, folder: Path, fresh: bool = False):
         self.folder = folder
-        self.rows = {}
-        index = folder / "runs.csv"
-        if index.is_file() and not fresh:
-            with open(index, newline="") as handle:
-                self.rows = {row["run_id"]: row for row in csv.DictReader(handle)}
+        self.fresh = fresh  # serve only the runs this cache stored itself
+        self.stored = set()
+        self.rows = {} if fresh else self._read_index()
+
+    def _read_index(self) -> dict:
+        index = self.folder / "runs.csv"
+        if not index.is_file():
+            return {}
+        with open(index, newline="") as handle:
+            return {row["run_id"]: row for row in csv.DictReader(handle)}
 
     @staticmethod
     def run_id(label: str, scene: str, overrides: dict) -> str:
@@ -149,7 +179,8 @@ class RunCache:
 
     def get(self, run_id: str, tables: tuple = ("series",)) -> tuple[dict, dict] | None:
         """(summary, {table: columns}) of a cached run, or None when any part is missing."""
-        if run_id not in self.rows or not all(self._path(run_id, t).is_file() for t in tables):
+        if run_id not in self.rows or (self.fresh and run_id not in self.stored) \
+                or not all(self._path(run_id, t).is_file() for t in tables):
             return None
         loaded = {}
         for table in tables:
@@ -160,10 +191,15 @@ class RunCache:
         return {k: json.loads(v) for k, v in row.items() if k != "run_id" and v != ""}, loaded
 
     def put(self, run_id: str, summary: dict, tables: dict) -> None:
-        """Store a run's summary and its tables (each a dict of equal-length columns)."""
+        """Store a run's summary and its tables (each a dict of equal-length columns).
+
+        The index is read again first, so that runs another process stored meanwhile stay in it.
+        """
         for table, columns in tables.items():
             write_csv([dict(zip(columns, values)) for values in zip(*columns.values())], self._path(run_id, table))
+        self.rows = {**self._read_index(), **self.rows}
         self.rows[run_id] = {"run_id": run_id, **{k: json.dumps(v) for k, v in summary.items()}}
+        self.stored.add(run_id)
         keys = sorted({k for row in self.rows.values() for k in row}, key=lambda k: (k != "run_id", k))
         write_csv([{k: row.get(k, "") for k in keys} for row in self.rows.values()], self.folder / "runs.csv")
 
@@ -298,11 +334,31 @@ def landing(scene_file: str, overrides: dict) -> tuple[dict, dict, dict]:
     return summary_of(sim, time.perf_counter() - start, "duration"), series_of(sim), snapshot_table
 
 
+def integrator_of(scene_file: str) -> dict:
+    """The integrator section of a built-in scene as ``integrator.*`` overrides."""
+    section = load_scene(scene_path(scene_file)).integrator
+    return {f"integrator.{f.name}": getattr(section, f.name) for f in dataclasses.fields(section)}
+
+
 def implicit_integrator() -> dict:
     """The implicit scheme's settings of ``paper_polyurethane.yaml`` as ``integrator.*`` overrides."""
-    section = load_scene(scene_path(MATERIALS["polyurethane"][0])).integrator
-    assert section.method == "implicit", "paper_polyurethane.yaml: the 100 MPa chassis runs on the implicit scheme"
-    return {f"integrator.{f.name}": getattr(section, f.name) for f in dataclasses.fields(section)}
+    section = integrator_of(MATERIALS["polyurethane"][0])
+    assert section["integrator.method"] == "implicit", \
+        "paper_polyurethane.yaml: the 100 MPa chassis runs on the implicit scheme"
+    return section
+
+
+def rk45_integrator() -> dict:
+    """The paper's integrator, ``paper_literal.yaml``'s (RK45), as ``integrator.*`` overrides."""
+    section = integrator_of(LITERAL_SCENE)
+    assert section["integrator.method"] == "rk45", "paper_literal.yaml: the paper's model runs on RK45"
+    return section
+
+
+def literal_switches() -> dict:
+    """``LITERAL_SWITCHES`` as ``paper_literal.yaml`` sets them, as overrides."""
+    scene = load_scene(scene_path(LITERAL_SCENE))
+    return {field: getattr(getattr(scene, field.split(".")[0]), field.split(".")[1]) for field in LITERAL_SWITCHES}
 
 
 def dome_deformation(sim: Simulator) -> tuple[float, float, float]:
@@ -413,22 +469,32 @@ def write_fig11(dome: dict, body_label: str, out: Path, prefix: str) -> None:
     plot_fig11(dome, body_label, out / f"{prefix}fig11_dome.png")
 
 
-def sweep_plan(quick: bool, body: dict) -> list[tuple[str, str, dict, str]]:
+def sweep_plan(quick: bool, body: dict, physics: str = "default") -> list[tuple[str, str, dict, str]]:
     """Fig. 12's runs as (label, scene file, overrides, role): the material scenes at their moduli, else
-    silicone's; role "sweep", or "check" for the full path's cross-checks of the implicit scheme."""
-    common = {**body, **KICK_DRIFT, **({"probe.edge_length": QUICK_EDGE} if quick else {})}
+    silicone's; role "sweep", or "check" for the cross-checks (the default model's of the implicit scheme, on
+    the full path; the literal model's of kick-drift's step against RK45).
+
+    ``physics`` "literal": the paper's own model (``literal_switches``) over each scene, its flexible chassis
+    up to ``RK45_MAX`` on RK45, the others on the integrator their scene (default model) uses.
+    """
+    literal = physics == "literal"
+    common = {**body, **KICK_DRIFT, **({"probe.edge_length": QUICK_EDGE} if quick else {}),
+              **(literal_switches() if literal else {})}
     plan = []
     for modulus in SWEEP_QUICK if quick else SWEEP_FULL:
         named = [name for name, (_, e) in MATERIALS.items() if e == modulus]
-        if named:
-            plan.append((named[0], MATERIALS[named[0]][0], dict(common), "sweep"))
-            continue
-        overrides = {**common, "probe.material": modulus}
-        if modulus > FLEXIBLE_MAX:
+        scene = MATERIALS[named[0]][0] if named else MATERIALS["silicone_rubber"][0]
+        overrides = dict(common) if named else {**common, "probe.material": modulus}
+        if not named and modulus > FLEXIBLE_MAX:
             overrides["probe.model"] = "rigid"
-        elif modulus >= IMPLICIT_FROM:
+        elif not named and modulus >= IMPLICIT_FROM:
             overrides.update(implicit_integrator())
-        plan.append((f"E{modulus:.3g}", MATERIALS["silicone_rubber"][0], overrides, "sweep"))
+        if literal and modulus <= RK45_MAX:
+            overrides.update(rk45_integrator())
+        plan.append((named[0] if named else f"E{modulus:.3g}", scene, overrides, "sweep"))
+    if literal:
+        label, scene, overrides, _ = next(run for run in plan if run[0] == LITERAL_CHECK)
+        return plan + [(f"{label}_kick_drift", scene, {**overrides, **integrator_of(scene), **KICK_DRIFT}, "check")]
     for modulus, safety in () if quick else IMPLICIT_CHECKS:
         overrides = {**common, "probe.material": modulus, **implicit_integrator(), "integrator.safety": safety}
         plan.append((f"E{modulus:.3g}_implicit_safety{safety:g}", MATERIALS["silicone_rubber"][0], overrides,
@@ -452,25 +518,29 @@ def expected_cost(job: tuple) -> tuple:
     return (1 if label in MATERIALS else 2 if role == "sweep" else 3, modulus / 1e6)
 
 
-def run_all(quick: bool, body: dict, cache: RunCache, only_cached: bool = False) -> tuple[list[dict], dict, dict, list]:
-    """Run (or load) the sweep and the landing, cheap runs first.
+def run_all(quick: bool, body: dict, cache: RunCache, only_cached: bool = False,
+            physics: str = "default") -> tuple[list[dict], dict, dict, list]:
+    """Run (or load) the sweep and the landing of one model (``physics``, one of :data:`PHYSICS`), cheap runs first.
 
     Returns the sweep's summaries (by modulus), their series by label, and the landing
     (summary, series, snapshots; empty when missing), and the labels of the missing runs.
-    ``only_cached``: compute nothing, use what the cache holds.
+    ``only_cached``: compute nothing, use what the cache holds. The landing is the sweep's silicone run's
+    scene and overrides from release (for the literal model: on RK45).
     """
-    plan = sweep_plan(quick, body)
-    silicone = [(scene, o) for label, scene, o, _ in plan if label == "silicone_rubber"][0]
+    plan = sweep_plan(quick, body, physics)
+    silicone = [(scene, o) for label, scene, o, role in plan if label == "silicone_rubber" and role == "sweep"][0]
     jobs = [(label, scene, overrides, "rebound", role) for label, scene, overrides, role in plan]
     jobs.append(("landing_360s", *silicone, "landing", "landing"))
     jobs.sort(key=expected_cost)  # cheap runs first: an interrupted run leaves the most figures
     sweep, series, landed, missing = [], {}, {}, []
-    for label, scene, overrides, kind, role in tqdm(jobs, unit="run", desc="paper runs"):
-        run_id = cache.run_id(label, scene, overrides if kind == "landing" else {**overrides, "start": "approach"})
+    prefix = "" if physics == "default" else f"{physics}_"
+    for label, scene, overrides, kind, role in tqdm(jobs, unit="run", desc=f"paper runs ({physics})"):
+        run_id = cache.run_id(prefix + label, scene,
+                              overrides if kind == "landing" else {**overrides, "start": "approach"})
         tables = ("series", "snapshots") if kind == "landing" else ("series",)
         cached = cache.get(run_id, tables)
         if cached is None and only_cached:
-            missing.append(label)
+            missing.append(prefix + label)
             continue
         if cached is None:
             if kind == "landing":
@@ -566,26 +636,31 @@ def centre_of_mass_rebound_energy(series: dict) -> float:
     return float(0.5 * (CHASSIS_MASS + BLOCKS_MASS) * v @ v)
 
 
-def write_fig12(sweep: list[dict], series: dict, body_label: str, out: Path, prefix: str) -> list[dict]:
-    """Fig. 12's CSV, PNG and printed table; returns its rows."""
-    rows = [{"label": s["label"], "role": s["role"], "young_modulus_pa": s["young_modulus_pa"], "model": s["model"],
-             "integrator": s["integrator"], "dt_s": s["dt_s"], "rebound_kinetic_energy_j": s["rebound_kinetic_energy"],
+def fig12_rows(sweep: list[dict], series: dict, physics: str) -> list[dict]:
+    """Fig. 12's rows of one model's sweep (``physics``, one of :data:`PHYSICS`)."""
+    return [{"physics": physics, "label": s["label"], "role": s["role"], "young_modulus_pa": s["young_modulus_pa"],
+             "model": s["model"], "integrator": s["integrator"], "dt_s": s["dt_s"],
+             "rebound_kinetic_energy_j": s["rebound_kinetic_energy"],
              "centre_of_mass_rebound_energy_j": centre_of_mass_rebound_energy(series[s["label"]])
              if s["stop"] == "rebound clear" else None,
              "escape_energy_j": s["escape_energy"], "escaped": s["escaped"],
              "first_contact_s": s["first_contact_time"], "material_dissipation_j": s["material_dissipation_j"],
              "collision_dissipation_j": s["collision_dissipation_j"], "steps": s["steps"], "wall_s": s["wall_s"],
              "stop": s["stop"]} for s in sweep]
+
+
+def write_fig12(rows: list[dict], body_label: str, out: Path, prefix: str) -> None:
+    """Fig. 12's CSV, PNG and printed table from the rows of both models (:func:`fig12_rows`)."""
     write_csv(rows, out / f"{prefix}fig12_rebound_vs_modulus.csv")
     plot_fig12(rows, body_label, out / f"{prefix}fig12_rebound_vs_modulus.png")
-    print_table(rows, [("run", "label", "s"), ("E [Pa]", "young_modulus_pa", ".3g"), ("model", "model", "s"),
-                       ("integrator", "integrator", "s"), ("step [s]", "dt_s", ".3g"), ("rebound KE [J]", "rebound_kinetic_energy_j", ".4f"),
+    print_table(rows, [("model", "physics", "s"), ("run", "label", "s"), ("E [Pa]", "young_modulus_pa", ".3g"),
+                       ("chassis", "model", "s"), ("integrator", "integrator", "s"), ("step [s]", "dt_s", ".3g"),
+                       ("rebound KE [J]", "rebound_kinetic_energy_j", ".4f"),
                        ("of it centre of mass [J]", "centre_of_mass_rebound_energy_j", ".4f"),
                        ("escape energy [J]", "escape_energy_j", ".3f"), ("escaped", "escaped", ""),
                        ("material dissipation [J]", "material_dissipation_j", ".3f"),
                        ("collision dissipation [J]", "collision_dissipation_j", ".3f"), ("steps", "steps", "d"),
                        ("wall [s]", "wall_s", ".1f")])
-    return rows
 
 
 def write_fig13(sweep: list[dict], series: dict, body_label: str, out: Path, prefix: str) -> None:
@@ -606,8 +681,8 @@ def write_fig13(sweep: list[dict], series: dict, body_label: str, out: Path, pre
         plot_fig13(rows, four, body_label, out / f"{prefix}fig13_materials.png")
 
 
-def write_landing(landed: dict, body_label: str, out: Path, prefix: str) -> None:
-    """Figs. 14-16's CSVs and PNGs from the 360 s landing."""
+def write_landing(landed: dict, body_label: str, out: Path, prefix: str, model: str) -> None:
+    """Figs. 14-16's CSVs and PNGs from the 360 s landing; ``model`` names the model in the titles."""
     col = landed["series"]
     com = np.column_stack([col["com_x_m"], col["com_y_m"], col["com_z_m"]])
     d = com - com[0]
@@ -619,41 +694,98 @@ def write_landing(landed: dict, body_label: str, out: Path, prefix: str) -> None
               out / f"{prefix}fig16_distance_displacement.csv")
     snap = landed["snapshots"]
     write_csv([dict(zip(snap, values)) for values in zip(*snap.values())], out / f"{prefix}fig15_snapshots.csv")
-    plot_landing_figures(landed, body_label, out, prefix)
+    plot_landing_figures(landed, f"{model}, {body_label}", out, prefix)
 
 
-def calibration_of(out: Path, quick: bool) -> dict | None:
-    """The landing sequence's calibration on the default scene (``scripts/calibrate_sequence.py``) as written to
-    ``out``, or None when it has not been run there (it is not run here: it takes minutes)."""
-    from .calibrate import SCENE, output_prefix
+#: the scene each model's landing sequence is calibrated on (``scripts/calibrate_sequence.py --config``).
+CALIBRATED = {"default": "paper_silicone", "literal": "paper_literal"}
+#: how the figures' titles name each model.
+MODEL_NAMES = {"default": "default model", "literal": "the paper's model (hinge bending, per-point contact)"}
 
-    path = out / f"{output_prefix(SCENE, quick)}calibration.json"
+
+def calibration_of(out: Path, quick: bool, scene: str = CALIBRATED["default"]) -> dict | None:
+    """The landing sequence's calibration of ``scene`` (``scripts/calibrate_sequence.py``) as written to ``out``,
+    or None when it has not been run there."""
+    from .calibrate import output_prefix
+
+    path = out / f"{output_prefix(scene, quick)}calibration.json"
     return json.loads(path.read_text()) if path.is_file() else None
 
 
+def calibrate_quick(out: Path, cache: RunCache, only_cached: bool = False) -> dict:
+    """The quick path's calibration of each model (:data:`CALIBRATED`, ``calibrate_sequence.py --quick``):
+    {physics: the calibration's JSON, or None when not cached and ``only_cached``}.
+
+    Each is cached in a folder of the cache named by its scene's digest, and its JSON, CSV and PNG copied to ``out``.
+    """
+    from . import calibrate
+
+    results = {}
+    for physics, scene in CALIBRATED.items():
+        folder = cache.folder / cache.run_id(f"calibration_{physics}", f"configs/{scene}.yaml", {"quick": True})
+        prefix = calibrate.output_prefix(scene, True)
+        if not (folder / f"{prefix}calibration.json").is_file():
+            if only_cached:
+                results[physics] = None
+                continue
+            folder.mkdir(parents=True, exist_ok=True)
+            calibrate.write_outputs(calibrate.calibrate(scene, quick=True), folder)
+        for suffix in ("json", "csv", "png"):
+            if (folder / f"{prefix}calibration.{suffix}").is_file():
+                shutil.copyfile(folder / f"{prefix}calibration.{suffix}", out / f"{prefix}calibration.{suffix}")
+        results[physics] = calibration_of(out, True, scene)
+    return results
+
+
 def report(sweep: list[dict], series: dict, landed: dict, body_label: str, quick: bool, out: Path,
-           missing: list | None = None, dome: dict | None = None) -> dict:
-    """Write the figures, their CSVs and ``paper[_quick]_summary.json``; print the tables; return the summary."""
+           missing: list | None = None, dome: dict | None = None, literal: dict | None = None,
+           calibration: dict | None = None) -> dict:
+    """Write the figures, their CSVs and ``paper[_quick]_summary.json``; print the tables; return the summary.
+
+    ``literal``: the literal model's runs, ``{"sweep", "series", "landed", "missing"}`` as :func:`run_all`
+    returns them (None: not run); ``calibration``: {physics: calibration JSON or None} (None: what
+    ``scripts/calibrate_sequence.py`` wrote to ``out`` for each model).
+    """
     prefix = "paper_quick_" if quick else "paper_"
     out.mkdir(parents=True, exist_ok=True)
     if dome:
         write_fig11(dome, body_label, out, prefix)
-    rows12 = write_fig12(sweep, series, body_label, out, prefix) if sweep else []
+    rows12 = fig12_rows(sweep, series, "default")
+    rows12_literal = fig12_rows(literal["sweep"], literal["series"], "literal") if literal else []
+    if rows12 or rows12_literal:
+        write_fig12(rows12 + rows12_literal, body_label, out, prefix)
     write_fig13(sweep, series, body_label, out, prefix)
     if landed:
-        write_landing(landed, body_label, out, prefix)
+        write_landing(landed, body_label, out, prefix, MODEL_NAMES["default"])
+    if literal and literal["landed"]:
+        write_landing(literal["landed"], body_label, out, f"{prefix}literal_", MODEL_NAMES["literal"])
     table = landing_table(sweep, landed)
     print()
-    print_table(table, [("quantity", "quantity", "s"), ("paper", "paper", "s"), ("here", "here", "s")])
+    print_table(table, [("quantity", "quantity", "s"), ("paper", "paper", "s"), ("default model", "here", "s")])
+    literal_summary = None
+    if literal:
+        literal_table = landing_table(literal["sweep"], literal["landed"])
+        print_table(literal_table, [("quantity", "quantity", "s"), ("paper", "paper", "s"),
+                                    ("literal model", "here", "s")])
+        literal_summary = {"scene": LITERAL_SCENE, "switches": literal_switches(), "rk45_max_pa": RK45_MAX,
+                           "missing_runs": literal["missing"], "claims": claims(literal["sweep"], literal["landed"]),
+                           "table": literal_table, "fig12": rows12_literal,
+                           "landing": literal["landed"].get("summary")}
+    if calibration is None:
+        calibration = {physics: calibration_of(out, quick, scene) for physics, scene in CALIBRATED.items()}
+    walls = [s["wall_s"] for s in sweep] + ([landed["summary"]["wall_s"]] if landed else [])
+    if literal:
+        walls += [s["wall_s"] for s in literal["sweep"]] + \
+            ([literal["landed"]["summary"]["wall_s"]] if literal["landed"] else [])
     summary = {"asteroid": body_label, "quick": quick, "edge_length_m": QUICK_EDGE if quick else 0.1,
                "missing_runs": missing or [], "paper": PAPER, "claims": claims(sweep, landed), "table": table,
-               "calibration": calibration_of(out, quick),
+               "literal": literal_summary, "calibration": calibration,
                "fig12": rows12, "landing": landed.get("summary"), "dome": dome.get("summary") if dome else None,
-               "wall_s_total": float(sum(s["wall_s"] for s in sweep) + (landed["summary"]["wall_s"] if landed else 0))}
+               "wall_s_total": float(sum(walls))}
     with open(out / f"{prefix}summary.json", "w") as handle:
         json.dump(summary, handle, indent=2)
-    print(json.dumps({"claims": summary["claims"], "missing_runs": summary["missing_runs"],
-                      "wall_s_total": summary["wall_s_total"]}, indent=2))
+    print(json.dumps({"claims": summary["claims"], "literal_claims": literal_summary and literal_summary["claims"],
+                      "missing_runs": summary["missing_runs"], "wall_s_total": summary["wall_s_total"]}, indent=2))
     return summary
 
 
@@ -669,12 +801,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--fresh", action="store_true", help="ignore the cache and run everything again")
     parser.add_argument("--only-cached", action="store_true", help="run nothing: draw what the cache holds and "
                         "name the missing runs")
+    parser.add_argument("--physics", choices=(*PHYSICS, "both"), default="both",
+                        help="the model of the runs: the scenes as they are (default), the paper's own "
+                        f"({LITERAL_SCENE}'s switches over each scene: literal), or both (the default)")
     parser.add_argument("--recording", type=Path, help="the Fig. 11 dome's rerun recording (default: "
                         "paper[_quick]_fig11_dome.rrd in the cache folder; open it with: flexland view FILE.rrd)")
 
 
 def run(args: argparse.Namespace) -> int:
-    """``flexland reproduce-paper``: every run (or what is missing from the cache), then the figures and tables."""
+    """``flexland reproduce-paper``: every run (or what is missing from the cache), then the figures and tables.
+
+    The quick path also calibrates each model's landing sequence (:func:`calibrate_quick`); the full path reads
+    the calibrations ``scripts/calibrate_sequence.py`` wrote to ``--out``.
+    """
     body, body_label = resolve_body(args.shape)
     print(f"asteroid: {body_label}", file=sys.stderr)
     cache = RunCache(args.cache, fresh=args.fresh)
@@ -682,7 +821,22 @@ def run(args: argparse.Namespace) -> int:
         Simulator(load_scene(scene_path(MATERIALS["silicone_rubber"][0]), body)).advance(1e-3)  # compile untimed
     recording = args.recording or args.cache / f"paper{'_quick' if args.quick else ''}_fig11_dome.rrd"
     args.cache.mkdir(parents=True, exist_ok=True)
-    dome = run_dome(args.quick, body, cache, None if args.only_cached else recording, args.only_cached)
-    sweep, series, landed, missing = run_all(args.quick, body, cache, args.only_cached)
-    report(sweep, series, landed, body_label, args.quick, args.out, missing + ([] if dome else ["dome"]), dome)
+    args.out.mkdir(parents=True, exist_ok=True)
+    empty = ([], {}, {}, [])
+    sweep, series, landed, missing = empty
+    dome = {}
+    if args.physics in ("default", "both"):
+        dome = run_dome(args.quick, body, cache, None if args.only_cached else recording, args.only_cached)
+        sweep, series, landed, missing = run_all(args.quick, body, cache, args.only_cached)
+        missing = missing + ([] if dome else ["dome"])
+    literal = None
+    if args.physics in ("literal", "both"):
+        literal = dict(zip(("sweep", "series", "landed", "missing"),
+                           run_all(args.quick, body, cache, args.only_cached, "literal")))
+    calibration = None  # the full path: what scripts/calibrate_sequence.py wrote to --out
+    if body:  # the calibrations are of the scenes' own body
+        calibration = {physics: None for physics in CALIBRATED}
+    elif args.quick:
+        calibration = calibrate_quick(args.out, cache, args.only_cached)
+    report(sweep, series, landed, body_label, args.quick, args.out, missing, dome, literal, calibration)
     return 0

@@ -59,8 +59,10 @@ def _sweep(runs) -> list[dict]:
 
 
 @pytest.mark.parametrize("runs", [
-    pytest.param("quick", marks=pytest.mark.xfail(strict=True, reason="DEFAULT_REBOUNDS")),
-    pytest.param("literal", marks=pytest.mark.xfail(strict=True, reason="LITERAL_REBOUNDS")),
+    pytest.param("quick", marks=pytest.mark.xfail(strict=True, reason="default model, measured on the quick path (radar model, 0.15 m chassis): rebound "
+                       "0.615 J at 1 MPa, 0.278 J at 3 MPa, 0.310 J for rigid steel: it falls from 1 to 3 MPa")),
+    pytest.param("literal", marks=pytest.mark.xfail(strict=True, reason="literal model, measured on the quick path: rebound 0.651 J at 1 MPa "
+                       "(RK45), 0.427 J at 3 MPa, 7.657 J for rigid steel: it falls from 1 to 3 MPa")),
 ], indirect=True)
 def test_rebound_energy_falls_as_the_modulus_falls(runs):
     rebounds = [s["rebound_kinetic_energy"] for s in _sweep(runs)]
@@ -77,19 +79,27 @@ def test_the_rubber_chassis_rebound_below_the_escape_energy(runs):
 
 
 @pytest.mark.parametrize("runs", [
-    pytest.param("quick", marks=pytest.mark.xfail(strict=True, reason="DEFAULT_STEEL")),
+    pytest.param("quick", marks=pytest.mark.xfail(strict=True, reason="default model, measured on the quick path: rigid steel rebounds with "
+                       "0.310 J against an escape energy of 2.251 J (captured, like the rubbers)")),
     "literal",
 ], indirect=True)
 def test_the_steel_chassis_rebounds_above_the_escape_energy(runs):
-    """On the literal model it does (LITERAL_STEEL_NOTE)."""
+    """On the literal model it does: measured on the quick path, rigid steel rebounds with 7.657 J against 2.251 J.
+
+    Eq. 14's damper on each contact point's own mass (``contact.damping_mass: point``) is much weaker for a
+    stiff probe, whose points all move with the whole body, than the restitution asks for the body (the
+    default model shares the body's mass over the pressed points and rebounds with 0.310 J).
+    """
     steel = runs["by_label"]["steel"]
     assert steel["rebound_kinetic_energy"] > steel["escape_energy"]
     assert steel["escaped"] is True
 
 
 @pytest.mark.parametrize("runs", [
-    pytest.param("quick", marks=pytest.mark.xfail(strict=True, reason="DEFAULT_LANDING")),
-    pytest.param("literal", marks=pytest.mark.xfail(strict=True, reason="LITERAL_LANDING")),
+    pytest.param("quick", marks=pytest.mark.xfail(strict=True, reason="default model, measured on the quick path: the silicone probe leaves "
+                       "the first contact (8.42 s) with 0.615 J and is still rising, 18.9 m above the surface, at 360 s")),
+    pytest.param("literal", marks=pytest.mark.xfail(strict=True, reason="literal model (RK45), measured on the quick path: the silicone probe "
+                       "leaves the first contact (8.42 s) with 0.651 J and is still rising, 18.9 m up, at 360 s")),
 ], indirect=True)
 def test_the_silicone_probe_rests_within_360_s_without_overturning(runs):
     landing = runs["landed"]["summary"]
@@ -108,7 +118,8 @@ def test_the_runs_balance_their_energy(runs):
 
 def test_the_literal_model_on_kick_drift_agrees_with_rk45(literal):
     """The literal model's stiffer chassis run on kick-drift's step: on the silicone chassis the two integrators
-    are measured against each other (LITERAL_CHECK_NOTE); held to 1%."""
+    are measured against each other: on the quick path kick-drift's rebound is 0.6524 J against RK45's 0.6505 J
+    (+0.3%), the dissipations within 0.1%; held to 1%."""
     rk45 = literal["by_label"][paper.LITERAL_CHECK]
     kick = literal["by_label"][f"{paper.LITERAL_CHECK}_kick_drift"]
     assert rk45["integrator"] == "rk45" and kick["integrator"] == "symplectic_euler"
@@ -117,14 +128,16 @@ def test_the_literal_model_on_kick_drift_agrees_with_rk45(literal):
         assert kick[key] == pytest.approx(rk45[key], rel=0.01), key
 
 
-def test_starting_at_the_approach_matches_the_run_from_release(quick):
+@pytest.mark.parametrize("runs", ["quick", "literal"], indirect=True)
+def test_starting_at_the_approach_matches_the_run_from_release(runs):
     """The sweep's silicone run starts 0.1 m above the surface after a rigid flight; the landing is released.
 
     The two differ only in how the last metres of the fall are integrated (rigid rung against
-    the full model): measured +0.5% on the rebound (1.0358 against 1.0306 J); held to 1%.
+    the full model): measured -0.02% on the rebound on the default model (0.6150 against 0.6151 J), -0.14% on
+    the literal one (0.6505 against 0.6514 J, RK45); held to 1%.
     """
-    approach = quick["by_label"]["silicone_rubber"]
-    released = quick["landed"]["summary"]
+    approach = runs["by_label"]["silicone_rubber"]
+    released = runs["landed"]["summary"]
     assert approach["start_s"] > 0.0
     assert approach["first_contact_time"] == pytest.approx(released["first_contact_time"], abs=0.01)
     assert approach["rebound_kinetic_energy"] == pytest.approx(released["rebound_kinetic_energy"], rel=0.01)

@@ -113,10 +113,12 @@ LITERAL_SCENE = "configs/paper_literal.yaml"
 LITERAL_SWITCHES = ("probe.bending", "contact.law", "contact.damping_mass")
 #: the physics of each model of the reproduction: "default" the scenes as they are, "literal" the paper's own.
 PHYSICS = ("default", "literal")
-#: the literal model's flexible chassis up to this modulus [Pa] run on its RK45; stiffer ones (RK45's step falls
-#: as 1/E, as kick-drift's) on the integrator the default model uses for that modulus, kick-drift's step or the
-#: implicit scheme, whose agreement with RK45 ``LITERAL_CHECK`` measures.
-RK45_MAX = 2.0e6
+#: the literal model's flexible chassis up to this modulus [Pa] run on its RK45 (the 1 MPa sweep point and the
+#: 360 s landing); stiffer ones (RK45's step falls as 1/E, as kick-drift's, and each of its steps costs six
+#: right-hand sides and scipy's overhead: at 1 MPa it takes 16 times kick-drift's time on the quick path) on the
+#: integrator the default model uses for that modulus, kick-drift's step or the implicit scheme, whose
+#: agreement with RK45 ``LITERAL_CHECK`` measures.
+RK45_MAX = 1.0e6
 #: the literal model's cross-check of kick-drift's step against RK45: this material's run made both ways.
 LITERAL_CHECK = "silicone_rubber"
 

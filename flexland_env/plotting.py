@@ -31,11 +31,12 @@ def read_csv(path: Path, text: tuple[str, ...], drop_empty: bool = False) -> lis
 
 
 def print_table(rows: list[dict], columns: list[tuple[str, str, str]]) -> None:
-    """Print a markdown table; ``columns`` are (header, key, format spec)."""
+    """Print a markdown table; ``columns`` are (header, key, format spec); a None cell prints as ``-``."""
     print("| " + " | ".join(header for header, _, _ in columns) + " |")
     print("|" + "---|" * len(columns))
     for row in rows:
-        print("| " + " | ".join(format(row[key], spec) for _, key, spec in columns) + " |")
+        cells = ("-" if row[key] is None else format(row[key], spec) for _, key, spec in columns)
+        print("| " + " | ".join(cells) + " |")
 
 
 def plot_height_and_displacement(axes, t, height, com) -> None:

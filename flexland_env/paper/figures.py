@@ -42,7 +42,7 @@ def plot_fig12(rows: list[dict], body: str, path: Path) -> None:
     ax.set_xscale("log")
     ax.set_xlabel("chassis Young's modulus [Pa]")
     ax.set_ylabel("kinetic energy after the first contact [J]")
-    ax.set_ylim(bottom=0)
+    ax.set_yscale("log")  # the literal model's stiff chassis rebound ten times higher than the rubbers
     ax.set_title(f"Fig. 12: rebound energy against modulus\n{body}", fontsize=9)
     ax.legend(fontsize=6)
     fig.tight_layout()

@@ -13,29 +13,15 @@ from flexland_env.dynamics.steppers.damped_kick import DampedKick
 from flexland_env.dynamics.steppers.implicit import CorotatedFactors, frame_neighbours
 from flexland_env.dynamics.steppers.implicit_kernels import frame_turns, turn_generalised, vertex_frames
 from flexland_env.rotations import quaternion_multiply, rotation_matrix
-from flexland_env.dynamics.scenarios import flat_drop, free_mode_scene
-from flexland_env.dynamics.stability import damped_kick_limit, damped_limit, shell_modes
+from flexland_env.dynamics.scenarios import flat_drop, step_damped_mode
+from flexland_env.dynamics.stability import (damped_kick_amplification, damped_kick_limit, damped_kick_scheme_dissipation,
+                                             damped_limit)
 
 #: the coarse chassis (180 points) with the silicone's Kelvin-Voigt damping, full model throughout.
 COARSE = {"probe.edge_length": 0.15, "integrator.fast_flight": False}
 #: tumbling free flight far above the surface under exact point-mass gravity.
 TUMBLING = {"asteroid.gravity.model": "point_mass", "initial.position": [0.0, 0.0, 400.0],
             "initial.velocity": [0.05, 0.0, 0.02], "initial.angular_velocity": [0.3, 0.2, 1.0]}
-
-
-def scheme_matrix(omega_h: float, zeta: float) -> np.ndarray:
-    """The damped kick's map of (omega x, v) over one step for x'' = -omega^2 x - 2 zeta omega x' (the analysis
-    of the module docstring): v1 = (v0 - h omega^2 x0) / (1 + 2 zeta omega h), x1 = x0 + h v1."""
-    a = 1.0 / (1.0 + 2.0 * zeta * omega_h)
-    return np.array([[1.0 - omega_h ** 2 * a, omega_h * a], [-omega_h * a, a]])
-
-
-def modal_coordinates(sim, shape, rest) -> np.ndarray:
-    """(omega q, q') of the mass-normalised ``shape`` in the state, q = sum_i m_i shape_i . (x_i - rest_i)."""
-    m = sim.probe.point_mass[:len(shape), None]
-    q = float((m * shape * (sim.state.position[:len(shape)] - rest[:len(shape)])).sum())
-    v = float((m * shape * sim.state.velocity[:len(shape)]).sum())
-    return np.array([q, v])
 
 
 @pytest.mark.parametrize("mode, zeta, omega_h", [(-1, 3.0, 5.0), (-1, 3.0, 10.0), (-1, 3.0, 14.0), (-1, 0.3, 2.5),
@@ -47,37 +33,17 @@ def test_one_damped_mode_follows_the_schemes_amplification_matrix(mode, zeta, om
     # the hinge bending: its damping matrix is tau K at rest exactly, element by element (with the Koiter bending
     # the condensed damping equals tau times the condensed stiffness too, but the scheme dissipation of mode -40 comes
     # out 4.5 % high: an open difference)
-    sim = Simulator(load_scene(None, {**free_mode_scene(0.5), "integrator.method": "symplectic_euler",
-                                      "probe.bending": "hinge"}))
-    omega, shapes = shell_modes(sim.probe)
-    tau = 2.0 * zeta / omega[mode]
-    sim.probe.shell.tri_loss_time[:] = tau
-    sim.probe.shell.hinge_loss_time[:] = tau
-    shape = shapes[mode]
-    rest = sim.state.position.copy()
-    sim.state.position[:len(shape)] += shape / np.abs(shape).max() * 1e-4
-    start = modal_coordinates(sim, shape, rest)
-    start[0] *= omega[mode]
-    h = omega_h / omega[mode]
-    stepper = DampedKick(sim.model, sim.work, h, 1e-12)
     n_steps = 6
-    stepper.advance(sim.state, n_steps * h)
-    end = modal_coordinates(sim, shape, rest)
-    end[0] *= omega[mode]
-    expected = np.linalg.matrix_power(scheme_matrix(omega_h, zeta), n_steps) @ start
+    sim, start, end = step_damped_mode(DampedKick, mode, zeta, omega_h, n_steps, 1e-4)
+    expected = np.linalg.matrix_power(damped_kick_amplification(omega_h, zeta), n_steps) @ start
     assert omega_h > damped_limit(1.0, zeta), "beyond kick-drift's limit"
     assert np.allclose(end, expected, rtol=2e-3, atol=2e-3 * np.abs(start).max()), (end, expected)
     # the ledger's scheme dissipation is the stage's kinetic energy beyond the mode's own dissipation, |v1 - v*|^2 / 2
     # (mass-normalised), summed over the steps of the same recurrence: a sum of squared velocity changes of states
     # that match the recurrence to 2e-3 of their largest entry, so to about 1e-2
-    state, numerical = start.copy(), 0.0
-    for _ in range(n_steps):
-        kicked = state[1] - omega_h * state[0]
-        damped = kicked / (1.0 + 2.0 * zeta * omega_h)
-        numerical += 0.5 * (kicked - damped) ** 2
-        state = np.array([state[0] + omega_h * damped, damped])
+    numerical = damped_kick_scheme_dissipation(start, omega_h, zeta, n_steps)
     assert sim.scheme_dissipation == pytest.approx(numerical, rel=1e-2)
-    growth = np.abs(np.linalg.eigvals(scheme_matrix(omega_h, zeta))).max()
+    growth = np.abs(np.linalg.eigvals(damped_kick_amplification(omega_h, zeta))).max()
     assert (growth < 1.0) == (omega_h < damped_kick_limit(1.0, zeta))
 
 

@@ -8,31 +8,13 @@ import pytest
 from flexland_env.config import ConfigError, load_scene
 from flexland_env.dynamics import Simulator
 from flexland_env.dynamics.metrics import contact_spells
-from flexland_env.dynamics.scenarios import flat_drop, free_mode_scene
-from flexland_env.dynamics.stability import damped_limit, shell_modes
+from flexland_env.dynamics.scenarios import flat_drop, step_damped_mode
+from flexland_env.dynamics.stability import damped_kick_amplification, damped_kick_scheme_dissipation, damped_limit
 from flexland_env.dynamics.steppers.damped_kick import CONTACT_DAMPING_THETA, ContactDampedKick
 
 #: the coarsest chassis with the hinge bending (its damping matrix is tau K element by element), full model throughout.
 COARSE = {"probe.edge_length": 0.2, "probe.bending": "hinge", "integrator.fast_flight": False,
           "integrator.free_dt": 0.005}
-
-
-def split_matrix(omega_h: float, zeta: float, theta: float) -> np.ndarray:
-    """The map of (omega x, v) over one step for x'' = -omega^2 x - 2 zeta omega x' when the kick takes the elastic
-    force and (1 - theta) of the damping at the start, the stage theta of it by backward Euler, the drift the
-    stage's velocity: u = (v - omega h (omega x) - (1 - theta) b v) / (1 + theta b), b = 2 zeta omega h."""
-    b = 2.0 * zeta * omega_h
-    a = 1.0 / (1.0 + theta * b)
-    keep = (1.0 - (1.0 - theta) * b) * a
-    return np.array([[1.0 - omega_h ** 2 * a, omega_h * keep], [-omega_h * a, keep]])
-
-
-def modal_coordinates(sim, shape, rest) -> np.ndarray:
-    """(q, q') of the mass-normalised ``shape`` in the state, q = sum_i m_i shape_i . (x_i - rest_i)."""
-    m = sim.probe.point_mass[:len(shape), None]
-    q = float((m * shape * (sim.state.position[:len(shape)] - rest[:len(shape)])).sum())
-    v = float((m * shape * sim.state.velocity[:len(shape)]).sum())
-    return np.array([q, v])
 
 
 @pytest.mark.parametrize("mode, zeta, omega_h", [(-1, 3.0, 1.5), (-1, 3.0, 1.95), (-1, 0.3, 1.9), (-40, 0.5, 1.8),
@@ -44,24 +26,9 @@ def test_one_damped_mode_follows_the_split_schemes_amplification_matrix(mode, ze
     # damping (beyond kick-drift's damped limit) and grows beyond it. The amplitude is 1e-5 m: the kick's share of the
     # damping is the full kernels' at the start positions, and at 1e-4 m their terms beyond the linear ones move the
     # scheme dissipation (a small difference of the stage's energies) by about 1% (by 1e-4 at 1e-5 m)
-    sim = Simulator(load_scene(None, {**free_mode_scene(0.5), "integrator.method": "symplectic_euler",
-                                      "probe.bending": "hinge"}))
-    omega, shapes = shell_modes(sim.probe)
-    tau = 2.0 * zeta / omega[mode]
-    sim.probe.shell.tri_loss_time[:] = tau
-    sim.probe.shell.hinge_loss_time[:] = tau
-    shape = shapes[mode]
-    rest = sim.state.position.copy()
-    sim.state.position[:len(shape)] += shape / np.abs(shape).max() * 1e-5
-    start = modal_coordinates(sim, shape, rest)
-    start[0] *= omega[mode]
-    h = omega_h / omega[mode]
-    stepper = ContactDampedKick(sim.model, sim.work, h, 1e-12)
     n_steps = 6
-    stepper.advance(sim.state, n_steps * h)
-    end = modal_coordinates(sim, shape, rest)
-    end[0] *= omega[mode]
-    matrix = split_matrix(omega_h, zeta, CONTACT_DAMPING_THETA)
+    sim, start, end = step_damped_mode(ContactDampedKick, mode, zeta, omega_h, n_steps, 1e-5)
+    matrix = damped_kick_amplification(omega_h, zeta, CONTACT_DAMPING_THETA)
     expected = np.linalg.matrix_power(matrix, n_steps) @ start
     assert np.allclose(end, expected, rtol=2e-3, atol=2e-3 * np.abs(start).max()), (end, expected)
     growth = np.abs(np.linalg.eigvals(matrix)).max()
@@ -70,12 +37,7 @@ def test_one_damped_mode_follows_the_split_schemes_amplification_matrix(mode, ze
         assert omega_h > damped_limit(1.0, zeta), "beyond kick-drift's limit"
     # the scheme dissipation the ledger counts apart: the stage's kinetic-energy loss beyond its damping work,
     # |u* - u|^2 / 2 per step (mass-normalised) on the same recurrence
-    state, numerical, b = start.copy(), 0.0, 2.0 * zeta * omega_h
-    for _ in range(n_steps):
-        kicked = state[1] - omega_h * state[0] - (1.0 - CONTACT_DAMPING_THETA) * b * state[1]
-        damped = kicked / (1.0 + CONTACT_DAMPING_THETA * b)
-        numerical += 0.5 * (kicked - damped) ** 2
-        state = np.array([state[0] + omega_h * damped, damped])
+    numerical = damped_kick_scheme_dissipation(start, omega_h, zeta, n_steps, CONTACT_DAMPING_THETA)
     assert sim.scheme_dissipation == pytest.approx(numerical, rel=1e-2)
 
 

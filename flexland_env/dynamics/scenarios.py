@@ -136,6 +136,39 @@ def free_mode_scene(theta: float, edge: float = 0.15) -> dict:
             "initial.position": [0.0, 0.0, 400.0], "initial.velocity": [0.0, 0.0, 0.0]}
 
 
+def modal_coordinates(sim: Simulator, shape: np.ndarray, rest: np.ndarray) -> np.ndarray:
+    """(q, q') of the mass-normalised mode ``shape`` (nv,3) in ``sim``'s state, q = sum_i m_i shape_i . (x_i - rest_i)
+    [kg^1/2 m], ``rest`` the positions it is measured from."""
+    n = len(shape)
+    m = sim.probe.point_mass[:n, None]
+    q = float((m * shape * (sim.state.position[:n] - rest[:n])).sum())
+    v = float((m * shape * sim.state.velocity[:n]).sum())
+    return np.array([q, v])
+
+
+def step_damped_mode(stepper_class, mode: int, zeta: float, omega_h: float, n_steps: int,
+                     amplitude: float) -> tuple[Simulator, np.ndarray, np.ndarray]:
+    """One mode of the free shell (:func:`free_mode_scene`, the hinge bending: its damping matrix is tau K at rest
+    element by element) with one loss time everywhere, chosen so that mode ``mode`` has damping ratio ``zeta`` (the
+    modes then decouple), excited to ``amplitude`` [m] at its largest displacement and stepped ``n_steps`` steps of
+    ``omega_h / omega`` by ``stepper_class(model, work, h, 1e-12)`` (a damped kick). Returns the simulator and the
+    mode's ``(omega q, q')`` before and after (:func:`modal_coordinates`)."""
+    sim = Simulator(load_scene(None, {**free_mode_scene(0.5), "integrator.method": "symplectic_euler",
+                                      "probe.bending": "hinge"}))
+    omega, shapes = shell_modes(sim.probe)
+    tau = 2.0 * zeta / omega[mode]
+    sim.probe.shell.tri_loss_time[:] = tau
+    sim.probe.shell.hinge_loss_time[:] = tau
+    shape = shapes[mode]
+    rest = sim.state.position.copy()
+    sim.state.position[:len(shape)] += shape / np.abs(shape).max() * amplitude
+    scale = np.array([omega[mode], 1.0])
+    start = modal_coordinates(sim, shape, rest) * scale
+    h = omega_h / omega[mode]
+    stepper_class(sim.model, sim.work, h, 1e-12).advance(sim.state, n_steps * h)
+    return sim, start, modal_coordinates(sim, shape, rest) * scale
+
+
 def run_free_mode(theta: float, omega_h: float, n_steps: int, damped: bool = False, mode: int = -1,
                   amplitude: float = 1e-4, edge: float = 0.15) -> tuple[Simulator, float, float]:
     """Excite one mode of the free shell (:func:`flexland_env.dynamics.stability.shell_modes`, default the

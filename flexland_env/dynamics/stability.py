@@ -55,6 +55,33 @@ def damped_kick_limit(omega: float, zeta: float) -> float:
     return 2.0 * (math.sqrt(1.0 + zeta * zeta) + zeta) / omega
 
 
+def damped_kick_amplification(omega_h: float, zeta: float, theta: float = 1.0) -> np.ndarray:
+    """The damped kick's map of ``(omega x, v)`` over one step of ``h`` for ``x'' = -omega^2 x - 2 zeta omega x'``
+    (``omega_h`` = omega h): the kick takes the elastic force and ``1 - theta`` of the damping at the step's start,
+    the stage ``theta`` of it by backward Euler, the drift the stage's velocity,
+    ``u = (v - omega h (omega x) - (1 - theta) b v) / (1 + theta b)``, ``b = 2 zeta omega h`` (``theta`` 1: the
+    damped kick clear of the surface; 1/2: in contact, :class:`~flexland_env.dynamics.steppers.damped_kick.ContactDampedKick`)."""
+    b = 2.0 * zeta * omega_h
+    a = 1.0 / (1.0 + theta * b)
+    keep = (1.0 - (1.0 - theta) * b) * a
+    return np.array([[1.0 - omega_h ** 2 * a, omega_h * keep], [-omega_h * a, keep]])
+
+
+def damped_kick_scheme_dissipation(start: np.ndarray, omega_h: float, zeta: float, n_steps: int,
+                                   theta: float = 1.0) -> float:
+    """The numerical dissipation of ``n_steps`` damped kicks of one mode from ``start`` = ``(omega x, v)``
+    (mass-normalised, :func:`damped_kick_amplification`'s map): per step the stage's kinetic-energy loss beyond its
+    damping work, ``|u* - u|^2 / 2`` (``u*`` after the kick, ``u`` after the stage), what the ledger counts as
+    ``scheme_dissipation``."""
+    state, b, numerical = np.array(start, dtype=float), 2.0 * zeta * omega_h, 0.0
+    for _ in range(n_steps):
+        kicked = state[1] - omega_h * state[0] - (1.0 - theta) * b * state[1]
+        damped = kicked / (1.0 + theta * b)
+        numerical += 0.5 * (kicked - damped) ** 2
+        state = np.array([state[0] + omega_h * damped, damped])
+    return numerical
+
+
 def shell_max_eigenvalue(probe: ProbeModel) -> float:
     """Largest eigenvalue of M^-1 K over the free vertices [1/s^2] (bound vertices clamped); K the rest Hessian of
     the energy the points see (the Koiter directors condensed out: :meth:`DiscreteShell.condensed_hessian`)."""
